@@ -1,0 +1,98 @@
+"""Triangle meshes: the one geometry type every loader and primitive produces."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from ..materials import Material
+
+
+@dataclass
+class TriangleMesh:
+    """An indexed triangle mesh.
+
+    Attributes
+    ----------
+    positions : (V, 3) float64
+        Vertex positions.
+    faces : (F, 3) int32
+        Counter-clockwise vertex indices (front face by the right-hand rule).
+    normals : (V, 3) float64 or None
+        Unit vertex normals for smooth shading; ``None`` computes them from the faces.
+    uvs : (V, 2) float64 or None
+        Texture coordinates.
+    face_materials : (F,) int32
+        Index into ``materials`` per face.
+    materials : list of Material
+        Materials the faces refer to (at least one).
+    name : str
+        Name for messages.
+    """
+
+    positions: np.ndarray
+    faces: np.ndarray
+    normals: Optional[np.ndarray] = None
+    uvs: Optional[np.ndarray] = None
+    face_materials: Optional[np.ndarray] = None
+    materials: list = field(default_factory=lambda: [Material()])
+    name: str = "mesh"
+
+    def __post_init__(self):
+        self.positions = np.ascontiguousarray(self.positions, dtype=np.float64).reshape(-1, 3)
+        self.faces = np.ascontiguousarray(self.faces, dtype=np.int32).reshape(-1, 3)
+        if self.face_materials is None:
+            self.face_materials = np.zeros(len(self.faces), dtype=np.int32)
+        self.face_materials = np.ascontiguousarray(self.face_materials, dtype=np.int32)
+        if self.normals is not None:
+            self.normals = np.ascontiguousarray(self.normals, dtype=np.float64).reshape(-1, 3)
+
+    @property
+    def face_normals(self) -> np.ndarray:
+        """(F, 3) unit geometric normals; zero for degenerate faces."""
+        a, b, c = (self.positions[self.faces[:, k]] for k in range(3))
+        cross = np.cross(b - a, c - a)
+        length = np.linalg.norm(cross, axis=1, keepdims=True)
+        return np.divide(cross, length, out=np.zeros_like(cross), where=length > 0)
+
+    @property
+    def face_areas(self) -> np.ndarray:
+        """(F,) triangle areas."""
+        a, b, c = (self.positions[self.faces[:, k]] for k in range(3))
+        return 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+
+    def vertex_normals(self) -> np.ndarray:
+        """(V, 3) unit vertex normals: ``normals`` if given, else area-weighted face normals."""
+        if self.normals is not None:
+            return self.normals
+        a, b, c = (self.positions[self.faces[:, k]] for k in range(3))
+        weighted = np.cross(b - a, c - a)  # length = 2 × area
+        summed = np.zeros_like(self.positions)
+        for k in range(3):
+            np.add.at(summed, self.faces[:, k], weighted)
+        length = np.linalg.norm(summed, axis=1, keepdims=True)
+        return np.divide(summed, length, out=np.zeros_like(summed), where=length > 0)
+
+    def transformed(self, matrix: np.ndarray) -> "TriangleMesh":
+        """This mesh under a 4×4 affine ``matrix`` (normals by its inverse transpose)."""
+        matrix = np.asarray(matrix, dtype=np.float64)
+        positions = self.positions @ matrix[:3, :3].T + matrix[:3, 3]
+        normals = None
+        if self.normals is not None:
+            normal_matrix = np.linalg.inv(matrix[:3, :3]).T
+            normals = self.normals @ normal_matrix.T
+            length = np.linalg.norm(normals, axis=1, keepdims=True)
+            normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
+        faces = self.faces
+        if np.linalg.det(matrix[:3, :3]) < 0:  # a mirroring transform flips winding
+            faces = faces[:, ::-1]
+        return TriangleMesh(positions, faces, normals, self.uvs, self.face_materials, list(self.materials), self.name)
+
+    def without_degenerate_faces(self) -> "TriangleMesh":
+        """A copy without zero-area faces (they can be neither seen nor shaded)."""
+        keep = self.face_areas > 0
+        if keep.all():
+            return self
+        return TriangleMesh(self.positions, self.faces[keep], self.normals, self.uvs,
+                            self.face_materials[keep], list(self.materials), self.name)
