@@ -333,7 +333,7 @@ def shade(points, normals, eye, material: Material, lights: Sequence[LocalLight]
     separate_specular : bool
         OpenGL's GL_SEPARATE_SPECULAR_COLOR: clamp(clamp(primary) + clamp(secondary)).
     """
-    return terms(points, normals, eye, material, lights, global_ambient_light=global_ambient_light,
+    return terms(points, normals, eye, material, lights, global_ambient=global_ambient,
                  specular=specular, convention=convention, local_viewer=local_viewer,
                  viewer_direction=viewer_direction, two_sided=two_sided, back_facing=back_facing,
                  clamp=clamp, separate_specular=separate_specular).total()
