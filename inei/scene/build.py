@@ -1,0 +1,230 @@
+"""Scene description -> scene: materials, lights, world-space meshes and render settings."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from ..camera import Camera
+from ..errors import InputError
+from ..geometry.mesh import TriangleMesh
+from ..lights import DirectionalLight, LocalLight, PointLight, SpotLight
+from ..materials import Material, Subsurface
+from . import schema
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    """How to render: the ``[render]`` table, after overrides."""
+
+    integrator: str = "local"
+    specular: Optional[str] = None
+    convention: str = "lecture"
+    shading: str = "phong"
+    spp: int = 1
+    global_ambient: tuple = (0.0, 0.0, 0.0)
+    background: tuple = (0.0, 0.0, 0.0)
+    local_viewer: bool = True
+    two_sided: bool = False
+    clamp: Optional[bool] = None
+    separate_specular: bool = False
+    encoding: str = "auto"
+    max_depth: int = 8
+    seed: int = 0
+    ao_distance: float = 1.0
+
+    @property
+    def png_encoding(self) -> str:
+        """'clamp' for the local model (OpenGL-like framebuffer values), 'srgb' for the others."""
+        if self.encoding != "auto":
+            return self.encoding
+        return "clamp" if self.integrator == "local" else "srgb"
+
+
+@dataclass
+class SceneObject:
+    """One object: its world-space mesh and how its normals are used."""
+
+    mesh: TriangleMesh
+    smooth: bool = True
+    name: str = ""
+
+
+@dataclass
+class Scene:
+    """A built scene: everything a renderer needs, in world space."""
+
+    camera: Camera
+    settings: RenderSettings
+    lights: list = field(default_factory=list)      # DirectionalLight, PointLight, SpotLight
+    emitters: list = field(default_factory=list)    # area and sky lights (path tracer)
+    objects: list = field(default_factory=list)
+    materials: dict = field(default_factory=dict)
+    path: Optional[Path] = None
+    title: str = ""
+    description: str = ""
+
+    def with_settings(self, **changes) -> "Scene":
+        """A copy whose render settings have ``changes``."""
+        return replace(self, settings=replace(self.settings, **changes))
+
+
+def _rgb(value) -> tuple[float, float, float]:
+    array = np.broadcast_to(np.asarray(value, dtype=float), (3,))
+    return (float(array[0]), float(array[1]), float(array[2]))
+
+
+def build_material(name: str, spec: schema.MaterialSpec, specs: dict, file, seen=()) -> Material:
+    back = None
+    if spec.back is not None:
+        if spec.back not in specs:
+            raise InputError(file, f"materials.{name}.back", f"unknown material {spec.back!r}")
+        if spec.back in seen or spec.back == name:
+            raise InputError(file, f"materials.{name}.back", "back materials must not refer back")
+        back = build_material(spec.back, specs[spec.back], specs, file, seen + (name,))
+    subsurface = None
+    if spec.subsurface is not None:
+        s = spec.subsurface
+        if s.sigma_s is not None or s.sigma_a is not None:
+            sigma_s = np.broadcast_to(np.asarray(s.sigma_s or 0.0, float), (3,))
+            sigma_a = np.broadcast_to(np.asarray(s.sigma_a or 0.0, float), (3,))
+            sigma_t = sigma_s + sigma_a
+            if np.any(sigma_t <= 0):
+                raise InputError(file, f"materials.{name}.subsurface", "sigma_s + sigma_a must be > 0")
+            subsurface = Subsurface(albedo=tuple(sigma_s / sigma_t), mean_free_path=tuple(1.0 / sigma_t),
+                                    anisotropy=s.anisotropy)
+        else:
+            try:
+                subsurface = Subsurface(albedo=_rgb(s.albedo if s.albedo is not None else 0.8),
+                                        mean_free_path=_rgb(s.mean_free_path if s.mean_free_path is not None else 0.1),
+                                        anisotropy=s.anisotropy)
+            except ValueError as error:
+                raise InputError(file, f"materials.{name}.subsurface", str(error)) from None
+    return Material(ambient=_rgb(spec.ambient), diffuse=_rgb(spec.diffuse), specular=_rgb(spec.specular),
+                    shininess=spec.shininess, emission=_rgb(spec.emission), specular_model=spec.specular_model,
+                    back=back, mirror=_rgb(spec.mirror), transmission=_rgb(spec.transmission), ior=spec.ior,
+                    subsurface=subsurface, name=name)
+
+
+def build_local_light(spec) -> LocalLight:
+    """A directional, point or spot light from its description (colour × intensity by default)."""
+    colour = np.asarray(_rgb(spec.color)) * spec.intensity
+    diffuse = _rgb(spec.diffuse) if spec.diffuse is not None else tuple(colour)
+    specular = _rgb(spec.specular) if spec.specular is not None else tuple(colour)
+    colours = dict(ambient=_rgb(spec.ambient), diffuse=diffuse, specular=specular)
+    if spec.type == "directional":
+        return DirectionalLight(direction=spec.direction, **colours)
+    if spec.type == "point":
+        return PointLight(position=spec.position, attenuation=spec.attenuation, **colours)
+    return SpotLight(position=spec.position, direction=spec.direction, spot_exponent=spec.spot_exponent,
+                     spot_cutoff=spec.spot_cutoff, attenuation=spec.attenuation, **colours)
+
+
+def object_matrix(spec: schema.ObjectSpec) -> np.ndarray:
+    """4×4 object-to-world matrix: scale, then rotate about x, y, z (degrees), then translate."""
+    scale = np.broadcast_to(np.asarray(spec.scale, float), (3,))
+    rx, ry, rz = (math.radians(a) for a in spec.rotate)
+    cx, sx, cy, sy, cz, sz = math.cos(rx), math.sin(rx), math.cos(ry), math.sin(ry), math.cos(rz), math.sin(rz)
+    rotate_x = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    rotate_y = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    rotate_z = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    matrix = np.eye(4)
+    matrix[:3, :3] = rotate_z @ rotate_y @ rotate_x @ np.diag(scale)
+    matrix[:3, 3] = spec.translate
+    return matrix
+
+
+def build_primitive(spec: schema.ObjectSpec) -> TriangleMesh:
+    from ..geometry import primitives
+
+    if spec.primitive == "sphere":
+        options = {k: v for k, v in (("radius", spec.radius), ("segments", spec.segments), ("rings", spec.rings))
+                   if v is not None}
+        return primitives.sphere(**options)
+    if spec.primitive == "plane":
+        options = {}
+        if spec.size is not None:
+            size = np.broadcast_to(np.asarray(spec.size, float), (3,)) if isinstance(spec.size, tuple) else (spec.size,) * 3
+            options["size"] = (float(size[0]), float(size[-1]))
+        if spec.subdivisions is not None:
+            options["subdivisions"] = spec.subdivisions
+        return primitives.plane(**options)
+    if spec.primitive == "box":
+        options = {}
+        if spec.size is not None:
+            options["size"] = tuple(float(c) for c in np.broadcast_to(np.asarray(spec.size, float), (3,)))
+        return primitives.box(**options)
+    options = {"subdivisions": spec.subdivisions} if spec.subdivisions is not None else {}
+    return primitives.teapot(**options)
+
+
+def flat_normals(mesh: TriangleMesh) -> TriangleMesh:
+    """Unshare vertices so every face carries its own geometric normal."""
+    corners = mesh.faces.reshape(-1)
+    positions = mesh.positions[corners]
+    normals = np.repeat(mesh.face_normals, 3, axis=0)
+    uvs = mesh.uvs[corners] if mesh.uvs is not None else None
+    faces = np.arange(len(corners), dtype=np.int32).reshape(-1, 3)
+    return TriangleMesh(positions, faces, normals, uvs, mesh.face_materials, list(mesh.materials), mesh.name)
+
+
+def build_object(index: int, spec: schema.ObjectSpec, materials: dict, base_dir: Path, file) -> SceneObject:
+    field_name = f"objects[{index}]"
+    if spec.mesh is not None:
+        from ..io.meshes import load_mesh
+
+        mesh = load_mesh(base_dir / spec.mesh, strict_materials=True)
+        name = spec.name or Path(spec.mesh).stem
+    else:
+        mesh = build_primitive(spec)
+        name = spec.name or spec.primitive
+    if spec.material is not None:
+        if spec.material not in materials:
+            raise InputError(file, f"{field_name}.material", f"unknown material {spec.material!r}")
+        mesh = TriangleMesh(mesh.positions, mesh.faces, mesh.normals, mesh.uvs, None,
+                            [materials[spec.material]], name)
+    mesh = mesh.without_degenerate_faces()
+    if len(mesh.faces) == 0:
+        raise InputError(file, f"{field_name}.mesh", "mesh has no faces")
+    mesh = mesh.transformed(object_matrix(spec))
+    if mesh.normals is None:
+        mesh.normals = mesh.vertex_normals()
+    smooth = spec.normals == "smooth"
+    if not smooth:
+        mesh = flat_normals(mesh)
+    mesh.name = name
+    return SceneObject(mesh=mesh, smooth=smooth, name=name)
+
+
+def build_scene(spec: schema.SceneSpec, path: Optional[Path] = None) -> Scene:
+    """Build a :class:`Scene` from a validated description; relative paths are resolved from ``path``."""
+    file = str(path) if path is not None else "<scene>"
+    base_dir = Path(path).parent if path is not None else Path.cwd()
+    materials = {name: build_material(name, m, spec.materials, file) for name, m in spec.materials.items()}
+    render = spec.render
+    settings = RenderSettings(
+        integrator=render.integrator, specular=render.specular, convention=render.convention,
+        shading=render.shading, spp=render.spp, global_ambient=_rgb(render.global_ambient),
+        background=_rgb(render.background), local_viewer=render.local_viewer, two_sided=render.two_sided,
+        clamp=render.clamp, separate_specular=render.separate_specular, encoding=render.encoding,
+        max_depth=render.max_depth, seed=render.seed, ao_distance=render.ao_distance)
+    c = spec.camera
+    try:
+        camera = Camera(c.position, c.look_at, c.up, c.fov, c.resolution[0], c.resolution[1])
+    except ValueError as error:
+        raise InputError(file, "camera", str(error)) from None
+    lights, emitters = [], []
+    for index, light in enumerate(spec.lights):
+        if light.type in ("directional", "point", "spot"):
+            lights.append(build_local_light(light))
+        else:
+            from ..emitters import build_emitter
+
+            emitters.append(build_emitter(light, base_dir, file, f"lights[{index}]"))
+    objects = [build_object(i, o, materials, base_dir, file) for i, o in enumerate(spec.objects)]
+    return Scene(camera=camera, settings=settings, lights=lights, emitters=emitters, objects=objects,
+                 materials=materials, path=Path(path) if path is not None else None,
+                 title=spec.title or "", description=spec.description or "")

@@ -1,0 +1,343 @@
+"""The native TOML scene format, validated with pydantic.
+
+This module only describes what a scene file may say; :mod:`inei.scene.build` turns a
+validated description into a :class:`~inei.scene.build.Scene`. Angles are in degrees at
+this boundary. Every table rejects unknown keys.
+
+Example::
+
+    [camera]
+    position = [0, 0, 5]
+    look_at = [0, 0, 0]
+    fov = 40
+    resolution = [512, 512]
+
+    [render]
+    specular = "blinn"
+
+    [materials.red]
+    diffuse = [0.8, 0.1, 0.1]
+    specular = [0.5, 0.5, 0.5]
+    shininess = 32
+
+    [[lights]]
+    type = "point"
+    position = [2, 2, 4]
+    attenuation = "constant"
+
+    [[objects]]
+    primitive = "sphere"
+    material = "red"
+"""
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal, Optional, Union
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+Vector3 = tuple[float, float, float]
+Colour = Union[float, tuple[float, float, float]]
+NonNegativeColour = Colour
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+def _finite(value, name="value"):
+    items = value if isinstance(value, (tuple, list)) else (value,)
+    for item in items:
+        if not math.isfinite(item):
+            raise ValueError(f"{name} must be finite (got {value!r})")
+    return value
+
+
+def _non_negative(value):
+    _finite(value)
+    items = value if isinstance(value, (tuple, list)) else (value,)
+    if any(item < 0 for item in items):
+        raise ValueError(f"must be >= 0 (got {value!r})")
+    return value
+
+
+def _non_zero(value):
+    _finite(value)
+    if all(item == 0 for item in value):
+        raise ValueError("must not have zero length")
+    return value
+
+
+class CameraSpec(Strict):
+    position: Vector3 = (0.0, 0.0, 5.0)
+    look_at: Vector3 = (0.0, 0.0, 0.0)
+    up: Vector3 = (0.0, 1.0, 0.0)
+    fov: float = Field(40.0, gt=0, lt=180, description="vertical field of view, degrees")
+    resolution: tuple[int, int] = (512, 512)
+
+    @field_validator("position", "look_at")
+    @classmethod
+    def _finite_vectors(cls, value):
+        return _finite(value)
+
+    @field_validator("up")
+    @classmethod
+    def _up(cls, value):
+        return _non_zero(value)
+
+    @field_validator("resolution")
+    @classmethod
+    def _resolution(cls, value):
+        if value[0] < 1 or value[1] < 1:
+            raise ValueError(f"must be positive (got {list(value)})")
+        return value
+
+
+class RenderSpec(Strict):
+    integrator: Literal["local", "whitted", "path", "ao"] = "local"
+    specular: Optional[Literal["blinn", "phong"]] = None
+    convention: Literal["lecture", "opengl"] = "lecture"
+    shading: Literal["phong", "gouraud", "flat"] = "phong"
+    spp: int = Field(1, ge=1)
+    global_ambient: NonNegativeColour = 0.0
+    background: NonNegativeColour = 0.0
+    local_viewer: bool = True
+    two_sided: bool = False
+    clamp: Optional[bool] = None
+    separate_specular: bool = False
+    encoding: Literal["auto", "clamp", "srgb"] = "auto"
+    max_depth: int = Field(8, ge=0)
+    seed: int = Field(0, ge=0)
+    ao_distance: float = Field(1.0, gt=0)
+
+    @field_validator("global_ambient", "background")
+    @classmethod
+    def _colours(cls, value):
+        return _non_negative(value)
+
+
+class SubsurfaceSpec(Strict):
+    albedo: Optional[Colour] = None
+    mean_free_path: Optional[Colour] = None
+    sigma_s: Optional[Colour] = None
+    sigma_a: Optional[Colour] = None
+    anisotropy: float = Field(0.0, gt=-1, lt=1)
+
+    @model_validator(mode="after")
+    def _one_parameterisation(self):
+        by_albedo = self.albedo is not None or self.mean_free_path is not None
+        by_sigma = self.sigma_s is not None or self.sigma_a is not None
+        if by_albedo and by_sigma:
+            raise ValueError("give albedo and mean_free_path, or sigma_s and sigma_a, not both")
+        for name in ("albedo", "mean_free_path", "sigma_s", "sigma_a"):
+            value = getattr(self, name)
+            if value is not None:
+                _non_negative(value)
+        if self.albedo is not None:
+            items = self.albedo if isinstance(self.albedo, tuple) else (self.albedo,)
+            if any(a > 1 for a in items):
+                raise ValueError(f"albedo must lie in [0, 1] (got {self.albedo!r})")
+        return self
+
+
+class MaterialSpec(Strict):
+    ambient: NonNegativeColour = 0.2
+    diffuse: NonNegativeColour = 0.8
+    specular: NonNegativeColour = 0.0
+    shininess: float = Field(0.0, ge=0)
+    emission: NonNegativeColour = 0.0
+    specular_model: Optional[Literal["blinn", "phong"]] = None
+    back: Optional[str] = None
+    mirror: NonNegativeColour = 0.0
+    transmission: NonNegativeColour = 0.0
+    ior: float = Field(1.0, gt=0)
+    subsurface: Optional[SubsurfaceSpec] = None
+
+    @field_validator("ambient", "diffuse", "specular", "emission", "mirror", "transmission")
+    @classmethod
+    def _colours(cls, value):
+        return _non_negative(value)
+
+    @field_validator("shininess", "ior")
+    @classmethod
+    def _finite_scalars(cls, value):
+        return _finite(value)
+
+
+Attenuation = Union[Literal["constant", "inverse", "physical"], tuple[float, float, float]]
+
+
+class _LightColours(Strict):
+    ambient: NonNegativeColour = 0.0
+    diffuse: Optional[NonNegativeColour] = None
+    specular: Optional[NonNegativeColour] = None
+    color: NonNegativeColour = 1.0
+    intensity: float = Field(1.0, ge=0)
+
+    @field_validator("ambient", "diffuse", "specular", "color")
+    @classmethod
+    def _colours(cls, value):
+        return _non_negative(value) if value is not None else value
+
+
+def _attenuation(value):
+    if isinstance(value, tuple):
+        _non_negative(value)
+        if not any(value):
+            raise ValueError("coefficients must not all be zero")
+    return value
+
+
+class DirectionalLightSpec(_LightColours):
+    type: Literal["directional"]
+    direction: Vector3 = (0.0, 0.0, -1.0)
+
+    _direction = field_validator("direction")(classmethod(lambda cls, v: _non_zero(v)))
+
+
+class PointLightSpec(_LightColours):
+    type: Literal["point"]
+    position: Vector3 = (0.0, 0.0, 1.0)
+    attenuation: Attenuation = "constant"
+
+    _position = field_validator("position")(classmethod(lambda cls, v: _finite(v)))
+    _att = field_validator("attenuation")(classmethod(lambda cls, v: _attenuation(v)))
+
+
+class SpotLightSpec(PointLightSpec):
+    type: Literal["spot"]
+    direction: Vector3 = (0.0, 0.0, -1.0)
+    spot_exponent: float = Field(0.0, ge=0)
+    spot_cutoff: float = Field(180.0, description="degrees, in [0, 90] or 180 for none")
+
+    _direction = field_validator("direction")(classmethod(lambda cls, v: _non_zero(v)))
+
+    @field_validator("spot_cutoff")
+    @classmethod
+    def _cutoff(cls, value):
+        if not (0 <= value <= 90 or value == 180):
+            raise ValueError(f"must lie in [0, 90] degrees or be 180 (got {value})")
+        return value
+
+
+class _Emitter(Strict):
+    radiance: NonNegativeColour = 1.0
+    intensity: float = Field(1.0, ge=0)
+
+    @field_validator("radiance")
+    @classmethod
+    def _radiance(cls, value):
+        return _non_negative(value)
+
+
+class RectLightSpec(_Emitter):
+    type: Literal["rect"]
+    position: Vector3
+    normal: Vector3 = (0.0, -1.0, 0.0)
+    size: tuple[float, float] = (1.0, 1.0)
+    two_sided: bool = False
+
+    _normal = field_validator("normal")(classmethod(lambda cls, v: _non_zero(v)))
+
+
+class DiskLightSpec(_Emitter):
+    type: Literal["disk"]
+    position: Vector3
+    normal: Vector3 = (0.0, -1.0, 0.0)
+    radius: float = 0.5
+
+    _normal = field_validator("normal")(classmethod(lambda cls, v: _non_zero(v)))
+
+
+class SphereLightSpec(_Emitter):
+    type: Literal["sphere"]
+    position: Vector3
+    radius: float = 0.5
+
+
+class SkyLightSpec(_Emitter):
+    type: Literal["sky"]
+
+
+class GradientSkySpec(Strict):
+    type: Literal["gradient_sky"]
+    zenith: NonNegativeColour = (0.3, 0.5, 1.0)
+    horizon: NonNegativeColour = (1.0, 1.0, 1.0)
+    ground: NonNegativeColour = 0.0
+    up: Vector3 = (0.0, 1.0, 0.0)
+    intensity: float = Field(1.0, ge=0)
+
+    @field_validator("zenith", "horizon", "ground")
+    @classmethod
+    def _colours(cls, value):
+        return _non_negative(value)
+
+
+class SunLightSpec(_Emitter):
+    type: Literal["sun"]
+    direction: Vector3 = (0.0, -1.0, 0.0)
+    angular_diameter: float = Field(0.53, gt=0, lt=180, description="degrees")
+
+    _direction = field_validator("direction")(classmethod(lambda cls, v: _non_zero(v)))
+
+
+class EnvironmentMapSpec(Strict):
+    type: Literal["envmap"]
+    path: str
+    intensity: float = Field(1.0, ge=0)
+    rotation: float = Field(0.0, description="degrees about the up axis")
+
+
+LightSpec = Annotated[
+    Union[DirectionalLightSpec, PointLightSpec, SpotLightSpec, RectLightSpec, DiskLightSpec,
+          SphereLightSpec, SkyLightSpec, GradientSkySpec, SunLightSpec, EnvironmentMapSpec],
+    Field(discriminator="type"),
+]
+
+PRIMITIVES = ("sphere", "plane", "box", "teapot")
+
+
+class ObjectSpec(Strict):
+    mesh: Optional[str] = None
+    primitive: Optional[Literal["sphere", "plane", "box", "teapot"]] = None
+    material: Optional[str] = None
+    translate: Vector3 = (0.0, 0.0, 0.0)
+    rotate: Vector3 = Field((0.0, 0.0, 0.0), description="degrees about x, then y, then z")
+    scale: Union[float, Vector3] = 1.0
+    normals: Literal["smooth", "flat"] = "smooth"
+    radius: Optional[float] = Field(None, gt=0)
+    segments: Optional[int] = Field(None, ge=3)
+    rings: Optional[int] = Field(None, ge=2)
+    size: Optional[Union[float, Vector3]] = None
+    subdivisions: Optional[int] = Field(None, ge=1)
+    name: Optional[str] = None
+
+    @field_validator("translate", "rotate")
+    @classmethod
+    def _vectors(cls, value):
+        return _finite(value)
+
+    @field_validator("scale")
+    @classmethod
+    def _scale(cls, value):
+        _finite(value)
+        items = value if isinstance(value, tuple) else (value,)
+        if any(item == 0 for item in items):
+            raise ValueError(f"must not be zero (got {value!r})")
+        return value
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        if (self.mesh is None) == (self.primitive is None):
+            raise ValueError("give exactly one of 'mesh' (a file) or 'primitive'")
+        return self
+
+
+class SceneSpec(Strict):
+    camera: CameraSpec = CameraSpec()
+    render: RenderSpec = RenderSpec()
+    materials: dict[str, MaterialSpec] = {}
+    lights: list[LightSpec] = []
+    objects: list[ObjectSpec] = []
+    title: Optional[str] = None
+    description: Optional[str] = None
