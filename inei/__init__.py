@@ -2,8 +2,10 @@
 from .lights import ATTENUATION_PRESETS, DirectionalLight, PointLight, SpotLight
 from .materials import Material, Subsurface
 from . import shading
+from .api import load_scene, render
+from .errors import InputError
 
 __version__ = "0.1.0"
 
-__all__ = ["ATTENUATION_PRESETS", "DirectionalLight", "Material", "PointLight", "SpotLight",
-           "Subsurface", "shading", "__version__"]
+__all__ = ["ATTENUATION_PRESETS", "DirectionalLight", "InputError", "Material", "PointLight", "SpotLight",
+           "Subsurface", "load_scene", "render", "shading", "__version__"]

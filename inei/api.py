@@ -1,0 +1,92 @@
+"""The one entry point for scripts, notebooks, the CLI, the gallery and batch jobs.
+
+>>> import inei
+>>> scene = inei.load_scene("examples/sphere_lights.toml")     # doctest: +SKIP
+>>> result = inei.render(scene, spp=4, specular="phong")        # doctest: +SKIP
+>>> result.image.shape, result.save("sphere.png")               # doctest: +SKIP
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Callable, Optional, Union
+
+from .errors import InputError
+from .image import RenderResult
+from .scene.build import RenderSettings, Scene, build_scene
+from .scene.schema import RenderSpec
+
+# Overrides that are render settings, with the values each may take.
+_SETTING_CHOICES = {
+    "specular": ("blinn", "phong"),
+    "convention": ("lecture", "opengl"),
+    "shading": ("phong", "gouraud", "flat"),
+    "integrator": ("local", "whitted", "path", "ao"),
+    "encoding": ("auto", "clamp", "srgb"),
+}
+_POSITIVE_INTEGERS = ("spp", "width", "height")
+
+
+def load_scene(path: Union[str, Path]) -> Scene:
+    """Read, validate and build a TOML scene file."""
+    from .io.scene_file import read_scene_spec
+
+    path = Path(path)
+    return build_scene(read_scene_spec(path), path)
+
+
+def apply_overrides(scene: Scene, **overrides) -> Scene:
+    """A copy of ``scene`` with render overrides (``None`` values are ignored)."""
+    overrides = {k: v for k, v in overrides.items() if v is not None}
+    for name, value in overrides.items():
+        if name in _SETTING_CHOICES and value not in _SETTING_CHOICES[name]:
+            raise InputError(None, name, f"must be one of {', '.join(_SETTING_CHOICES[name])}, got {value!r}")
+        if name in _POSITIVE_INTEGERS and (not isinstance(value, int) or value < 1):
+            raise InputError(None, name, f"must be a positive integer, got {value!r}")
+    camera = scene.camera
+    width, height = overrides.pop("width", camera.width), overrides.pop("height", camera.height)
+    if (width, height) != (camera.width, camera.height):
+        scene = replace(scene, camera=camera.with_resolution(width, height))
+    known = set(RenderSettings.__dataclass_fields__)
+    unknown = set(overrides) - known
+    if unknown:
+        raise InputError(None, sorted(unknown)[0], "unknown render setting")
+    return scene.with_settings(**overrides) if overrides else scene
+
+
+def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: Optional[float] = None,
+           progress: Optional[Callable[[int, Optional[int]], None]] = None, **overrides) -> RenderResult:
+    """Render a scene (or a scene file) with optional overrides of its render settings.
+
+    Parameters
+    ----------
+    scene : Scene or path
+        A built scene, or a TOML scene file.
+    aovs : bool
+        Also return the term buffers (``result.aovs``).
+    time_budget : float, optional
+        Seconds a progressive integrator may take (path, whitted, ao).
+    progress : callable, optional
+        Called as ``progress(done, total)`` while rendering.
+    **overrides
+        Any render setting (``spp``, ``specular``, ``convention``, ``shading``,
+        ``integrator``, ``seed``, ``max_depth`` ...) and ``width`` / ``height``.
+    """
+    if not isinstance(scene, Scene):
+        scene = load_scene(scene)
+    scene = apply_overrides(scene, **overrides)
+    settings = scene.settings
+    started = time.perf_counter()
+    if settings.integrator == "local":
+        from .integrators.local import render_local
+
+        result = render_local(scene, aovs=aovs, progress=progress)
+    else:
+        from .integrators import path, whitted, ao
+
+        integrate = {"path": path.render_path, "whitted": whitted.render_whitted, "ao": ao.render_ao}[settings.integrator]
+        result = integrate(scene, spp=settings.spp, time_budget=time_budget, seed=settings.seed,
+                           progress=progress, aovs=aovs)
+    return RenderResult(image=result.image, aovs=result.aovs, encoding=settings.png_encoding, spp=result.spp,
+                        interrupted=result.interrupted, seconds=time.perf_counter() - started)

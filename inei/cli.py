@@ -1,0 +1,179 @@
+"""The ``inei`` command line: argument parsing and reporting only; the work is in :mod:`inei.api`."""
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+from .errors import InputError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  help="inei (陰影): the classic illumination model, exactly, and a path tracer.")
+stderr = Console(stderr=True)
+PROGRESS_DELAY_SECONDS = 1.0
+OUTPUT_SUFFIXES = (".png", ".exr", ".npy")
+
+
+def fail(error: InputError) -> None:
+    """Report bad input on one line and exit with status 2."""
+    stderr.print(f"inei: {error.line()}", markup=False, highlight=False, soft_wrap=True)
+    raise typer.Exit(2)
+
+
+class DelayedProgress:
+    """A progress bar that appears only once a render has taken longer than about a second."""
+
+    def __init__(self, description: str, pixels: int, delay: float = PROGRESS_DELAY_SECONDS):
+        self.description, self.pixels, self.delay = description, pixels, delay
+        self.done, self.total = 0, None
+        self.started = time.perf_counter()
+        self._lock = threading.Lock()
+        self._progress = None
+        self._task = None
+        self._timer = threading.Timer(delay, self._show)
+        self._timer.daemon = True
+
+    def __enter__(self):
+        self._timer.start()
+        return self
+
+    def _show(self):
+        with self._lock:
+            if self._progress is not None:
+                return
+            self._progress = Progress(TextColumn("{task.description}"), BarColumn(), TaskProgressColumn(),
+                                      TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), TextColumn("ETA"),
+                                      TimeRemainingColumn(), console=stderr, transient=True)
+            self._progress.start()
+            self._task = self._progress.add_task(self.description, total=self.total, completed=self.done, rate="")
+
+    def __call__(self, done, total=None):
+        with self._lock:
+            self.done, self.total = done, total
+            if self._progress is not None:
+                elapsed = max(time.perf_counter() - self.started, 1e-9)
+                rate = f"{done * self.pixels / elapsed / 1e6:.2f} M samples/s" if done else ""
+                self._progress.update(self._task, completed=done, total=total, rate=rate)
+
+    def __exit__(self, *exc):
+        self._timer.cancel()
+        with self._lock:
+            if self._progress is not None:
+                self._progress.stop()
+            self._progress = True  # never show after the end
+
+
+def parse_size(size: Optional[str]) -> tuple[Optional[int], Optional[int]]:
+    if size is None:
+        return None, None
+    try:
+        width, height = (int(part) for part in size.lower().split("x"))
+    except ValueError:
+        raise InputError(None, "--size", f"must look like 640x480, got {size!r}") from None
+    if width < 1 or height < 1:
+        raise InputError(None, "--size", f"must be positive, got {size!r}")
+    return width, height
+
+
+def parse_pixel(pixel: str) -> tuple[int, int]:
+    try:
+        x, y = (int(part) for part in pixel.split(","))
+    except ValueError:
+        raise InputError(None, "--pixel", f"must look like X,Y, got {pixel!r}") from None
+    return x, y
+
+
+SpecularOption = typer.Option(None, help="Highlight model for every material: blinn or phong.")
+ConventionOption = typer.Option(None, help="lecture (the lecture's equation) or opengl (OpenGL 2.1 fixed-function).")
+ShadingOption = typer.Option(None, help="phong (per pixel), gouraud (per vertex) or flat (per face).")
+SizeOption = typer.Option(None, help="Image size WIDTHxHEIGHT, e.g. 640x480.")
+SppOption = typer.Option(None, help="Samples per pixel (antialiasing; path tracer samples).")
+
+
+@app.command()
+def render(
+    scene: Path = typer.Argument(..., help="Scene file (TOML)."),
+    output: Path = typer.Option(..., "-o", "--output", help="Output image: .png, .exr (float, with AOVs) or .npy."),
+    size: Optional[str] = SizeOption,
+    spp: Optional[int] = SppOption,
+    specular: Optional[str] = SpecularOption,
+    convention: Optional[str] = ConventionOption,
+    shading: Optional[str] = ShadingOption,
+    integrator: Optional[str] = typer.Option(None, help="local, whitted, path or ao."),
+    time_budget: Optional[float] = typer.Option(None, "--time", help="Seconds a progressive render may take."),
+    seed: Optional[int] = typer.Option(None, help="Random seed of the path tracer."),
+    max_depth: Optional[int] = typer.Option(None, help="Maximum path depth (whitted, path)."),
+    encoding: Optional[str] = typer.Option(None, help="PNG encoding: clamp (OpenGL-like, no gamma) or srgb."),
+    aov_dir: Optional[Path] = typer.Option(None, help="Also write every term buffer as DIR/NAME.exr."),
+):
+    """Render a scene file to an image."""
+    from . import api
+
+    try:
+        if output.suffix.lower() not in OUTPUT_SUFFIXES:
+            raise InputError(output, "-o", f"the suffix must be one of {', '.join(OUTPUT_SUFFIXES)}")
+        if not output.parent.exists():
+            raise InputError(output, "-o", "the folder does not exist")
+        if time_budget is not None and time_budget <= 0:
+            raise InputError(None, "--time", f"must be > 0, got {time_budget}")
+        width, height = parse_size(size)
+        loaded = api.load_scene(scene)
+        loaded = api.apply_overrides(loaded, width=width, height=height, spp=spp, specular=specular,
+                                     convention=convention, shading=shading, integrator=integrator, seed=seed,
+                                     max_depth=max_depth, encoding=encoding)
+        pixels = loaded.camera.width * loaded.camera.height
+        with DelayedProgress(f"rendering {scene.name}", pixels) as progress:
+            result = api.render(loaded, aovs=aov_dir is not None or output.suffix.lower() == ".exr",
+                                time_budget=time_budget, progress=progress)
+    except InputError as error:
+        fail(error)
+    result.save(output)
+    if aov_dir is not None:
+        result.save_aovs(aov_dir)
+    note = " (interrupted)" if result.interrupted else ""
+    stderr.print(f"wrote {output} ({result.image.shape[1]}x{result.image.shape[0]}, {result.spp} spp, "
+                 f"{result.seconds:.2f} s){note}", markup=False, highlight=False)
+
+
+@app.command()
+def explain(
+    scene: Path = typer.Argument(..., help="Scene file (TOML)."),
+    pixel: str = typer.Option(..., help="Pixel X,Y (column, row from the top)."),
+    size: Optional[str] = SizeOption,
+    spp: Optional[int] = SppOption,
+    specular: Optional[str] = SpecularOption,
+    convention: Optional[str] = ConventionOption,
+    shading: Optional[str] = ShadingOption,
+):
+    """Print the lecture's equation with one pixel's numbers substituted, term by term."""
+    from . import api
+    from .explain import explain_pixel
+
+    try:
+        x, y = parse_pixel(pixel)
+        width, height = parse_size(size)
+        loaded = api.apply_overrides(api.load_scene(scene), width=width, height=height, spp=spp,
+                                     specular=specular, convention=convention, shading=shading)
+        if loaded.settings.integrator != "local":
+            loaded = loaded.with_settings(integrator="local")
+        if not (0 <= x < loaded.camera.width and 0 <= y < loaded.camera.height):
+            raise InputError(scene, "--pixel", f"({x}, {y}) lies outside the "
+                             f"{loaded.camera.width}x{loaded.camera.height} image")
+        explanation = explain_pixel(loaded, x, y)
+    except InputError as error:
+        fail(error)
+    typer.echo(explanation.text())
+
+
+def main():  # pragma: no cover - console entry point
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

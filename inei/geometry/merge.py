@@ -1,0 +1,73 @@
+"""All of a scene's objects as one indexed triangle soup with a global material table."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..materials import Material
+
+
+@dataclass
+class MergedGeometry:
+    """Every object's world-space triangles in one set of arrays.
+
+    Attributes
+    ----------
+    positions : (V, 3) float64
+    normals : (V, 3) float64
+        Unit shading normals per vertex (flat objects carry their face normals).
+    faces : (F, 3) int32
+    face_normals : (F, 3) float64
+        Unit geometric normals (counter-clockwise winding).
+    face_materials : (F,) int32
+        Index into ``materials``.
+    face_objects : (F,) int32
+        Index of the object each face came from.
+    materials : list of Material
+    """
+
+    positions: np.ndarray
+    normals: np.ndarray
+    faces: np.ndarray
+    face_normals: np.ndarray
+    face_materials: np.ndarray
+    face_objects: np.ndarray
+    materials: list
+
+    @property
+    def triangle_count(self) -> int:
+        return len(self.faces)
+
+
+def merge_objects(objects) -> MergedGeometry:
+    """Concatenate the meshes of ``objects`` (each with ``.mesh``), sharing equal materials."""
+    positions, normals, faces, face_normals, face_materials, face_objects = [], [], [], [], [], []
+    materials: list[Material] = []
+    material_index: dict[int, int] = {}
+    vertex_offset = 0
+    for object_index, scene_object in enumerate(objects):
+        mesh = scene_object.mesh
+        local_to_global = []
+        for material in mesh.materials:
+            key = id(material)
+            if key not in material_index:
+                material_index[key] = len(materials)
+                materials.append(material)
+            local_to_global.append(material_index[key])
+        positions.append(mesh.positions)
+        normals.append(mesh.vertex_normals())
+        faces.append(mesh.faces + vertex_offset)
+        face_normals.append(mesh.face_normals)
+        face_materials.append(np.asarray(local_to_global, dtype=np.int32)[mesh.face_materials])
+        face_objects.append(np.full(len(mesh.faces), object_index, dtype=np.int32))
+        vertex_offset += len(mesh.positions)
+    if not objects:
+        empty3 = np.zeros((0, 3))
+        return MergedGeometry(empty3, empty3, np.zeros((0, 3), np.int32), empty3, np.zeros(0, np.int32),
+                              np.zeros(0, np.int32), [Material()])
+    return MergedGeometry(
+        positions=np.concatenate(positions), normals=np.concatenate(normals),
+        faces=np.concatenate(faces).astype(np.int32), face_normals=np.concatenate(face_normals),
+        face_materials=np.concatenate(face_materials), face_objects=np.concatenate(face_objects),
+        materials=materials)

@@ -1,0 +1,222 @@
+"""The local illumination model over an image: visibility, G-buffer, shading, antialiasing.
+
+For every sample of every pixel the nearest triangle is found (once: the G-buffer is
+cached, so re-shading after editing lights or materials costs only the shading), then the
+lecture's equation is evaluated by the fused kernels of :mod:`inei.shading.kernels`.
+
+Shading modes (``settings.shading``):
+
+``"phong"``
+    per sample, with the interpolated vertex normal (Phong shading);
+``"gouraud"``
+    per triangle corner, with the vertex normal, then colours interpolated;
+``"flat"``
+    once per triangle, at its centroid with its geometric normal.
+
+Term buffers (AOVs), each the pixel average over its samples:
+``emission``, ``global_ambient``, ``background`` (the background's share of the pixel),
+and per light k ``light{k}.ambient``, ``light{k}.diffuse``, ``light{k}.specular`` (as they
+enter the sum, i.e. already multiplied by C_spot and d), ``light{k}.spot`` (C_spot) and
+``light{k}.attenuation`` (d); plus ``normal``, ``depth`` (distance along the view axis,
+inf where nothing is hit) and ``position``. The colour buffers add up to the unclamped
+beauty image.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+from typing import Callable, Optional
+
+import numpy as np
+
+from ..camera import stratified_offsets
+from ..geometry.merge import MergedGeometry, merge_objects
+from ..geometry.visibility import primary_hits
+from ..shading import kernels
+from ..shading.reference import terms as reference_terms
+from .result import IntegratorResult
+
+SHADING_MODES = ("phong", "gouraud", "flat")
+
+
+@dataclass
+class GBuffer:
+    """The covered samples of an (S, H, W) sample grid, compacted.
+
+    ``sample_index`` are flat indices into the grid; every other array has one row per
+    covered sample. ``barycentric`` is (w, u, v) of the hit in its triangle.
+    """
+
+    shape: tuple[int, int, int]
+    sample_index: np.ndarray
+    face_ids: np.ndarray
+    barycentric: np.ndarray
+    hit_points: np.ndarray
+    ray_directions: np.ndarray
+
+    @property
+    def covered_count(self) -> int:
+        return len(self.sample_index)
+
+
+def build_gbuffer(geometry: MergedGeometry, camera, spp: int) -> GBuffer:
+    """Primary visibility for ``spp`` stratified samples per pixel."""
+    offsets = stratified_offsets(spp)
+    shape = (len(offsets), camera.height, camera.width)
+    if geometry.triangle_count == 0:
+        empty = np.zeros((0, 3))
+        return GBuffer(shape, np.zeros(0, np.int64), np.zeros(0, np.int32), empty, empty, empty)
+    hits = primary_hits(geometry.positions, geometry.faces, camera, offsets)
+    face_grid = hits.face_id.reshape(-1)
+    sample_index = np.flatnonzero(face_grid >= 0)
+    face_ids = face_grid[sample_index]
+    u = hits.u.reshape(-1)[sample_index].astype(np.float64)
+    v = hits.v.reshape(-1)[sample_index].astype(np.float64)
+    barycentric = np.stack([1.0 - u - v, u, v], axis=1)
+    corners = geometry.positions[geometry.faces[face_ids]]            # (M, 3 corners, 3)
+    hit_points = np.einsum("mk,mkc->mc", barycentric, corners)
+    directions = camera.ray_directions(offsets).reshape(-1, 3)[sample_index]
+    return GBuffer(shape, sample_index, face_ids.astype(np.int32), barycentric, hit_points, directions)
+
+
+@dataclass
+class ShadingInputs:
+    """Where and with what each shading evaluation happens (points, normals, materials)."""
+
+    points: np.ndarray
+    normals: np.ndarray
+    material_ids: np.ndarray
+    back_facing: np.ndarray
+
+
+def shading_inputs(geometry: MergedGeometry, gbuffer: GBuffer, mode: str, eye) -> ShadingInputs:
+    """The evaluations a shading mode needs: per sample (phong, flat) or per corner (gouraud)."""
+    faces = gbuffer.face_ids
+    if mode == "phong":
+        corner_normals = geometry.normals[geometry.faces[faces]]
+        normals = np.einsum("mk,mkc->mc", gbuffer.barycentric, corner_normals)
+        back = np.einsum("mc,mc->m", geometry.face_normals[faces], gbuffer.ray_directions) > 0
+        return ShadingInputs(gbuffer.hit_points, normals, geometry.face_materials[faces], back)
+    if mode == "flat":
+        centroids = geometry.positions[geometry.faces].mean(axis=1)
+        to_eye = np.asarray(eye) - centroids
+        back = np.einsum("fc,fc->f", geometry.face_normals, to_eye) < 0
+        return ShadingInputs(centroids, geometry.face_normals, geometry.face_materials, back)
+    if mode == "gouraud":
+        corner_points = geometry.positions[geometry.faces].reshape(-1, 3)
+        corner_normals = geometry.normals[geometry.faces].reshape(-1, 3)
+        centroids = geometry.positions[geometry.faces].mean(axis=1)
+        back = np.einsum("fc,fc->f", geometry.face_normals, np.asarray(eye) - centroids) < 0
+        return ShadingInputs(corner_points, corner_normals, np.repeat(geometry.face_materials, 3),
+                             np.repeat(back, 3))
+    raise ValueError(f"shading must be one of {SHADING_MODES}, got {mode!r}")
+
+
+def gather(values: np.ndarray, geometry: MergedGeometry, gbuffer: GBuffer, mode: str) -> np.ndarray:
+    """Per-evaluation values -> per covered sample (interpolating corners for Gouraud)."""
+    if mode == "phong":
+        return values
+    if mode == "flat":
+        return values[gbuffer.face_ids]
+    corners = values.reshape((geometry.triangle_count, 3) + values.shape[1:])[gbuffer.face_ids]
+    if values.ndim == 1:
+        return np.einsum("mk,mk->m", gbuffer.barycentric, corners)
+    return np.einsum("mk,mkc->mc", gbuffer.barycentric, corners)
+
+
+def resolve(samples: np.ndarray, gbuffer: GBuffer, fill) -> np.ndarray:
+    """Average covered-sample values into pixels; uncovered samples count as ``fill``."""
+    s, h, w = gbuffer.shape
+    channels = samples.shape[1:]
+    grid = np.empty((s * h * w,) + channels, dtype=np.float64)
+    grid[...] = fill
+    grid[gbuffer.sample_index] = samples
+    return grid.reshape((s, h, w) + channels).mean(axis=0).astype(np.float32)
+
+
+class LocalRenderer:
+    """Renders a scene with the local model, caching visibility for fast re-shading.
+
+    >>> renderer = LocalRenderer(scene)                  # doctest: +SKIP
+    >>> first = renderer.render()
+    >>> warmer = renderer.render(lights=[...])           # only the shading runs again
+    """
+
+    def __init__(self, scene):
+        self.scene = scene
+        self.geometry = merge_objects(scene.objects)
+        self.gbuffer = build_gbuffer(self.geometry, scene.camera, scene.settings.spp)
+        self._inputs: dict[str, ShadingInputs] = {}
+
+    def inputs(self, mode: str) -> ShadingInputs:
+        if mode not in self._inputs:
+            self._inputs[mode] = shading_inputs(self.geometry, self.gbuffer, mode, self.scene.camera.position)
+        return self._inputs[mode]
+
+    def shading_settings(self, settings) -> kernels.ShadingSettings:
+        return kernels.ShadingSettings(
+            specular=settings.specular, convention=settings.convention, local_viewer=settings.local_viewer,
+            viewer_direction=tuple(self.scene.camera.basis()[2]), global_ambient=settings.global_ambient,
+            two_sided=settings.two_sided, clamp=settings.clamp, separate_specular=settings.separate_specular)
+
+    def render(self, *, lights=None, materials=None, settings=None, aovs: bool = False) -> IntegratorResult:
+        """Shade the cached G-buffer; ``lights``, ``materials`` (list, same order as
+        ``self.geometry.materials``) and ``settings`` replace the scene's for this call."""
+        settings = settings or self.scene.settings
+        if settings.spp != self.scene.settings.spp:
+            raise ValueError("spp changes visibility: build a new LocalRenderer")
+        lights = self.scene.lights if lights is None else lights
+        materials = self.geometry.materials if materials is None else materials
+        mode = settings.shading
+        inputs = self.inputs(mode)
+        eye = np.asarray(self.scene.camera.position)
+        light_table = kernels.LightTable.from_lights(lights)
+        material_table = kernels.MaterialTable.from_materials(materials)
+        shading = self.shading_settings(settings)
+        background = np.asarray(settings.background, dtype=np.float64)
+        if not aovs:
+            colours = kernels.shade_points(inputs.points, inputs.normals, inputs.material_ids, inputs.back_facing,
+                                           eye, light_table, material_table, shading)
+            image = resolve(gather(colours, self.geometry, self.gbuffer, mode), self.gbuffer, background)
+            return IntegratorResult(image=image, aovs={}, spp=settings.spp, interrupted=False)
+        buffers = kernels.shade_points_with_aovs(inputs.points, inputs.normals, inputs.material_ids,
+                                                 inputs.back_facing, eye, light_table, material_table, shading)
+        image = resolve(gather(buffers.beauty, self.geometry, self.gbuffer, mode), self.gbuffer, background)
+        term = lambda values: resolve(gather(values, self.geometry, self.gbuffer, mode), self.gbuffer, 0.0)  # noqa: E731
+        result = {"emission": term(buffers.emission), "global_ambient": term(buffers.global_ambient)}
+        coverage = resolve(np.ones(self.gbuffer.covered_count), self.gbuffer, 0.0)
+        result["background"] = ((1.0 - coverage)[..., None] * background).astype(np.float32)
+        for k in range(len(lights)):
+            result[f"light{k}.ambient"] = term(buffers.ambient[k])
+            result[f"light{k}.diffuse"] = term(buffers.diffuse[k])
+            result[f"light{k}.specular"] = term(buffers.specular[k])
+            result[f"light{k}.spot"] = term(buffers.spot[k])
+            result[f"light{k}.attenuation"] = term(buffers.attenuation[k])
+        result.update(self.geometry_aovs())
+        return IntegratorResult(image=image, aovs=result, spp=settings.spp, interrupted=False)
+
+    def geometry_aovs(self) -> dict:
+        """normal, depth and position buffers (pixel averages over covered samples)."""
+        gbuffer, geometry = self.gbuffer, self.geometry
+        inputs = self.inputs("phong")
+        normals = inputs.normals / np.maximum(np.linalg.norm(inputs.normals, axis=1, keepdims=True), 1e-30)
+        coverage = resolve(np.ones(gbuffer.covered_count), gbuffer, 0.0)
+        backward = self.scene.camera.basis()[2]
+        depth = (np.asarray(self.scene.camera.position) - gbuffer.hit_points) @ backward
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean = lambda values: resolve(values, gbuffer, 0.0) / (coverage if values.ndim == 1 else coverage[..., None])  # noqa: E731
+            depth_image = np.where(coverage > 0, mean(depth), np.inf).astype(np.float32)
+            normal_image = np.nan_to_num(mean(normals)).astype(np.float32)
+            position_image = np.nan_to_num(mean(gbuffer.hit_points)).astype(np.float32)
+        return {"normal": normal_image, "depth": depth_image, "position": position_image}
+
+
+def render_local(scene, *, aovs: bool = False, progress: Optional[Callable] = None) -> IntegratorResult:
+    """Render ``scene`` with the local model (see :class:`LocalRenderer`)."""
+    renderer = LocalRenderer(scene)
+    if progress is not None:
+        progress(0, 1)
+    result = renderer.render(aovs=aovs)
+    if progress is not None:
+        progress(1, 1)
+    return result
