@@ -147,14 +147,16 @@ def build_primitive(spec: schema.ObjectSpec) -> TriangleMesh:
     if spec.primitive == "plane":
         options = {}
         if spec.size is not None:
-            size = np.broadcast_to(np.asarray(spec.size, float), (3,)) if isinstance(spec.size, tuple) else (spec.size,) * 3
-            options["size"] = (float(size[0]), float(size[-1]))
+            size = spec.size if isinstance(spec.size, tuple) else (spec.size, spec.size)
+            options["size"] = (float(size[0]), float(size[-1]))  # (x, z); a 3-vector's y is ignored
         if spec.subdivisions is not None:
             options["subdivisions"] = spec.subdivisions
         return primitives.plane(**options)
     if spec.primitive == "box":
         options = {}
         if spec.size is not None:
+            if isinstance(spec.size, tuple) and len(spec.size) != 3:
+                raise ValueError("a box size needs 3 components")
             options["size"] = tuple(float(c) for c in np.broadcast_to(np.asarray(spec.size, float), (3,)))
         return primitives.box(**options)
     options = {"subdivisions": spec.subdivisions} if spec.subdivisions is not None else {}

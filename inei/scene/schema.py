@@ -308,7 +308,8 @@ class ObjectSpec(Strict):
     radius: Optional[float] = Field(None, gt=0)
     segments: Optional[int] = Field(None, ge=3)
     rings: Optional[int] = Field(None, ge=2)
-    size: Optional[Union[float, Vector3]] = None
+    size: Optional[Union[float, tuple[float, float], Vector3]] = Field(
+        None, description="box: (x, y, z); plane: (x, z) or a scalar")
     subdivisions: Optional[int] = Field(None, ge=1)
     name: Optional[str] = None
 
