@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Set up everything inei and its tests need on a fresh Debian machine (run as root, or with sudo).
+#   Debian packages: Mesa (OSMesa + EGL, the OpenGL oracle and benchmark peer), LLVM 19 (Mitsuba 3's
+#   llvm_ad_rgb variant), Chromium (the gallery's browser test).
+#   Python packages: inei itself (editable) with its test extras.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+APT_PACKAGES=(libosmesa6 libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libllvm19 chromium chromium-driver fonts-dejavu-core)
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+if command -v apt-get >/dev/null 2>&1; then
+    missing=()
+    for package in "${APT_PACKAGES[@]}"; do
+        dpkg -s "$package" >/dev/null 2>&1 || missing+=("$package")
+    done
+    if [ "${#missing[@]}" -gt 0 ]; then
+        $SUDO apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+    fi
+else
+    echo "setup: apt-get not found; install these yourself: ${APT_PACKAGES[*]}" >&2
+fi
+
+python3 -m pip install -q --disable-pip-version-check -e '.[test]'
+echo "setup: done"
