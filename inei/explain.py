@@ -105,13 +105,13 @@ def explain_pixel(scene, x: int, y: int, renderer: LocalRenderer | None = None) 
     if not (0 <= x < camera.width and 0 <= y < camera.height):
         raise ValueError(f"pixel ({x}, {y}) lies outside the {camera.width}x{camera.height} image")
     renderer = renderer or LocalRenderer(scene)
-    gbuffer, geometry = renderer.gbuffer, renderer.geometry
+    visibility, geometry = renderer.visibility, renderer.geometry
     mode = settings.shading
     inputs = renderer.inputs(mode)
-    samples, height, width = gbuffer.shape
+    samples, height, width = visibility.shape
     sample_weight = 1.0 / samples
     pixel_samples = np.arange(samples) * height * width + y * width + x
-    covered = {int(index): position for position, index in enumerate(gbuffer.sample_index)}
+    covered = {int(index): position for position, index in enumerate(visibility.sample_index)}
 
     material_names = [m.name or f"material {i}" for i, m in enumerate(geometry.materials)]
     specular_of = lambda material: settings.specular or material.specular_model or "blinn"  # noqa: E731
@@ -137,7 +137,7 @@ def explain_pixel(scene, x: int, y: int, renderer: LocalRenderer | None = None) 
             explanation.background_weight += sample_weight
             continue
         m = covered[int(flat_index)]
-        face = int(gbuffer.face_ids[m])
+        face = int(visibility.face_ids[m])
         if mode == "phong":
             evaluate(m, f"sample {s} on triangle {face}", sample_weight)
         elif mode == "flat":
@@ -145,7 +145,7 @@ def explain_pixel(scene, x: int, y: int, renderer: LocalRenderer | None = None) 
         else:
             for corner in range(3):
                 evaluate(3 * face + corner, f"sample {s}: triangle {face} corner {corner}",
-                         sample_weight * float(gbuffer.barycentric[m, corner]))
+                         sample_weight * float(visibility.barycentric[m, corner]))
 
     explanation.rendered = renderer.render().image[y, x].astype(np.float64)
     return explanation

@@ -33,14 +33,13 @@ from ..camera import stratified_offsets
 from ..geometry.merge import MergedGeometry, merge_objects
 from ..geometry.visibility import primary_hits
 from ..shading import kernels
-from ..shading.reference import terms as reference_terms
 from .result import IntegratorResult
 
 SHADING_MODES = ("phong", "gouraud", "flat")
 
 
 @dataclass
-class GBuffer:
+class Visibility:
     """The covered samples of an (S, H, W) sample grid, compacted.
 
     ``sample_index`` are flat indices into the grid; every other array has one row per
@@ -59,13 +58,13 @@ class GBuffer:
         return len(self.sample_index)
 
 
-def build_gbuffer(geometry: MergedGeometry, camera, spp: int) -> GBuffer:
+def primary_visibility(geometry: MergedGeometry, camera, spp: int) -> Visibility:
     """Primary visibility for ``spp`` stratified samples per pixel."""
     offsets = stratified_offsets(spp)
     shape = (len(offsets), camera.height, camera.width)
     if geometry.triangle_count == 0:
         empty = np.zeros((0, 3))
-        return GBuffer(shape, np.zeros(0, np.int64), np.zeros(0, np.int32), empty, empty, empty)
+        return Visibility(shape, np.zeros(0, np.int64), np.zeros(0, np.int32), empty, empty, empty)
     hits = primary_hits(geometry.positions, geometry.faces, camera, offsets)
     face_grid = hits.face_id.reshape(-1)
     sample_index = np.flatnonzero(face_grid >= 0)
@@ -76,61 +75,51 @@ def build_gbuffer(geometry: MergedGeometry, camera, spp: int) -> GBuffer:
     corners = geometry.positions[geometry.faces[face_ids]]            # (M, 3 corners, 3)
     hit_points = np.einsum("mk,mkc->mc", barycentric, corners)
     directions = camera.ray_directions(offsets).reshape(-1, 3)[sample_index]
-    return GBuffer(shape, sample_index, face_ids.astype(np.int32), barycentric, hit_points, directions)
+    return Visibility(shape, sample_index, face_ids.astype(np.int32), barycentric, hit_points, directions)
 
 
-@dataclass
-class ShadingInputs:
-    """Where and with what each shading evaluation happens (points, normals, materials)."""
-
-    points: np.ndarray
-    normals: np.ndarray
-    material_ids: np.ndarray
-    back_facing: np.ndarray
-
-
-def shading_inputs(geometry: MergedGeometry, gbuffer: GBuffer, mode: str, eye) -> ShadingInputs:
+def shading_inputs(geometry: MergedGeometry, visibility: Visibility, mode: str, eye) -> kernels.GBuffer:
     """The evaluations a shading mode needs: per sample (phong, flat) or per corner (gouraud)."""
-    faces = gbuffer.face_ids
+    faces = visibility.face_ids
     if mode == "phong":
         corner_normals = geometry.normals[geometry.faces[faces]]
-        normals = np.einsum("mk,mkc->mc", gbuffer.barycentric, corner_normals)
-        back = np.einsum("mc,mc->m", geometry.face_normals[faces], gbuffer.ray_directions) > 0
-        return ShadingInputs(gbuffer.hit_points, normals, geometry.face_materials[faces], back)
+        normals = np.einsum("mk,mkc->mc", visibility.barycentric, corner_normals)
+        back = np.einsum("mc,mc->m", geometry.face_normals[faces], visibility.ray_directions) > 0
+        return kernels.GBuffer(visibility.hit_points, normals, geometry.face_materials[faces], back)
     if mode == "flat":
         centroids = geometry.positions[geometry.faces].mean(axis=1)
         to_eye = np.asarray(eye) - centroids
         back = np.einsum("fc,fc->f", geometry.face_normals, to_eye) < 0
-        return ShadingInputs(centroids, geometry.face_normals, geometry.face_materials, back)
+        return kernels.GBuffer(centroids, geometry.face_normals, geometry.face_materials, back)
     if mode == "gouraud":
         corner_points = geometry.positions[geometry.faces].reshape(-1, 3)
         corner_normals = geometry.normals[geometry.faces].reshape(-1, 3)
         centroids = geometry.positions[geometry.faces].mean(axis=1)
         back = np.einsum("fc,fc->f", geometry.face_normals, np.asarray(eye) - centroids) < 0
-        return ShadingInputs(corner_points, corner_normals, np.repeat(geometry.face_materials, 3),
+        return kernels.GBuffer(corner_points, corner_normals, np.repeat(geometry.face_materials, 3),
                              np.repeat(back, 3))
     raise ValueError(f"shading must be one of {SHADING_MODES}, got {mode!r}")
 
 
-def gather(values: np.ndarray, geometry: MergedGeometry, gbuffer: GBuffer, mode: str) -> np.ndarray:
+def gather(values: np.ndarray, geometry: MergedGeometry, visibility: Visibility, mode: str) -> np.ndarray:
     """Per-evaluation values -> per covered sample (interpolating corners for Gouraud)."""
     if mode == "phong":
         return values
     if mode == "flat":
-        return values[gbuffer.face_ids]
-    corners = values.reshape((geometry.triangle_count, 3) + values.shape[1:])[gbuffer.face_ids]
+        return values[visibility.face_ids]
+    corners = values.reshape((geometry.triangle_count, 3) + values.shape[1:])[visibility.face_ids]
     if values.ndim == 1:
-        return np.einsum("mk,mk->m", gbuffer.barycentric, corners)
-    return np.einsum("mk,mkc->mc", gbuffer.barycentric, corners)
+        return np.einsum("mk,mk->m", visibility.barycentric, corners)
+    return np.einsum("mk,mkc->mc", visibility.barycentric, corners)
 
 
-def resolve(samples: np.ndarray, gbuffer: GBuffer, fill) -> np.ndarray:
+def resolve(samples: np.ndarray, visibility: Visibility, fill) -> np.ndarray:
     """Average covered-sample values into pixels; uncovered samples count as ``fill``."""
-    s, h, w = gbuffer.shape
+    s, h, w = visibility.shape
     channels = samples.shape[1:]
     grid = np.empty((s * h * w,) + channels, dtype=np.float64)
     grid[...] = fill
-    grid[gbuffer.sample_index] = samples
+    grid[visibility.sample_index] = samples
     return grid.reshape((s, h, w) + channels).mean(axis=0).astype(np.float32)
 
 
@@ -145,12 +134,12 @@ class LocalRenderer:
     def __init__(self, scene):
         self.scene = scene
         self.geometry = merge_objects(scene.objects)
-        self.gbuffer = build_gbuffer(self.geometry, scene.camera, scene.settings.spp)
-        self._inputs: dict[str, ShadingInputs] = {}
+        self.visibility = primary_visibility(self.geometry, scene.camera, scene.settings.spp)
+        self._inputs: dict[str, kernels.GBuffer] = {}
 
-    def inputs(self, mode: str) -> ShadingInputs:
+    def inputs(self, mode: str) -> kernels.GBuffer:
         if mode not in self._inputs:
-            self._inputs[mode] = shading_inputs(self.geometry, self.gbuffer, mode, self.scene.camera.position)
+            self._inputs[mode] = shading_inputs(self.geometry, self.visibility, mode, self.scene.camera.position)
         return self._inputs[mode]
 
     def shading_settings(self, settings) -> kernels.ShadingSettings:
@@ -175,16 +164,15 @@ class LocalRenderer:
         shading = self.shading_settings(settings)
         background = np.asarray(settings.background, dtype=np.float64)
         if not aovs:
-            colours = kernels.shade_points(inputs.points, inputs.normals, inputs.material_ids, inputs.back_facing,
-                                           eye, light_table, material_table, shading)
-            image = resolve(gather(colours, self.geometry, self.gbuffer, mode), self.gbuffer, background)
+            colours = kernels.shade_gbuffer(inputs, eye, light_table, material_table, shading)
+            image = resolve(gather(colours, self.geometry, self.visibility, mode), self.visibility, background)
             return IntegratorResult(image=image, aovs={}, spp=settings.spp, interrupted=False)
         buffers = kernels.shade_points_with_aovs(inputs.points, inputs.normals, inputs.material_ids,
                                                  inputs.back_facing, eye, light_table, material_table, shading)
-        image = resolve(gather(buffers.beauty, self.geometry, self.gbuffer, mode), self.gbuffer, background)
-        term = lambda values: resolve(gather(values, self.geometry, self.gbuffer, mode), self.gbuffer, 0.0)  # noqa: E731
+        image = resolve(gather(buffers.beauty, self.geometry, self.visibility, mode), self.visibility, background)
+        term = lambda values: resolve(gather(values, self.geometry, self.visibility, mode), self.visibility, 0.0)  # noqa: E731
         result = {"emission": term(buffers.emission), "global_ambient": term(buffers.global_ambient)}
-        coverage = resolve(np.ones(self.gbuffer.covered_count), self.gbuffer, 0.0)
+        coverage = resolve(np.ones(self.visibility.covered_count), self.visibility, 0.0)
         result["background"] = ((1.0 - coverage)[..., None] * background).astype(np.float32)
         for k in range(len(lights)):
             result[f"light{k}.ambient"] = term(buffers.ambient[k])
@@ -197,17 +185,17 @@ class LocalRenderer:
 
     def geometry_aovs(self) -> dict:
         """normal, depth and position buffers (pixel averages over covered samples)."""
-        gbuffer, geometry = self.gbuffer, self.geometry
+        visibility, geometry = self.visibility, self.geometry
         inputs = self.inputs("phong")
         normals = inputs.normals / np.maximum(np.linalg.norm(inputs.normals, axis=1, keepdims=True), 1e-30)
-        coverage = resolve(np.ones(gbuffer.covered_count), gbuffer, 0.0)
+        coverage = resolve(np.ones(visibility.covered_count), visibility, 0.0)
         backward = self.scene.camera.basis()[2]
-        depth = (np.asarray(self.scene.camera.position) - gbuffer.hit_points) @ backward
+        depth = (np.asarray(self.scene.camera.position) - visibility.hit_points) @ backward
         with np.errstate(invalid="ignore", divide="ignore"):
-            mean = lambda values: resolve(values, gbuffer, 0.0) / (coverage if values.ndim == 1 else coverage[..., None])  # noqa: E731
+            mean = lambda values: resolve(values, visibility, 0.0) / (coverage if values.ndim == 1 else coverage[..., None])  # noqa: E731
             depth_image = np.where(coverage > 0, mean(depth), np.inf).astype(np.float32)
             normal_image = np.nan_to_num(mean(normals)).astype(np.float32)
-            position_image = np.nan_to_num(mean(gbuffer.hit_points)).astype(np.float32)
+            position_image = np.nan_to_num(mean(visibility.hit_points)).astype(np.float32)
         return {"normal": normal_image, "depth": depth_image, "position": position_image}
 
 

@@ -1,0 +1,152 @@
+"""Bad input: one line naming the file, the field and the problem; exit 2; no traceback; no output."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from inei.cli import app
+
+from conftest import ASSETS
+
+GOOD = """
+[camera]
+resolution = [16, 16]
+
+[materials.m]
+diffuse = 0.5
+
+[[lights]]
+type = "point"
+position = [1, 1, 3]
+
+[[objects]]
+primitive = "sphere"
+material = "m"
+"""
+
+CASES = {
+    "toml syntax": ("[camera\nresolution = [16, 16]", "toml"),
+    "unknown key": (GOOD.replace("[camera]", "[camera]\nzoom = 2"), "camera.zoom: unknown key"),
+    "unknown table": (GOOD + "\n[extras]\nx = 1\n", "extras: unknown key"),
+    "wrong type": (GOOD.replace("resolution = [16, 16]", 'resolution = "big"'), "camera.resolution"),
+    "negative shininess": (GOOD.replace("diffuse = 0.5", "diffuse = 0.5\nshininess = -3"), "materials.m.shininess"),
+    "negative resolution": (GOOD.replace("[16, 16]", "[-16, 16]"), "camera.resolution"),
+    "negative attenuation": (GOOD.replace("position = [1, 1, 3]", "position = [1, 1, 3]\nattenuation = [1, -1, 0]"),
+                             "lights[0].attenuation"),
+    "zero attenuation": (GOOD.replace("position = [1, 1, 3]", "position = [1, 1, 3]\nattenuation = [0, 0, 0]"),
+                         "lights[0].attenuation"),
+    "unknown preset": (GOOD.replace("position = [1, 1, 3]", 'position = [1, 1, 3]\nattenuation = "cubic"'),
+                       "lights[0].attenuation"),
+    "zero direction": (GOOD.replace('type = "point"\nposition = [1, 1, 3]', 'type = "directional"\ndirection = [0, 0, 0]'),
+                       "lights[0].direction: must not have zero length"),
+    "nan in a vector": (GOOD.replace("position = [1, 1, 3]", "position = [1, nan, 3]"), "lights[0].position: "),
+    "inf in a vector": (GOOD.replace("[camera]", "[camera]\nposition = [0, 0, inf]"), "camera.position"),
+    "spot cutoff": (GOOD.replace('type = "point"', 'type = "spot"\nspot_cutoff = 120'), "lights[0].spot_cutoff"),
+    "unknown material": (GOOD.replace('material = "m"', 'material = "nope"'), "objects[0].material: unknown material"),
+    "missing mesh": (GOOD.replace('primitive = "sphere"', 'mesh = "does-not-exist.obj"'), "mesh: file not found"),
+    "no mesh source": (GOOD.replace('primitive = "sphere"\n', ''), "objects[0]"),
+    "unknown light type": (GOOD.replace('type = "point"', 'type = "laser"'), "lights[0]"),
+}
+
+
+def run_cli(args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def assert_one_line_error(result, *fragments):
+    assert result.exit_code == 2, result.output
+    text = result.stderr.strip() if hasattr(result, "stderr") else result.output.strip()
+    assert "\n" not in text, text
+    assert "Traceback" not in text
+    for fragment in fragments:
+        assert fragment in text, text
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_bad_scene_files(tmp_path, case):
+    text, fragment = CASES[case]
+    scene = tmp_path / "scene.toml"
+    scene.write_text(text)
+    output = tmp_path / "out.png"
+    result = run_cli(["render", scene, "-o", output])
+    assert_one_line_error(result, str(scene), fragment)
+    assert not output.exists()
+    assert list(tmp_path.iterdir()) == [scene]  # nothing half-written either
+
+
+def write_mesh_scene(tmp_path, mesh_name, mesh_text):
+    (tmp_path / mesh_name).write_text(mesh_text)
+    scene = tmp_path / "scene.toml"
+    scene.write_text(GOOD.replace('primitive = "sphere"\nmaterial = "m"', f'mesh = "{mesh_name}"'))
+    return scene
+
+
+@pytest.mark.parametrize("name, text, fragment", [
+    ("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "zero.obj"),
+    ("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "range.obj"),
+    ("nofaces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no faces"),
+    ("degenerate.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n", "no faces"),
+    ("garbage.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1 2\n", "garbage.ply"),
+    ("points.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                   "end_header\n0 0 0\n1 0 0\n0 1 0\n", "no faces"),
+])
+def test_bad_meshes(tmp_path, name, text, fragment):
+    scene = write_mesh_scene(tmp_path, name, text)
+    output = tmp_path / "out.png"
+    assert_one_line_error(run_cli(["render", scene, "-o", output]), fragment)
+    assert not output.exists()
+
+
+def test_missing_mtl_file_is_an_error(tmp_path):
+    scene = write_mesh_scene(tmp_path, "tri.obj", "mtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n")
+    assert_one_line_error(run_cli(["render", scene, "-o", tmp_path / "out.png"]), "missing.mtl")
+
+
+@pytest.mark.parametrize("asset, fragment", [
+    ("tinyobjloader/models/issue-140-zero-face-idx.obj", "issue-140-zero-face-idx.obj"),
+    ("tinyobjloader/models/invalid-relative-vertex-index.obj", "invalid-relative-vertex-index.obj"),
+    ("trimesh/models/empty.obj", "empty.obj"),
+    ("trimesh/models/empty.ply", "empty.ply"),
+    ("assimp/test/models/PLY/issue623.ply", "no faces"),
+])
+def test_peer_edge_cases_through_the_cli(tmp_path, asset, fragment):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(GOOD.replace('primitive = "sphere"\nmaterial = "m"', f'mesh = "{(ASSETS / asset).as_posix()}"'))
+    assert_one_line_error(run_cli(["render", scene, "-o", tmp_path / "out.png"]), fragment)
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["--spp", "0"], "spp"),
+    (["--size", "10by10"], "--size"),
+    (["--specular", "cook-torrance"], "specular"),
+    (["--convention", "directx"], "convention"),
+    (["--shading", "toon"], "shading"),
+])
+def test_bad_overrides(tmp_path, args, fragment):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(GOOD)
+    output = tmp_path / "out.png"
+    assert_one_line_error(run_cli(["render", scene, "-o", output, *args]), fragment)
+    assert not output.exists()
+
+
+def test_bad_output_suffix(tmp_path):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(GOOD)
+    assert_one_line_error(run_cli(["render", scene, "-o", tmp_path / "out.gif"]), "-o")
+
+
+def test_missing_scene_file(tmp_path):
+    assert_one_line_error(run_cli(["render", tmp_path / "nope.toml", "-o", tmp_path / "o.png"]), "file not found")
+
+
+def test_real_process_exit_status_and_stderr(tmp_path):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(CASES["nan in a vector"][0])
+    process = subprocess.run([sys.executable, "-m", "inei", "render", str(scene), "-o", str(tmp_path / "o.png")],
+                             capture_output=True, text=True)
+    assert process.returncode == 2
+    assert process.stderr.count("\n") == 1 and "Traceback" not in process.stderr
+    assert process.stderr.startswith(f"inei: {scene}: lights[0].position")
