@@ -21,7 +21,8 @@ Two conventions are implemented:
 ``"opengl"``
     The OpenGL 2.1 fixed-function equation (spec §2.14.1): the attenuation also scales the
     per-light ambient, c = e + a_cm a_cs + Σ_k d^k C_spot^k (I_amb^k + I_diff^k + f^k I_spec^k)
-    where f^k = 1 if N·L > 0 else 0; the result is clamped to [0, 1] unless ``clamp=False``;
+    where f^k = 1 if N·L > 0 else 0, and C_spot = 1 for a spot cutoff of 180° (the spot
+    exponent only acts inside a cone); the result is clamped to [0, 1] unless ``clamp=False``;
     with ``separate_specular`` the result is clamp(clamp(primary) + clamp(secondary)).
 """
 from __future__ import annotations
@@ -273,7 +274,9 @@ def terms(points, normals, eye, material: Material, lights: Sequence[LocalLight]
         I_spec = positive_power(cosine, K_shi)[..., None] * (K_spec * np.asarray(light.specular))
         if convention == "opengl":
             I_spec = np.where((N_dot_L > 0)[..., None], I_spec, 0.0)  # the spec's f_i rule
-        if isinstance(light, SpotLight):
+        # OpenGL's spot factor is 1 for a cutoff of 180°, whatever the exponent (§2.14.1).
+        gl_no_cone = convention == "opengl" and isinstance(light, SpotLight) and light.cos_cutoff <= -1.0
+        if isinstance(light, SpotLight) and not gl_no_cone:
             C_spot = spot_factor(to_light, light.direction, light.spot_exponent, light.cos_cutoff)
         else:
             C_spot = np.ones(leading)
