@@ -171,6 +171,85 @@ def explain(
     typer.echo(explanation.text())
 
 
+def parse_numbers(text: str, option: str) -> list[float]:
+    try:
+        values = [float(part) for part in text.split(",") if part.strip()]
+    except ValueError:
+        raise InputError(None, option, f"must be comma-separated numbers, got {text!r}") from None
+    if not values:
+        raise InputError(None, option, "needs at least one number")
+    return values
+
+
+def check_output_folder(path: Optional[Path], option: str = "-o") -> None:
+    if path is not None and not path.parent.exists():
+        raise InputError(path, option, "the folder does not exist")
+
+
+@app.command()
+def lobe(
+    output: Path = typer.Option(..., "-o", "--output", help="Polar lobe figure: .png or .svg."),
+    shininess: str = typer.Option("1,5,20,100", help="Shininess values (columns), comma-separated."),
+    incidence: str = typer.Option("0,30,60", help="Angles of incidence in degrees (rows), comma-separated."),
+    match: Optional[str] = typer.Option(None, help="Blinn's exponent: rule (4n) or fit; by default the same n."),
+    highlights: Optional[Path] = typer.Option(None, help="Also write the Phong/Blinn highlight shapes here."),
+    match_figure: Optional[Path] = typer.Option(None, help="Also write the exponent-matching figure here."),
+):
+    """Plot the polar lobes of cos^n for Phong (around R) and Blinn (around N, through H)."""
+    from .figures import lobes
+
+    try:
+        for path, option in ((output, "-o"), (highlights, "--highlights"), (match_figure, "--match-figure")):
+            check_output_folder(path, option)
+        if match is not None and match not in ("rule", "fit"):
+            raise InputError(None, "--match", f"must be rule or fit, got {match!r}")
+        shininess_values = parse_numbers(shininess, "--shininess")
+        incidence_values = parse_numbers(incidence, "--incidence")
+        written = [lobes.plot_lobes(output, shininess_values, incidence_values, blinn_match=match)]
+        if highlights is not None:
+            written.append(lobes.highlight_shapes(highlights, shininess_values[len(shininess_values) // 2],
+                                                  blinn_match=match or "rule"))
+        if match_figure is not None:
+            written.append(lobes.plot_exponent_match(match_figure, shininess_values))
+    except InputError as error:
+        fail(error)
+    for path in written:
+        stderr.print(f"wrote {path}", markup=False, highlight=False)
+
+
+@app.command()
+def compare(
+    a: Path = typer.Argument(..., help="Scene file (TOML) or image (.png, .exr, .npy)."),
+    b: Path = typer.Argument(..., help="Scene file or image to compare with A."),
+    output: Path = typer.Option(..., "-o", "--output", help="Figure A | B | difference heat map: .png or .svg."),
+    size: Optional[str] = SizeOption,
+    spp: Optional[int] = SppOption,
+    a_specular: Optional[str] = typer.Option(None, help="Highlight model for A: blinn or phong."),
+    b_specular: Optional[str] = typer.Option(None, help="Highlight model for B: blinn or phong."),
+    a_convention: Optional[str] = typer.Option(None, help="Convention for A: lecture or opengl."),
+    b_convention: Optional[str] = typer.Option(None, help="Convention for B: lecture or opengl."),
+    a_integrator: Optional[str] = typer.Option(None, help="Integrator for A: local, whitted, path or ao."),
+    b_integrator: Optional[str] = typer.Option(None, help="Integrator for B: local, whitted, path or ao."),
+    difference: str = typer.Option("rms", help="Heat map of rms (over channels) or luminance differences."),
+    srgb: bool = typer.Option(False, "--srgb", help="sRGB-decode PNG inputs (PNGs written with the srgb encoding)."),
+):
+    """Compare two scenes or images: side by side, a difference heat map, RMSE and PSNR."""
+    from .compare import compare_paths
+
+    try:
+        check_output_folder(output)
+        width, height = parse_size(size)
+        result = compare_paths(
+            a, b, output, {"width": width, "height": height, "spp": spp},
+            overrides_a={"specular": a_specular, "convention": a_convention, "integrator": a_integrator},
+            overrides_b={"specular": b_specular, "convention": b_convention, "integrator": b_integrator},
+            difference=difference, srgb=srgb)
+    except InputError as error:
+        fail(error)
+    typer.echo(f"RMSE {result.rmse:.6g}  PSNR {result.psnr:.2f} dB  max |a-b| {result.max_abs:.6g}")
+    stderr.print(f"wrote {result.out_path}", markup=False, highlight=False)
+
+
 def main():  # pragma: no cover - console entry point
     app()
 
