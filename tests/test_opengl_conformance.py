@@ -32,7 +32,6 @@ Set ``INEI_SKIP_MESA=1`` to skip when OSMesa is missing; otherwise a missing OSM
 from __future__ import annotations
 
 import json
-import math
 import os
 import subprocess
 import sys
@@ -408,12 +407,15 @@ def test_oracle_is_mesa_with_eight_lights(oracle):
 
 def test_every_vertex_comes_back_in_order(oracle):
     """Feedback must report every vertex (none clipped) in the order it was sent."""
-    cases, _ = oracle
+    cases, info = oracle
+    extent, viewport = info["view_extent"], info["feedback_viewport"]
+    assert np.all(np.abs(np.concatenate([case.points for case in cases])) < extent)
     for case in cases:
         assert case.result.shape == (len(case.points), 4)
         if case.window is not None:
-            # glOrtho(±10) onto a 256-pixel viewport: window x = (x/10 + 1) 128.
-            np.testing.assert_allclose(case.window[:, :2], (case.points[:, :2] / 10 + 1) * 128, atol=1e-3)
+            # glOrtho(±VIEW_EXTENT) onto the oracle's square viewport: x_w = (x/extent + 1) size/2.
+            expected = (case.points[:, :2] / extent + 1) * viewport / 2
+            np.testing.assert_allclose(case.window[:, :2], expected, atol=1e-3)
 
 
 @pytest.mark.parametrize("family", FAMILIES)

@@ -142,12 +142,6 @@ def orthographic_projection() -> None:
     GL.glMatrixMode(GL.GL_MODELVIEW)
 
 
-def expected_window(positions: np.ndarray, size: int) -> np.ndarray:
-    """Window coordinates of eye-space positions under :func:`orthographic_projection`."""
-    ndc = positions / VIEW_EXTENT * np.array([1.0, 1.0, -1.0])
-    return np.column_stack([(ndc[:, 0] + 1) * size / 2, (ndc[:, 1] + 1) * size / 2, (ndc[:, 2] + 1) / 2])
-
-
 def feedback(case: dict, positions: np.ndarray, normals: np.ndarray) -> dict:
     """Lit vertex colours from glRenderMode(GL_FEEDBACK) with GL_3D_COLOR."""
     GL.glViewport(0, 0, FEEDBACK_VIEWPORT, FEEDBACK_VIEWPORT)
@@ -261,7 +255,8 @@ def run(cases: list[dict]) -> dict:
             raise RuntimeError(f"GL error {error:#x} in case {len(results) - 1}")
     info = {"version": GL.glGetString(GL.GL_VERSION).decode(),
             "renderer": GL.glGetString(GL.GL_RENDERER).decode(),
-            "max_lights": int(GL.glGetIntegerv(GL.GL_MAX_LIGHTS))}
+            "max_lights": int(GL.glGetIntegerv(GL.GL_MAX_LIGHTS)),
+            "view_extent": VIEW_EXTENT, "feedback_viewport": FEEDBACK_VIEWPORT}
     osmesa.OSMesaDestroyContext(context)
     return {"results": results, "info": info}
 
