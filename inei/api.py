@@ -24,6 +24,7 @@ _SETTING_CHOICES = {
     "shading": ("phong", "gouraud", "flat"),
     "integrator": ("local", "whitted", "path", "ao"),
     "encoding": ("auto", "clamp", "srgb"),
+    "blinn_match": ("none", "rule", "fit"),
 }
 _POSITIVE_INTEGERS = ("spp", "width", "height")
 
@@ -55,6 +56,30 @@ def apply_overrides(scene: Scene, **overrides) -> Scene:
     return scene.with_settings(**overrides) if overrides else scene
 
 
+def with_matched_blinn_exponents(scene: Scene) -> Scene:
+    """The scene as rendered under ``settings.blinn_match`` (see :mod:`inei.shading.matching`).
+
+    A scene always holds the file's K_shi; this resolves the match from its final settings
+    (so ``specular`` and ``blinn_match`` overrides compose in any order) into a copy whose
+    Blinn-Phong materials, in ``materials`` and in every object's mesh, carry the matched
+    exponent. :func:`render` calls it; call it before handing a scene to an integrator directly.
+    """
+    from .shading.matching import NO_MATCH, match_material
+
+    settings = scene.settings
+    if settings.blinn_match == NO_MATCH:
+        return scene
+    matched: dict[int, object] = {}  # by identity, so objects still share their materials
+
+    def match(material):
+        if id(material) not in matched:
+            matched[id(material)] = match_material(material, settings.specular, settings.blinn_match)
+        return matched[id(material)]
+
+    objects = [replace(o, mesh=replace(o.mesh, materials=[match(m) for m in o.mesh.materials])) for o in scene.objects]
+    return replace(scene, objects=objects, materials={name: match(m) for name, m in scene.materials.items()})
+
+
 def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: Optional[float] = None,
            progress: Optional[Callable[[int, Optional[int]], None]] = None, **overrides) -> RenderResult:
     """Render a scene (or a scene file) with optional overrides of its render settings.
@@ -71,11 +96,11 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
         Called as ``progress(done, total)`` while rendering.
     **overrides
         Any render setting (``spp``, ``specular``, ``convention``, ``shading``,
-        ``integrator``, ``seed``, ``max_depth`` ...) and ``width`` / ``height``.
+        ``integrator``, ``seed``, ``max_depth``, ``blinn_match`` ...) and ``width`` / ``height``.
     """
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
-    scene = apply_overrides(scene, **overrides)
+    scene = with_matched_blinn_exponents(apply_overrides(scene, **overrides))
     settings = scene.settings
     started = time.perf_counter()
     if settings.integrator == "local":

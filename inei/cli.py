@@ -94,6 +94,7 @@ ConventionOption = typer.Option(None, help="lecture (the lecture's equation) or 
 ShadingOption = typer.Option(None, help="phong (per pixel), gouraud (per vertex) or flat (per face).")
 SizeOption = typer.Option(None, help="Image size WIDTHxHEIGHT, e.g. 640x480.")
 SppOption = typer.Option(None, help="Samples per pixel (antialiasing; path tracer samples).")
+BlinnMatchOption = typer.Option(None, help="Blinn-Phong's exponent: none (as written), rule (4 K_shi) or fit.")
 
 
 @app.command()
@@ -111,6 +112,7 @@ def render(
     max_depth: Optional[int] = typer.Option(None, help="Maximum path depth (whitted, path)."),
     encoding: Optional[str] = typer.Option(None, help="PNG encoding: clamp (OpenGL-like, no gamma) or srgb."),
     aov_dir: Optional[Path] = typer.Option(None, help="Also write every term buffer as DIR/NAME.exr."),
+    blinn_match: Optional[str] = BlinnMatchOption,
 ):
     """Render a scene file to an image."""
     from . import api
@@ -126,7 +128,7 @@ def render(
         loaded = api.load_scene(scene)
         loaded = api.apply_overrides(loaded, width=width, height=height, spp=spp, specular=specular,
                                      convention=convention, shading=shading, integrator=integrator, seed=seed,
-                                     max_depth=max_depth, encoding=encoding)
+                                     max_depth=max_depth, encoding=encoding, blinn_match=blinn_match)
         pixels = loaded.camera.width * loaded.camera.height
         with DelayedProgress(f"rendering {scene.name}", pixels) as progress:
             result = api.render(loaded, aovs=aov_dir is not None or output.suffix.lower() == ".exr",
@@ -165,7 +167,7 @@ def explain(
         if not (0 <= x < loaded.camera.width and 0 <= y < loaded.camera.height):
             raise InputError(scene, "--pixel", f"({x}, {y}) lies outside the "
                              f"{loaded.camera.width}x{loaded.camera.height} image")
-        explanation = explain_pixel(loaded, x, y)
+        explanation = explain_pixel(api.with_matched_blinn_exponents(loaded), x, y)
     except InputError as error:
         fail(error)
     typer.echo(explanation.text())

@@ -35,6 +35,7 @@ class RenderSettings:
     max_depth: int = 8
     seed: int = 0
     ao_distance: float = 1.0
+    blinn_match: str = "none"  # Blinn-Phong's K_shi as written, 4×, or fitted to Phong's (inei.shading.matching)
 
     @property
     def png_encoding(self) -> str:
@@ -212,7 +213,8 @@ def build_scene(spec: schema.SceneSpec, path: Optional[Path] = None) -> Scene:
         shading=render.shading, spp=render.spp, global_ambient=_rgb(render.global_ambient),
         background=_rgb(render.background), local_viewer=render.local_viewer, two_sided=render.two_sided,
         clamp=render.clamp, separate_specular=render.separate_specular, encoding=render.encoding,
-        max_depth=render.max_depth, seed=render.seed, ao_distance=render.ao_distance)
+        max_depth=render.max_depth, seed=render.seed, ao_distance=render.ao_distance,
+        blinn_match=render.blinn_match)
     c = spec.camera
     try:
         camera = Camera(c.position, c.look_at, c.up, c.fov, c.resolution[0], c.resolution[1])

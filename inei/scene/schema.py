@@ -109,6 +109,7 @@ class RenderSpec(Strict):
     max_depth: int = Field(8, ge=0)
     seed: int = Field(0, ge=0)
     ao_distance: float = Field(1.0, gt=0)
+    blinn_match: Literal["none", "rule", "fit"] = "none"
 
     @field_validator("global_ambient", "background")
     @classmethod
