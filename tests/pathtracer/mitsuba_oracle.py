@@ -198,8 +198,7 @@ class MitsubaScene:
 
     def render(self, spp: int, seed: int = 0) -> np.ndarray:
         """One (H, W, 3) float64 image, ``spp`` samples per pixel."""
-        import mitsuba as mi
-
+        mi = mitsuba(self.variant)
         return np.asarray(mi.render(self.scene, spp=int(spp), seed=int(seed)), dtype=np.float64)[..., :3]
 
     def passes(self, count: int, spp: int, first_seed: int = 0) -> np.ndarray:

@@ -1,0 +1,296 @@
+"""Path tracer benchmark: inei's ``render_path`` against Mitsuba 3, side by side in one run.
+
+    python bench/bench_path.py              # everything (a few minutes on 2 cores)
+    python bench/bench_path.py --quick      # fewer repeats, smaller scaling steps
+    python bench/bench_path.py --json out.json
+
+1. The Cornell box (tests/pathtracer/scenes/cornell.toml, the McGuire OBJ) at 256×256, 64 spp,
+   the same ``max_depth`` in both renderers, converted to Mitsuba by the test oracle so both
+   render the very same triangles, materials and camera. Wall time of one render: *cold* is the
+   first render in the process (inei: Numba compilation and the BVH; Mitsuba: scene setup and
+   JIT, though DrJit also caches kernels on disk across processes), *warm* the median of the
+   renders after it. Error: RMSE against a Mitsuba ``llvm_ad_rgb`` reference at
+   ``REFERENCE_SPP`` spp, cached in bench/.cache/.
+2. Samples per second as the scene grows from the box to about 1M triangles (a UV sphere in the box).
+3. Peak memory (``ru_maxrss``) of a 3840×2160 render with a few spp, each in a fresh process.
+
+Threads: both renderers use every core (Numba's and DrJit's defaults).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from tests.pathtracer import mitsuba_oracle as oracle  # noqa: E402
+
+CORNELL = ROOT / "tests" / "pathtracer" / "scenes" / "cornell.toml"
+CACHE = ROOT / "bench" / ".cache"
+RESOLUTION = 256
+SPP = 64
+MAX_DEPTH = 8                      # inei's setting; Mitsuba gets oracle.mitsuba_max_depth(MAX_DEPTH)
+REFERENCE_SPP = 4096
+REFERENCE_CHUNK = 256              # reference spp per Mitsuba render (bounds its memory)
+TRIANGLE_STEPS = (0, 10_000, 100_000, 1_000_000)
+SCALING_RESOLUTION = 128
+SCALING_SPP = 16
+MEMORY_RESOLUTION = (3840, 2160)
+MEMORY_SPP = 2
+SPHERE_CENTRE = (0.0, 0.35, 0.45)
+SPHERE_RADIUS = 0.35
+VARIANTS = ("llvm_ad_rgb", "scalar_rgb")
+
+
+# --- scenes ------------------------------------------------------------------------------------
+
+def cornell_scene(width: int = RESOLUTION, height: int = RESOLUTION, max_depth: int = MAX_DEPTH):
+    """The validation Cornell box at a given resolution and depth."""
+    from inei.api import apply_overrides, load_scene
+
+    return apply_overrides(load_scene(CORNELL), width=width, height=height, max_depth=max_depth)
+
+
+def with_sphere(scene, triangles: int):
+    """The scene with a white diffuse UV sphere of about ``triangles`` triangles added."""
+    if triangles == 0:
+        return scene
+    from inei.geometry.mesh import TriangleMesh
+    from inei.geometry.primitives import sphere_with_triangles
+    from inei.materials import Material
+    from inei.scene.build import SceneObject
+
+    sphere = sphere_with_triangles(triangles, radius=SPHERE_RADIUS)
+    matrix = np.eye(4)
+    matrix[:3, 3] = SPHERE_CENTRE
+    sphere = sphere.transformed(matrix)
+    sphere = TriangleMesh(sphere.positions, sphere.faces, sphere.vertex_normals(), None, None,
+                          [Material(diffuse=0.8, name="sphere")], "sphere")
+    return replace(scene, objects=list(scene.objects) + [SceneObject(mesh=sphere, name="sphere")])
+
+
+def triangle_count(scene) -> int:
+    return int(sum(len(o.mesh.faces) for o in scene.objects))
+
+
+# --- renderers -----------------------------------------------------------------------------------
+
+def inei_available() -> bool:
+    try:
+        from inei.integrators.path import render_path  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def inei_render(scene, spp: int, seed: int) -> np.ndarray:
+    from inei.integrators.path import render_path
+
+    return np.asarray(render_path(scene, spp=spp, seed=seed).image, dtype=np.float64)
+
+
+def timed(function, *args, **kwargs):
+    start = time.perf_counter()
+    value = function(*args, **kwargs)
+    return time.perf_counter() - start, value
+
+
+def time_renders(render, repeats: int):
+    """(cold seconds, median warm seconds, last image) of ``repeats + 1`` renders with new seeds."""
+    cold, image = timed(render, 0)
+    warm = []
+    for seed in range(1, repeats + 1):
+        seconds, image = timed(render, seed)
+        warm.append(seconds)
+    return cold, statistics.median(warm), image
+
+
+def rmse(image: np.ndarray, reference: np.ndarray) -> float:
+    return float(np.sqrt(np.mean((image - reference) ** 2)))
+
+
+def reference_image(scene, spp: int = REFERENCE_SPP) -> np.ndarray:
+    """Mitsuba llvm_ad_rgb at ``spp``, cached by resolution, depth, spp and Mitsuba version."""
+    import mitsuba
+
+    key = (f"cornell_{scene.camera.width}x{scene.camera.height}_depth{scene.settings.max_depth}"
+           f"_{spp}spp_mitsuba{mitsuba.__version__}.npy")
+    path = CACHE / key
+    if path.exists():
+        return np.load(path)
+    print(f"  rendering the {spp} spp Mitsuba reference (cached afterwards in {path.relative_to(ROOT)}) ...",
+          flush=True)
+    mitsuba_scene = oracle.load(scene, variant="llvm_ad_rgb", spp=REFERENCE_CHUNK)
+    chunks = spp // REFERENCE_CHUNK
+    total = sum(mitsuba_scene.render(REFERENCE_CHUNK, seed=1000 + k) for k in range(chunks))
+    reference = total / chunks
+    CACHE.mkdir(parents=True, exist_ok=True)
+    np.save(path, reference)
+    return reference
+
+
+# --- the three measurements ------------------------------------------------------------------------
+
+def bench_cornell(repeats: int) -> dict:
+    scene = cornell_scene()
+    reference = reference_image(scene)
+    rows = {}
+    for variant in VARIANTS:
+        load_seconds, mitsuba_scene = timed(oracle.load, scene, variant=variant, spp=SPP)
+        cold, warm, image = time_renders(lambda seed: mitsuba_scene.render(SPP, seed), repeats)
+        rows[f"mitsuba {variant}"] = dict(load=load_seconds, cold=cold, warm=warm, rmse=rmse(image, reference),
+                                          mean=float(image.mean()))
+    if inei_available():
+        cold, warm, image = time_renders(lambda seed: inei_render(scene, SPP, seed), repeats)
+        rows["inei render_path"] = dict(load=0.0, cold=cold, warm=warm, rmse=rmse(image, reference),
+                                        mean=float(image.mean()))
+    builtin = builtin_cornell(repeats)
+    return dict(resolution=RESOLUTION, spp=SPP, max_depth=MAX_DEPTH,
+                mitsuba_max_depth=oracle.mitsuba_max_depth(MAX_DEPTH), reference_spp=REFERENCE_SPP,
+                reference_mean=float(reference.mean()), triangles=triangle_count(scene), rows=rows,
+                builtin=builtin)
+
+
+def builtin_cornell(repeats: int) -> dict:
+    """Mitsuba's own ``mi.cornell_box()`` (256², 64 spp, max_depth 8): the issue's quoted figures."""
+    rows = {}
+    for variant in VARIANTS:
+        mi = oracle.mitsuba(variant)
+        scene = mi.load_dict(mi.cornell_box())
+        cold, warm, _ = time_renders(lambda seed: np.asarray(mi.render(scene, spp=SPP, seed=seed)), repeats)
+        rows[variant] = dict(cold=cold, warm=warm)
+    return rows
+
+
+def bench_scaling(steps, repeats: int) -> list[dict]:
+    base = cornell_scene(SCALING_RESOLUTION, SCALING_RESOLUTION)
+    samples = SCALING_RESOLUTION**2 * SCALING_SPP
+    results = []
+    for triangles in steps:
+        scene = with_sphere(base, triangles)
+        row = dict(triangles=triangle_count(scene))
+        load_seconds, mitsuba_scene = timed(oracle.load, scene, variant="llvm_ad_rgb", spp=SCALING_SPP)
+        cold, warm, _ = time_renders(lambda seed: mitsuba_scene.render(SCALING_SPP, seed), repeats)
+        row["mitsuba llvm_ad_rgb"] = dict(load=load_seconds, cold=cold, warm=warm, samples_per_second=samples / warm)
+        if inei_available():
+            cold, warm, _ = time_renders(lambda seed: inei_render(scene, SCALING_SPP, seed), repeats)
+            row["inei render_path"] = dict(cold=cold, warm=warm, samples_per_second=samples / warm)
+        results.append(row)
+        print(f"  {row['triangles']:>9,} triangles done", flush=True)
+    return results
+
+
+def memory_child(renderer: str, width: int, height: int, spp: int) -> None:
+    """Run in a fresh process: render once, print peak RSS and time as JSON."""
+    scene = cornell_scene(width, height)
+    start = time.perf_counter()
+    if renderer == "inei":
+        image = inei_render(scene, spp, 0)
+    else:
+        image = oracle.load(scene, variant=renderer, spp=spp).render(spp, 0)
+    seconds = time.perf_counter() - start
+    peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
+    print(json.dumps(dict(peak_mib=peak_kib / 1024, seconds=seconds, shape=list(image.shape))))
+
+
+def bench_memory() -> dict:
+    width, height = MEMORY_RESOLUTION
+    results = {}
+    baseline = subprocess.run([sys.executable, "-c", "import resource, numpy, numba, inei.api;"
+                               "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)"],
+                              capture_output=True, text=True, cwd=ROOT)
+    results["python + numpy + numba + inei imported"] = dict(peak_mib=float(baseline.stdout.strip() or "nan"))
+    renderers = (["inei"] if inei_available() else []) + ["llvm_ad_rgb"]
+    for renderer in renderers:
+        child = subprocess.run([sys.executable, __file__, "--memory-child", renderer, str(width), str(height),
+                                str(MEMORY_SPP)], capture_output=True, text=True, cwd=ROOT)
+        if child.returncode != 0:
+            results[renderer] = dict(error=child.stderr.strip().splitlines()[-1:])
+            continue
+        results[renderer] = json.loads(child.stdout.strip().splitlines()[-1])
+    return dict(resolution=[width, height], spp=MEMORY_SPP, rows=results)
+
+
+# --- report ------------------------------------------------------------------------------------------
+
+def print_report(results: dict) -> None:
+    cornell = results["cornell"]
+    print(f"\nCornell box {cornell['resolution']}², {cornell['spp']} spp, inei max_depth {cornell['max_depth']} "
+          f"(Mitsuba max_depth {cornell['mitsuba_max_depth']}), {cornell['triangles']} triangles; "
+          f"RMSE against Mitsuba at {cornell['reference_spp']} spp (mean {cornell['reference_mean']:.5f})")
+    print(f"  {'renderer':<24}{'cold s':>9}{'warm s':>9}{'RMSE':>10}{'image mean':>12}")
+    for name, row in cornell["rows"].items():
+        print(f"  {name:<24}{row['cold']:>9.3f}{row['warm']:>9.3f}{row['rmse']:>10.5f}{row['mean']:>12.5f}")
+    llvm = cornell["rows"]["mitsuba llvm_ad_rgb"]
+    print("  ratios against mitsuba llvm_ad_rgb (warm time; RMSE; time × MSE = time to equal error):")
+    for name, row in cornell["rows"].items():
+        if name == "mitsuba llvm_ad_rgb":
+            continue
+        efficiency = (row["warm"] * row["rmse"] ** 2) / (llvm["warm"] * llvm["rmse"] ** 2)
+        print(f"    {name:<22} time {row['warm'] / llvm['warm']:.2f}×   RMSE {row['rmse'] / llvm['rmse']:.2f}×   "
+              f"time to equal error {efficiency:.2f}×")
+    print("  mi.cornell_box() as shipped (gaussian filter, max_depth 8): "
+          + ", ".join(f"{v} cold {r['cold']:.3f} s / warm {r['warm']:.3f} s" for v, r in cornell["builtin"].items()))
+    print(f"\nSamples per second, {SCALING_RESOLUTION}², {SCALING_SPP} spp, warm (Cornell box + a UV sphere)")
+    names = [n for n in ("inei render_path", "mitsuba llvm_ad_rgb") if n in results["scaling"][0]]
+    print(f"  {'triangles':>10}" + "".join(f"{n + ' Msamples/s':>32}" for n in names))
+    for row in results["scaling"]:
+        print(f"  {row['triangles']:>10,}" + "".join(f"{row[n]['samples_per_second'] / 1e6:>32.2f}" for n in names))
+    memory = results["memory"]
+    print(f"\nPeak memory (ru_maxrss), {memory['resolution'][0]}×{memory['resolution'][1]}, {memory['spp']} spp, "
+          "fresh process each")
+    for name, row in memory["rows"].items():
+        if "error" in row:
+            print(f"  {name:<40} failed: {row['error']}")
+        elif "seconds" in row:
+            print(f"  {name:<40}{row['peak_mib']:>9.0f} MiB  ({row['seconds']:.1f} s)")
+        else:
+            print(f"  {name:<40}{row['peak_mib']:>9.0f} MiB")
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="1 warm repeat and a smaller largest mesh")
+    parser.add_argument("--json", type=Path, help="also write the results as JSON here")
+    parser.add_argument("--skip", nargs="*", default=[], choices=["scaling", "memory"])
+    parser.add_argument("--memory-child", nargs=4, metavar=("RENDERER", "W", "H", "SPP"), help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.memory_child:
+        renderer, width, height, spp = args.memory_child
+        memory_child(renderer, int(width), int(height), int(spp))
+        return
+    repeats = 1 if args.quick else 3
+    import mitsuba
+
+    print(f"inei path tracer benchmark on {platform.processor() or platform.machine()} "
+          f"({os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}), "
+          f"Python {platform.python_version()}, Mitsuba {mitsuba.__version__}; "
+          f"inei render_path {'found' if inei_available() else 'NOT AVAILABLE: Mitsuba only'}", flush=True)
+    results = dict(cornell=bench_cornell(repeats))
+    steps = TRIANGLE_STEPS[:-1] + (300_000,) if args.quick else TRIANGLE_STEPS
+    results["scaling"] = [] if "scaling" in args.skip else bench_scaling(steps, repeats)
+    results["memory"] = dict(resolution=list(MEMORY_RESOLUTION), spp=MEMORY_SPP, rows={}) \
+        if "memory" in args.skip else bench_memory()
+    if not results["scaling"]:
+        results["scaling"] = [dict(triangles=0, **{"mitsuba llvm_ad_rgb": dict(samples_per_second=float("nan"))})]
+    results["load_average"] = os.getloadavg()[0]
+    print_report(results)
+    print(f"\nload average at the end: {results['load_average']:.2f} (other work on the machine skews timings)")
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=2))
+
+
+if __name__ == "__main__":
+    main()
