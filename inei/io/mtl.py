@@ -1,0 +1,308 @@
+"""Wavefront MTL material libraries -> :class:`inei.materials.Material`.
+
+The MTL colours map one-to-one onto the lecture's material:
+
+=========  ==================================  =====================================
+MTL        Material                            notes
+=========  ==================================  =====================================
+``Ka``     ``ambient`` (K_amb)                 ``Ka r [g b]``; one value means grey
+``Kd``     ``diffuse`` (K_diff)
+``Ks``     ``specular`` (K_spec)
+``Ns``     ``shininess`` (K_shi)
+``Ke``     ``emission`` (L_emi)
+``Ni``     ``ior``                             ``Ni 0`` (exporters' "unset") means 1
+``Tf``     ``transmission`` under illum 4/6/7/9  ``Kt`` is read as a synonym of ``Tf``
+``d``      recorded as ``dissolve``            ``Tr`` = 1 - ``d``; ``d`` wins if both
+=========  ==================================  =====================================
+
+``illum`` selects the terms (the MTL specification's list, read for our two renderers):
+
+* 0 "colour on, ambient off": a constant colour, so ``emission = Kd`` and ambient,
+  diffuse and specular are 0. The path tracer therefore sees an emitter.
+* 1 "colour and ambient on": ``specular = 0`` (no highlight).
+* 2 "highlight on": as written, with the Blinn-Phong highlight
+  (``specular_model = "blinn"``, the model the MTL specification writes); so do 3-10.
+* 3 and 8 "reflection on": ``mirror = Ks``. 5 "Fresnel reflection, ray trace on" is a
+  mirror too (the specification gives it no transparency).
+* 4, 6, 7, 9 "transparency": glass. ``transmission = Tf`` if given, else ``1 - d`` when
+  ``d < 1``, else 1; ``ior = Ni`` (``GLASS_IOR`` when ``Ni`` is absent). ``mirror`` stays 0:
+  the dielectric's Fresnel reflection comes from ``ior``.
+* 10 "casts shadows onto invisible surfaces" is read as 2; no ``illum`` keeps the values
+  as written and lets the render choose the highlight model.
+
+Statements that are absent keep :class:`Material`'s defaults. Negative numbers are an
+:class:`~inei.errors.InputError` naming the file, line and statement. Texture maps
+(``map_Kd``, ``bump``, ``refl``, ... with options such as ``-bm 3`` or ``-o 0.1 0 0``)
+are parsed and kept in :attr:`MtlRecord.textures` but not used.
+"""
+from __future__ import annotations
+
+import re
+import warnings
+from dataclasses import dataclass, field
+from os import PathLike
+from pathlib import Path
+from typing import Optional
+
+from ..errors import InputError
+from ..materials import RGB, Material
+from ._text import decode_text, logical_lines, parse_float, parse_floats, strip_comment
+
+GLASS_IOR = 1.5
+"""Index of refraction of a transparent illum (4, 6, 7, 9) material without ``Ni``."""
+
+COLOUR_KEYWORDS = {"ka": "Ka", "kd": "Kd", "ks": "Ks", "ke": "Ke", "tf": "Tf", "kt": "Kt"}
+SCALAR_KEYWORDS = {"ns": "Ns", "ni": "Ni", "d": "d", "tr": "Tr", "sharpness": "sharpness",
+                   "pr": "Pr", "pm": "Pm", "ps": "Ps", "pc": "Pc", "pcr": "Pcr",
+                   "aniso": "aniso", "anisor": "anisor"}
+UNIT_INTERVAL = ("d", "Tr")
+TEXTURE_KEYWORDS = ("bump", "disp", "decal", "refl", "norm")  # besides every map_*
+TEXTURE_OPTION_ARGUMENTS = {  # option: (fewest, most) arguments
+    "-blendu": (1, 1), "-blendv": (1, 1), "-bm": (1, 1), "-boost": (1, 1), "-cc": (1, 1),
+    "-clamp": (1, 1), "-imfchan": (1, 1), "-mm": (2, 2), "-o": (1, 3), "-s": (1, 3), "-t": (1, 3),
+    "-texres": (1, 1), "-type": (1, 1), "-colorspace": (1, 1),
+}
+ILLUM_MAX = 10
+ILLUM_COLOUR_ONLY = 0
+ILLUM_NO_HIGHLIGHT = 1
+ILLUM_MIRRORS = (3, 5, 8)
+ILLUM_GLASSES = (4, 6, 7, 9)
+ILLUM_HIGHLIGHT_MODEL = "blinn"
+
+
+@dataclass(frozen=True)
+class TextureMap:
+    """One texture statement: its file and options (recorded, not used by the renderers).
+
+    Attributes
+    ----------
+    filename : str
+        The name as written (may contain spaces and Windows backslashes).
+    path : Path
+        ``filename`` relative to the MTL file's folder, backslashes read as separators.
+    options : dict of str to tuple of str
+        Options as written, e.g. ``{"-bm": ("3",), "-o": ("0.1", "0", "0")}``.
+    """
+
+    filename: str
+    path: Path
+    options: dict = field(default_factory=dict)
+
+
+@dataclass
+class MtlRecord:
+    """One ``newmtl`` block: the material and what it was made from.
+
+    Attributes
+    ----------
+    name : str
+        Material name, blanks collapsed to single spaces (may be empty).
+    material : Material
+        The mapped material (see the module docstring).
+    illum : int or None
+        The illumination model, if given.
+    dissolve : float
+        ``d`` (opacity), or ``1 - Tr``; 1 when neither is given.
+    values : dict of str to tuple of float
+        Every numeric statement as written, keyed by its usual spelling (``"Kd"``, ``"Pr"``).
+    textures : dict of str to TextureMap
+        Texture statements keyed by the lower-case keyword (``"map_kd"``, ``"map_bump"``, ``"bump"``).
+    file : str
+        The MTL file.
+    line : int
+        Line of the ``newmtl`` statement.
+    """
+
+    name: str
+    material: Material
+    illum: Optional[int] = None
+    dissolve: float = 1.0
+    values: dict = field(default_factory=dict)
+    textures: dict = field(default_factory=dict)
+    file: str = ""
+    line: int = 0
+
+
+def material_name(text: str) -> str:
+    """A material name as OBJ and MTL files both spell it: blanks collapsed, ends stripped."""
+    return " ".join(text.split())
+
+
+def _colour(keyword: str, tokens: list[str], file, where: str) -> Optional[RGB]:
+    """``K r [g b]``; ``spectral`` and ``xyz`` forms are skipped with a warning."""
+    if tokens and tokens[0].lower() in ("spectral", "xyz"):
+        warnings.warn(f"{file}: {where}: {keyword} {tokens[0]} colours are not supported; ignored", stacklevel=4)
+        return None
+    if len(tokens) not in (1, 3):
+        raise InputError(file, where, f"{keyword} needs 1 or 3 numbers, got {len(tokens)}")
+    values = parse_floats(tokens, file, where, keyword)
+    if len(values) == 1:
+        values = values * 3
+    return (values[0], values[1], values[2])
+
+
+def _texture(keyword: str, line: str, file, where: str, base_dir: Path) -> Optional[TextureMap]:
+    """``map_Kd [-option args ...] file name.png``."""
+    spans = [(m.group(), m.start()) for m in re.finditer(r"\S+", line)][1:]  # drop the keyword
+    options = {}
+    position = 0
+    while position < len(spans) and spans[position][0].lower() in TEXTURE_OPTION_ARGUMENTS:
+        option = spans[position][0].lower()
+        fewest, most = TEXTURE_OPTION_ARGUMENTS[option]
+        arguments = []
+        position += 1
+        while len(arguments) < most and position < len(spans) - 1:
+            token = spans[position][0]
+            if len(arguments) >= fewest:  # optional arguments are numbers
+                try:
+                    parse_float(token, file, where, option)
+                except InputError:
+                    break
+            arguments.append(token)
+            position += 1
+        if len(arguments) < fewest:
+            raise InputError(file, where, f"{keyword} option {option} needs {fewest} argument(s)")
+        options[option] = tuple(arguments)
+    if position >= len(spans):
+        warnings.warn(f"{file}: {where}: {keyword} names no file; ignored", stacklevel=4)
+        return None
+    filename = line[spans[position][1]:].strip()
+    return TextureMap(filename, base_dir / filename.replace("\\", "/"), options)
+
+
+def _material(name: str, values: dict, illum: Optional[int]) -> Material:
+    """Map the statements of one ``newmtl`` block onto a Material (module docstring)."""
+    parameters = {"name": name}
+    for keyword, attribute in (("Ka", "ambient"), ("Kd", "diffuse"), ("Ks", "specular"), ("Ke", "emission")):
+        if keyword in values:
+            parameters[attribute] = values[keyword]
+    if "Ns" in values:
+        parameters["shininess"] = values["Ns"][0]
+    if "Ni" in values and values["Ni"][0] > 0:
+        parameters["ior"] = values["Ni"][0]
+
+    if illum is None:
+        return Material(**parameters)
+    if illum == ILLUM_COLOUR_ONLY:
+        parameters["emission"] = values.get("Kd", Material().diffuse)
+        parameters.update(ambient=0.0, diffuse=0.0, specular=0.0)
+        return Material(**parameters)
+    if illum == ILLUM_NO_HIGHLIGHT:
+        parameters["specular"] = 0.0
+        return Material(**parameters)
+    parameters["specular_model"] = ILLUM_HIGHLIGHT_MODEL
+    if illum in ILLUM_MIRRORS:
+        parameters["mirror"] = values.get("Ks", Material().specular)
+    if illum in ILLUM_GLASSES:
+        filter_ = values.get("Tf", values.get("Kt"))
+        dissolve = _dissolve(values)
+        if filter_ is not None:
+            parameters["transmission"] = filter_
+        else:
+            parameters["transmission"] = 1.0 - dissolve if dissolve < 1 else 1.0
+        parameters.setdefault("ior", GLASS_IOR)
+    return Material(**parameters)
+
+
+def _dissolve(values: dict) -> float:
+    if "d" in values:
+        return values["d"][0]
+    if "Tr" in values:
+        return 1.0 - values["Tr"][0]
+    return 1.0
+
+
+def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLike = ".") -> dict[str, MtlRecord]:
+    """Parse MTL text into records by material name (a later duplicate replaces, with a warning).
+
+    Parameters
+    ----------
+    text : str
+        The library, already decoded.
+    file : path-like
+        Named in errors and warnings.
+    base_dir : path-like
+        Folder that texture file names are relative to.
+    """
+    base_dir = Path(base_dir)
+    records: dict[str, MtlRecord] = {}
+    current = None  # (name, line, values, textures, illum)
+
+    def finish():
+        if current is None:
+            return
+        name, line, values, textures, illum = current
+        if name in records:
+            warnings.warn(f"{file}: line {line}: material {name!r} defined again; the later one is used",
+                          stacklevel=3)
+        try:
+            material = _material(name, values, illum)
+        except ValueError as error:  # Material's own checks
+            raise InputError(file, f"line {line}", f"material {name!r}: {error}") from None
+        records[name] = MtlRecord(name, material, illum, _dissolve(values), values, textures, str(file), line)
+
+    for number, raw in logical_lines(text):
+        stripped = raw.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        keyword, rest = (stripped.split(None, 1) + [""])[:2]
+        lower = keyword.lower()
+        where = f"line {number}"
+        if lower == "newmtl":
+            finish()
+            current = (material_name(rest), number, {}, {}, None)
+            continue
+        if current is None:
+            warnings.warn(f"{file}: {where}: {keyword} before any newmtl; ignored", stacklevel=2)
+            continue
+        values, textures = current[2], current[3]
+        if lower.startswith("map_") or lower in TEXTURE_KEYWORDS:
+            texture = _texture(keyword, stripped, file, where, base_dir)
+            if texture is not None:
+                textures[lower] = texture
+            continue
+        tokens = strip_comment(rest).split()
+        if lower in COLOUR_KEYWORDS:
+            spelling = COLOUR_KEYWORDS[lower]
+            colour = _colour(spelling, tokens, file, where)
+            if colour is None:
+                continue
+            if min(colour) < 0:
+                raise InputError(file, where, f"{spelling} must not be negative, got {' '.join(tokens)}")
+            values[spelling] = colour
+        elif lower in SCALAR_KEYWORDS:
+            spelling = SCALAR_KEYWORDS[lower]
+            if len(tokens) != 1:
+                raise InputError(file, where, f"{spelling} needs one number, got {len(tokens)}")
+            value = parse_float(tokens[0], file, where, spelling)
+            if value < 0:
+                raise InputError(file, where, f"{spelling} must not be negative, got {tokens[0]}")
+            if spelling in UNIT_INTERVAL and value > 1:
+                raise InputError(file, where, f"{spelling} must lie in [0, 1], got {tokens[0]}")
+            values[spelling] = (value,)
+        elif lower == "illum":
+            if len(tokens) != 1 or not re.fullmatch(r"[+-]?\d+", tokens[0]):
+                raise InputError(file, where, f"illum needs one whole number, got {' '.join(tokens)!r}")
+            illum = int(tokens[0])
+            if illum < 0:
+                raise InputError(file, where, f"illum must not be negative, got {illum}")
+            if illum > ILLUM_MAX:
+                warnings.warn(f"{file}: {where}: illum {illum} is not in the MTL specification; read as 2",
+                              stacklevel=2)
+                illum = 2
+            current = current[:4] + (illum,)
+        # other statements (vendor extensions) are ignored
+    finish()
+    return records
+
+
+def read_mtl(path: str | PathLike) -> dict[str, MtlRecord]:
+    """Read an MTL file (see :func:`parse_mtl`); texture names resolve beside it."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise InputError(path, "mtllib", "file not found") from None
+    except OSError as error:
+        raise InputError(path, "mtllib", f"cannot read: {error.strerror}") from None
+    return parse_mtl(decode_text(data, path), path, path.parent)
