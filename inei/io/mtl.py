@@ -142,16 +142,24 @@ def _colour(keyword: str, tokens: list[str], file, where: str) -> Optional[RGB]:
 
 
 def _texture(keyword: str, line: str, file, where: str, base_dir: Path) -> Optional[TextureMap]:
-    """``map_Kd [-option args ...] file name.png``."""
-    spans = [(m.group(), m.start()) for m in re.finditer(r"\S+", line)][1:]  # drop the keyword
-    options = {}
+    """``map_Kd [-option args ...] file name.png [-option args ...]``.
+
+    Options may come before or after the name; the name is what is left, and may contain
+    blanks (``texture 01.png``).
+    """
+    spans = [(m.group(), m.start(), m.end()) for m in re.finditer(r"\S+", line)][1:]  # drop the keyword
+    options, name_spans = {}, []
     position = 0
-    while position < len(spans) and spans[position][0].lower() in TEXTURE_OPTION_ARGUMENTS:
+    while position < len(spans):
         option = spans[position][0].lower()
+        if option not in TEXTURE_OPTION_ARGUMENTS:
+            name_spans.append(spans[position])
+            position += 1
+            continue
         fewest, most = TEXTURE_OPTION_ARGUMENTS[option]
         arguments = []
         position += 1
-        while len(arguments) < most and position < len(spans) - 1:
+        while len(arguments) < most and position < len(spans):
             token = spans[position][0]
             if len(arguments) >= fewest:  # optional arguments are numbers
                 try:
@@ -163,10 +171,10 @@ def _texture(keyword: str, line: str, file, where: str, base_dir: Path) -> Optio
         if len(arguments) < fewest:
             raise InputError(file, where, f"{keyword} option {option} needs {fewest} argument(s)")
         options[option] = tuple(arguments)
-    if position >= len(spans):
+    if not name_spans:
         warnings.warn(f"{file}: {where}: {keyword} names no file; ignored", stacklevel=4)
         return None
-    filename = line[spans[position][1]:].strip()
+    filename = line[name_spans[0][1]:name_spans[-1][2]]
     return TextureMap(filename, base_dir / filename.replace("\\", "/"), options)
 
 
