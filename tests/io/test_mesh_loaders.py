@@ -1,0 +1,88 @@
+"""The mesh loader registry: suffix dispatch, options and errors."""
+import warnings
+from pathlib import Path
+
+import pytest
+
+from inei.errors import InputError
+from inei.io.meshes import MESH_LOADERS, load_mesh
+from inei.io.obj import load_obj
+from inei.io.ply import load_ply
+
+ASSETS = Path(__file__).resolve().parents[2].parent / "shared" / "assets"
+needs_assets = pytest.mark.skipif(not ASSETS.exists(), reason="shared assets not present")
+
+TRIANGLE_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+
+
+def test_registry_maps_suffixes_to_loaders():
+    assert MESH_LOADERS == {".obj": load_obj, ".ply": load_ply}
+
+
+@needs_assets
+def test_upper_case_suffix():
+    mesh = load_mesh(ASSETS / "trimesh" / "models" / "cube.OBJ")
+    assert len(mesh.faces) == 12 and mesh.name == "cube"
+
+
+@needs_assets
+def test_ply_accepts_the_shared_options():
+    mesh = load_mesh(ASSETS / "trimesh" / "models" / "tet.ply", strict_materials=True)
+    assert len(mesh.faces) == 4
+
+
+def test_options_reach_the_loader(tmp_path):
+    path = tmp_path / "m.obj"
+    path.write_text("mtllib absent.mtl\n" + TRIANGLE_OBJ)
+    with pytest.warns(UserWarning, match="absent.mtl"):
+        load_mesh(path)
+    with pytest.raises(InputError) as info:
+        load_mesh(path, strict_materials=True)
+    assert info.value.field == "line 1" and "absent.mtl" in str(info.value)
+
+
+def test_string_paths(tmp_path):
+    path = tmp_path / "m.obj"
+    path.write_text(TRIANGLE_OBJ)
+    assert len(load_mesh(str(path)).faces) == 1
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(InputError) as info:
+        load_mesh(tmp_path / "nothing.obj")
+    assert (info.value.file, info.value.field, info.value.problem) == (str(tmp_path / "nothing.obj"), "mesh",
+                                                                       "file not found")
+
+
+def test_a_folder_is_not_a_mesh(tmp_path):
+    folder = tmp_path / "dir.obj"
+    folder.mkdir()
+    with pytest.raises(InputError, match="not a file"):
+        load_mesh(folder)
+
+
+@pytest.mark.parametrize("name", ["scene.gltf", "scene.glb", "mesh.stl", "mesh"])
+def test_unsupported_suffix(tmp_path, name):
+    path = tmp_path / name
+    path.write_text("x")
+    with pytest.raises(InputError) as info:
+        load_mesh(path)
+    assert info.value.field == "mesh" and str(path) in str(info.value)
+    assert "unsupported mesh format" in str(info.value) and ".obj, .ply" in str(info.value)
+
+
+@needs_assets
+def test_every_staged_obj_and_ply_loads_or_fails_with_an_input_error():
+    """No traceback for any staged file: each one gives a mesh or an InputError."""
+    files = [p for p in ASSETS.rglob("*") if p.suffix.lower() in MESH_LOADERS and p.stat().st_size < 3_000_000]
+    assert len(files) > 100
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for path in files:
+            try:
+                mesh = load_mesh(path)
+            except InputError as error:
+                assert error.file == str(path)
+                continue
+            assert len(mesh.faces) > 0 and mesh.faces.max() < len(mesh.positions)
+            assert mesh.face_materials.max() < len(mesh.materials)
