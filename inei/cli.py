@@ -252,6 +252,37 @@ def compare(
     stderr.print(f"wrote {result.out_path}", markup=False, highlight=False)
 
 
+@app.command()
+def gallery(
+    outdir: Path = typer.Argument(..., help="Folder for index.html and the images (created if missing)."),
+    scale: float = typer.Option(1.0, help="Multiply every scene's resolution, e.g. 0.25 for a quick run."),
+    spp: Optional[int] = typer.Option(None, help="Samples per pixel for every scene (default: each scene's)."),
+    only: Optional[str] = typer.Option(None, help="Comma-separated entry ids to render (default: all)."),
+    force: bool = typer.Option(False, "--force", help="Re-render even entries that are up to date."),
+):
+    """Render the lecture's figures and write a self-contained OUTDIR/index.html; re-renders only what changed."""
+    from .gallery import build_gallery
+
+    try:
+        names = [name.strip() for name in only.split(",") if name.strip()] if only is not None else None
+        with Progress(TextColumn("{task.description}"), BarColumn(), TaskProgressColumn(), TimeElapsedColumn(),
+                      console=stderr, transient=True) as bar:
+            task = bar.add_task("gallery", total=None)
+
+            def progress(done, total, label):
+                bar.update(task, completed=done, total=max(total, 1), description=label)
+
+            report = build_gallery(outdir, scale=scale, spp=spp, progress=progress, only=names, force=force)
+    except InputError as error:
+        fail(error)
+    for entry_id, problem in report.failed.items():
+        stderr.print(f"inei: {entry_id}: {problem}", markup=False, highlight=False, soft_wrap=True)
+    stderr.print(f"wrote {report.index} ({len(report.rendered)} rendered, {len(report.skipped)} up to date, "
+                 f"{len(report.failed)} failed, {report.seconds:.1f} s)", markup=False, highlight=False, soft_wrap=True)
+    if report.failed:
+        raise typer.Exit(1)
+
+
 def main():  # pragma: no cover - console entry point
     app()
 
