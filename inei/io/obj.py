@@ -57,6 +57,12 @@ from .mtl import material_name, read_mtl
 NUMBERS = re.compile(rf"{FLOAT}(?:\s+{FLOAT})*")
 CORNER = r"[+-]?\d+(?:/[+-]?\d*){0,2}"
 FACE = re.compile(rf"{CORNER}(?:\s+{CORNER})*")
+FAST_FACES = (  # positive indices only, one corner form per line: (pattern, slots per corner, separator)
+    (re.compile(r"\d+(?:[ \t]+\d+)*"), (True, False, False), None),
+    (re.compile(r"\d+/\d+/\d+(?:[ \t]+\d+/\d+/\d+)*"), (True, True, True), "/"),
+    (re.compile(r"\d+//\d+(?:[ \t]+\d+//\d+)*"), (True, False, True), "//"),
+    (re.compile(r"\d+/\d+(?:[ \t]+\d+/\d+)*"), (True, True, False), "/"),
+)
 MTLLIB_NAME = re.compile(r"(?:\\\s|\S)+")  # a run of non-blanks, or backslash-escaped blanks
 
 VERTEX_TOKEN_COUNTS = {3: "x y z", 4: "x y z w", 6: "x y z r g b", 7: "x y z r g b a"}
@@ -176,8 +182,29 @@ class _Reader:
                                                f"reaches before the first {kind} ({count} defined so far)")
         return count + value
 
+    def fast_face(self, text: str) -> int:
+        """Corners of the common forms with positive indices; 0 when the slow path must look."""
+        for pattern, slots, separator in FAST_FACES:
+            if pattern.fullmatch(text):
+                values = [int(token) for token in (text.replace(separator, " ") if separator else text).split()]
+                if 0 in values:
+                    return 0  # the slow path names the corner
+                width = sum(slots)
+                columns = iter(range(width))
+                for store, present in zip((self.corner_v, self.corner_vt, self.corner_vn), slots):
+                    if present:
+                        store.extend(value - 1 for value in values[next(columns)::width])
+                    else:
+                        store.extend([MISSING] * (len(values) // width))
+                return len(values) // width
+        return 0
+
     def face(self, rest: str, where: str, number: int):
         text = strip_comment(rest).strip()
+        corner_count = self.fast_face(text)
+        if corner_count:
+            self.finish_face(corner_count, number)
+            return
         if text and not FACE.fullmatch(text):
             for token in text.split():
                 if not re.fullmatch(CORNER, token):
@@ -189,7 +216,10 @@ class _Reader:
             self.corner_v.append(self.index(parts[0], counts[0], "vertex", corner, where))
             self.corner_vt.append(self.index(parts[1], counts[1], "texture coordinate", corner, where))
             self.corner_vn.append(self.index(parts[2], counts[2], "normal", corner, where))
-        self.face_counts.append(len(corners))
+        self.finish_face(len(corners), number)
+
+    def finish_face(self, corner_count: int, number: int):
+        self.face_counts.append(corner_count)
         self.face_lines.append(number)
         self.face_materials.append(self.material)
         if self.group is None:
