@@ -401,15 +401,28 @@ class ModernglBlinnRenderer:
 
 @dataclass
 class FrameTimes:
-    """Per-frame wall times in milliseconds, warm-up frames excluded."""
+    """Per-frame times in milliseconds, warm-up frames excluded.
 
-    draw_ms: list = field(default_factory=list)      # clear + draw + glFinish
-    readback_ms: list = field(default_factory=list)  # framebuffer to (H, W, 3) float32
+    Wall times are what a user waits; ``draw_cpu_ms`` is the CPU time of the whole process
+    (every llvmpipe thread) per draw, which other load on the machine disturbs much less.
+    """
+
+    draw_ms: list = field(default_factory=list)      # clear + draw + glFinish, wall
+    readback_ms: list = field(default_factory=list)  # framebuffer to (H, W, 3) float32, wall
+    draw_cpu_ms: list = field(default_factory=list)  # clear + draw + glFinish, CPU of all threads
     first_frame_ms: float = 0.0                      # the first draw: llvmpipe compiles shader variants
 
     @property
     def median_draw_ms(self) -> float:
         return statistics.median(self.draw_ms)
+
+    @property
+    def best_draw_ms(self) -> float:
+        return min(self.draw_ms)
+
+    @property
+    def median_draw_cpu_ms(self) -> float:
+        return statistics.median(self.draw_cpu_ms)
 
     @property
     def median_readback_ms(self) -> float:
@@ -431,11 +444,12 @@ def time_frames(renderer: ModernglBlinnRenderer, frames: int = TIMED_FRAMES,
     for _ in range(max(warmup - 1, 0)):
         renderer.render()
     for _ in range(frames):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         renderer.draw()
-        drawn = time.perf_counter()
+        drawn, drawn_cpu = time.perf_counter(), time.process_time()
         renderer.read()
         times.draw_ms.append((drawn - start) * 1e3)
+        times.draw_cpu_ms.append((drawn_cpu - start_cpu) * 1e3)
         times.readback_ms.append((time.perf_counter() - drawn) * 1e3)
     return times
 
@@ -482,7 +496,9 @@ def main(argv=None) -> int:
     print(f"scene     {scene.camera.width}x{scene.camera.height}, {scene.triangle_count} triangles, "
           f"{len(scene.lights)} point lights, sphere covers {coverage:.0%} of the pixels")
     print(f"setup     {setup_ms:.1f} ms (context, shaders, buffers)   first frame {times.first_frame_ms:.1f} ms")
-    print(f"draw      {times.median_draw_ms:.1f} ms/frame (median of {arguments.frames}; clear + draw + glFinish)")
+    print(f"draw      {times.median_draw_ms:.1f} ms/frame (median of {arguments.frames}, best "
+          f"{times.best_draw_ms:.1f}; clear + draw + glFinish), CPU {times.median_draw_cpu_ms:.1f} ms/frame "
+          f"over all threads")
     print(f"readback  {times.median_readback_ms:.1f} ms/frame (RGB float32)")
     print(f"total     {times.median_frame_ms:.1f} ms/frame")
     if arguments.check:
