@@ -442,6 +442,15 @@ def test_out_of_range_positive_index_fails(tmp_path):
     expect_error(path, "line 5", "vertex index 4", "3 defined")
 
 
+@pytest.mark.parametrize("face", ["1/1/1 2/2/2 3/3/3", "-3/-3/-3 -2/-2/-2 -1/-1/-1", "1/1/1 -2/-2/-2 3/3/3",
+                                  "1/1/1\t2/2/2  3/3/3 # comment"])
+def test_face_forms_agree(tmp_path, face):
+    header = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\n"
+    mesh = load_obj(write(tmp_path, header + f"f {face}\n"))
+    assert mesh.faces.tolist() == [[0, 1, 2]]
+    np.testing.assert_array_equal(mesh.uvs, [[0, 0], [1, 0], [0, 1]])
+
+
 def test_unknown_statement_warns(tmp_path):
     path = write(tmp_path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nB\nf 1 2 3\n")
     with pytest.warns(UserWarning, match="'B' \\(line 4\\)"):
