@@ -45,7 +45,7 @@ CASES = {
     "inf in a vector": (GOOD.replace("[camera]", "[camera]\nposition = [0, 0, inf]"), "camera.position"),
     "spot cutoff": (GOOD.replace('type = "point"', 'type = "spot"\nspot_cutoff = 120'), "lights[0].spot_cutoff"),
     "unknown material": (GOOD.replace('material = "m"', 'material = "nope"'), "objects[0].material: unknown material"),
-    "missing mesh": (GOOD.replace('primitive = "sphere"', 'mesh = "does-not-exist.obj"'), "mesh: file not found"),
+    "missing mesh": (GOOD.replace('primitive = "sphere"', 'mesh = "does-not-exist.obj"'), "objects[0].mesh: file not found: does-not-exist.obj"),
     "no mesh source": (GOOD.replace('primitive = "sphere"\n', ''), "objects[0]"),
     "unknown light type": (GOOD.replace('type = "point"', 'type = "laser"'), "lights[0]"),
 }

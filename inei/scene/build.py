@@ -179,7 +179,10 @@ def build_object(index: int, spec: schema.ObjectSpec, materials: dict, base_dir:
     if spec.mesh is not None:
         from ..io.meshes import load_mesh
 
-        mesh = load_mesh(base_dir / spec.mesh, strict_materials=True)
+        mesh_path = base_dir / spec.mesh
+        if not mesh_path.is_file():
+            raise InputError(file, f"{field_name}.mesh", f"file not found: {spec.mesh}")
+        mesh = load_mesh(mesh_path, strict_materials=True)
         name = spec.name or Path(spec.mesh).stem
     else:
         mesh = build_primitive(spec)
