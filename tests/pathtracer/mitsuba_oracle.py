@@ -20,8 +20,10 @@ subsurface material           ``dielectric`` boundary (``null`` when ior = 1) ar
                               ``homogeneous`` medium: ``albedo``, ``sigma_t = 1/mean_free_path``,
                               ``hg`` phase with ``g = anisotropy``; ``volpath`` integrator
 uniform sky                   ``constant`` emitter, ``radiance``
-environment map               ``envmap`` with ``filename`` and a ``to_world`` that maps inei's
-                              directions onto Mitsuba's (see :func:`envmap_to_world`)
+environment map               ``envmap`` with ``filename``, ``scale = intensity`` and a
+                              ``to_world`` for inei's ``rotation`` (see :func:`envmap_to_world`)
+rect, disk, sphere lights     ``rectangle``, ``disk``, ``sphere`` shapes with an ``area``
+                              emitter and a black BSDF (one-sided rects only)
 ============================  =====================================================================
 
 Mitsuba's ``max_depth`` counts path *vertices*: 1 shows only emitters seen directly, 2 adds
@@ -41,10 +43,9 @@ DEFAULT_VARIANT = "llvm_ad_rgb"
 LLVM_CANDIDATES = ("/usr/lib/x86_64-linux-gnu/libLLVM-19.so", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1",
                    "/usr/lib/aarch64-linux-gnu/libLLVM-19.so", "/usr/lib/aarch64-linux-gnu/libLLVM.so.19.1")
 
-# inei's camera looks along -backward; its environment map is y-up. These flags record the
-# conventions of the inei path tracer that the conversion has to follow.
-DIFFUSE_TWO_SIDED = True      # inei's Lambert surfaces reflect on both sides
-EMISSION_TWO_SIDED = False    # inei's emissive meshes emit on their front side only
+# Conventions of inei's path tracer that the conversion follows (inei/bsdf.py, inei/emitters.py).
+DIFFUSE_TWO_SIDED = True      # opaque components are two-sided: normals flip to the side of ω_o
+EMISSION_TWO_SIDED = False    # emissive meshes emit from front (counter-clockwise) faces only
 
 
 class Unsupported(ValueError):
@@ -165,26 +166,53 @@ def mesh_shapes(mesh, folder: Path, stem: str) -> dict:
     return shapes
 
 
-def envmap_to_world():
-    """Rotation taking Mitsuba's envmap frame to inei's.
+def envmap_to_world(rotation_degrees: float = 0.0):
+    """Mitsuba's ``to_world`` for an inei environment map turned by ``rotation`` about +y.
 
-    Mitsuba looks a direction d up at u = atan2(d_x, −d_z) / 2π, v = acos(d_y) / π (y up,
-    u = 0 towards −z). inei uses the same frame, so this is the identity.
+    Both look a direction d up in the map's frame at u = atan2(d_x, −d_z) / 2π,
+    v = acos(d_y) / π (y up, u = 0 toward −z), texel centres at u = (i + ½)/W, v = j/(H − 1),
+    bilinearly interpolated; inei then turns the map by ``rotation`` degrees about +y, the
+    right-handed rotation Mitsuba's ``rotate`` builds.
     """
     from mitsuba import ScalarTransform4f
 
-    return ScalarTransform4f()
+    return ScalarTransform4f().rotate(axis=[0.0, 1.0, 0.0], angle=float(rotation_degrees))
+
+
+BLACK = {"type": "diffuse", "reflectance": rgb(0.0)}  # inei's analytic lights absorb, never reflect
 
 
 def emitter_dict(emitter) -> dict:
-    """A Mitsuba emitter for one of inei's sky lights (area lights are emissive shapes)."""
-    kind = type(emitter).__name__
-    if kind in ("UniformSky", "SkyLight", "ConstantSky"):
+    """A Mitsuba emitter (or emissive shape) for one of inei's path-tracer emitters."""
+    from mitsuba import ScalarTransform4f
+
+    from inei import emitters as inei_emitters
+
+    if isinstance(emitter, inei_emitters.UniformSky):
         return {"type": "constant", "radiance": rgb(emitter.radiance)}
-    if kind in ("EnvironmentMap", "EnvMap"):
+    if isinstance(emitter, inei_emitters.EnvironmentMap):
         return {"type": "envmap", "filename": str(emitter.path), "scale": float(emitter.intensity),
-                "to_world": envmap_to_world()}
-    raise Unsupported(f"no Mitsuba conversion for emitter {kind}")
+                "to_world": envmap_to_world(emitter.rotation)}
+    if isinstance(emitter, inei_emitters.RectLight):
+        if emitter.two_sided:
+            raise Unsupported("Mitsuba's area emitter is one-sided")
+        u, v = inei_emitters.rect_axes(emitter.normal)
+        matrix = np.eye(4)
+        matrix[:3, 0], matrix[:3, 1] = u * emitter.size[0] / 2, v * emitter.size[1] / 2
+        matrix[:3, 2], matrix[:3, 3] = emitter.normal, emitter.position
+        return {"type": "rectangle", "to_world": ScalarTransform4f(matrix.tolist()), "bsdf": BLACK,
+                "emitter": {"type": "area", "radiance": rgb(emitter.radiance)}}
+    if isinstance(emitter, inei_emitters.DiskLight):
+        u, v = inei_emitters.rect_axes(emitter.normal)
+        matrix = np.eye(4)
+        matrix[:3, 0], matrix[:3, 1] = u * emitter.radius, v * emitter.radius
+        matrix[:3, 2], matrix[:3, 3] = emitter.normal, emitter.position
+        return {"type": "disk", "to_world": ScalarTransform4f(matrix.tolist()), "bsdf": BLACK,
+                "emitter": {"type": "area", "radiance": rgb(emitter.radiance)}}
+    if isinstance(emitter, inei_emitters.SphereLight):
+        return {"type": "sphere", "center": list(emitter.position), "radius": float(emitter.radius),
+                "bsdf": BLACK, "emitter": {"type": "area", "radiance": rgb(emitter.radiance)}}
+    raise Unsupported(f"no exact Mitsuba equivalent of {type(emitter).__name__}")
 
 
 @dataclass
@@ -224,8 +252,6 @@ def scene_dict(scene, *, folder: Path, spp: int = 16, max_depth: int | None = No
     for index, obj in enumerate(scene.objects):
         result.update(mesh_shapes(obj.mesh, folder, f"object{index}"))
     for index, emitter in enumerate(scene.emitters):
-        if getattr(emitter, "mesh", None) is not None:
-            raise Unsupported("analytic area lights are not converted yet")
         result[f"emitter{index}"] = emitter_dict(emitter)
     background = np.asarray(scene.settings.background, float)
     if np.any(background > 0) and not scene.emitters:
