@@ -129,8 +129,10 @@ def material_parts(material) -> dict:
         boundary = ({"type": "null"} if material.ior == 1.0 else
                     {"type": "dielectric", "int_ior": float(material.ior), "ext_ior": 1.0})
         parts["bsdf"] = boundary
-        parts["interior"] = {"type": "homogeneous", "albedo": rgb(s.albedo), "sigma_t": rgb(s.sigma_t),
-                             "scale": 1.0, "phase": {"type": "hg", "g": float(s.anisotropy)}}
+        # Mitsuba's RGB textures hold values in [0, 1]: σ_t = scale × (σ_t / max σ_t)
+        scale = float(np.max(s.sigma_t))
+        parts["interior"] = {"type": "homogeneous", "albedo": rgb(s.albedo), "sigma_t": rgb(s.sigma_t / scale),
+                             "scale": scale, "phase": {"type": "hg", "g": float(s.anisotropy)}}
     elif np.any(transmission > 0):
         if np.any(diffuse > 0) or np.any(mirror > 0):
             raise Unsupported(f"material {material.name!r}: glass mixed with diffuse or mirror")

@@ -30,6 +30,7 @@ import numpy as np
 SIGNIFICANCE = 0.01            # family-wise false-alarm rate of one comparison
 MEAN_TOLERANCE = 0.01          # the image means must agree within 1% (relative)
 DEFAULT_BLOCK = 8              # region side in pixels
+FLOAT_PRECISION = 1e-5         # relative: differences this small are rounding (float32 images), not bias
 
 
 @dataclass(frozen=True)
@@ -156,11 +157,11 @@ def two_sided_p(z: np.ndarray) -> np.ndarray:
 
 def compare(a: PassStatistics, b: PassStatistics, *, block: int = DEFAULT_BLOCK,
             significance: float = SIGNIFICANCE, mean_tolerance: float = MEAN_TOLERANCE,
-            floor: float = 0.0) -> Comparison:
+            precision: float = FLOAT_PRECISION) -> Comparison:
     """Two-sample Z-tests of every region of ``a`` against ``b``, and their image means.
 
-    ``floor`` is added to the variance of each region difference, for regions so dark that
-    both renderers have zero variance there (a black background); keep it 0 otherwise.
+    Regions without noise (a constant sky seen directly) would make any rounding difference
+    infinitely significant, so ``(precision × region mean)²`` is added to each variance.
     """
     from scipy.special import erfcinv
 
@@ -168,7 +169,7 @@ def compare(a: PassStatistics, b: PassStatistics, *, block: int = DEFAULT_BLOCK,
         raise ValueError(f"image shapes differ: {a.mean.shape} vs {b.mean.shape}")
     mean_a, var_a = region_statistics(a, block)
     mean_b, var_b = region_statistics(b, block)
-    variance = var_a + var_b + floor
+    variance = var_a + var_b + (precision * np.maximum(np.abs(mean_a), np.abs(mean_b))) ** 2
     difference = mean_a - mean_b
     with np.errstate(divide="ignore", invalid="ignore"):
         z = np.where(variance > 0, difference / np.sqrt(variance), np.where(difference == 0, 0.0, np.inf))

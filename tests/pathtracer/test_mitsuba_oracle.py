@@ -53,8 +53,9 @@ def test_materials_convert_or_refuse():
     assert (glass["type"], glass["int_ior"], glass["ext_ior"]) == ("dielectric", 1.5, 1.0)
     skin = oracle.material_parts(Material(ior=1.4, subsurface=Subsurface(albedo=0.9, mean_free_path=0.25,
                                                                          anisotropy=0.3)))
-    assert skin["interior"]["sigma_t"]["value"] == pytest.approx([4.0] * 3)
-    assert skin["interior"]["phase"] == {"type": "hg", "g": 0.3}
+    medium = skin["interior"]
+    assert [medium["scale"] * c for c in medium["sigma_t"]["value"]] == pytest.approx([4.0] * 3)
+    assert medium["phase"] == {"type": "hg", "g": 0.3}
     with pytest.raises(oracle.Unsupported):
         oracle.material_parts(Material(specular=0.5, shininess=20))
     with pytest.raises(oracle.Unsupported):

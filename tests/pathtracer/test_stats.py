@@ -90,9 +90,11 @@ def test_local_bias_of_three_percent_fails_the_region_test_only():
 
 
 def test_zero_variance_regions():
-    """Black in both renderers agrees; black against something does not."""
+    """Black in both agrees; black against something does not; float32 rounding is no bias."""
     black = np.zeros((4, 8, 8, 3))
     assert compare(pass_statistics(black), pass_statistics(black)).regions_passed
-    lit = black.copy()
-    lit[:, :, :, :] = 0.5
+    lit = black + 0.9
     assert not compare(pass_statistics(black), pass_statistics(lit)).regions_passed
+    rounded = lit.astype(np.float32).astype(np.float64)
+    assert compare(pass_statistics(rounded), pass_statistics(lit)).regions_passed
+    assert not compare(pass_statistics(lit * 1.0001), pass_statistics(lit)).regions_passed
