@@ -1,0 +1,829 @@
+"""Fused, compiled shading kernels: the reference's equation for many points at once.
+
+These kernels compute exactly what :func:`inei.shading.reference.terms` and
+:func:`~inei.shading.reference.shade` compute, in float32 and in one pass over the points,
+so that a frame of a million pixels and eight lights shades in milliseconds. The reference
+is the readable twin; read it for the maths. Each term here carries the same name.
+
+N, L, V, R and H are unit world-space vectors pointing *away* from the shaded point
+(L toward the light, V toward the eye), as in the reference.
+
+Layout
+------
+Lights and materials are packed once into small tables of contiguous arrays
+(:class:`LightTable`, :class:`MaterialTable`). Points are shaded in blocks of
+``BLOCK_SIZE``: a prologue gathers each point's normal, V and material into block-local
+structure-of-arrays scratch rows; then, for each light, one branch-free loop over the
+block's points accumulates that light's terms. That inner loop is what the compiler
+vectorises (16 float32 lanes with AVX-512), which is why max(x, 0)^K is computed by
+:func:`positive_power` from exp2/log2 polynomials rather than libm's ``powf`` (LLVM cannot
+vectorise a call to ``powf`` without Intel's SVML, and the llvmlite wheels are built
+without it). Blocks are spread over the cores with ``prange``.
+
+Re-shading with cached visibility is :func:`shade_gbuffer` (or :func:`shade_points`) on a
+:class:`GBuffer`: only the kernel runs, plus the packing of a few tiny tables.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import numpy as np
+from llvmlite import ir
+from numba import get_num_threads, njit, prange, types
+from numba.extending import intrinsic
+
+from ..lights import DirectionalLight, LocalLight, PointLight, SpotLight
+from ..materials import Material
+from .reference import ATTENUATION_DENOMINATOR_FLOOR, CONVENTIONS, DEFAULT_SPECULAR_MODEL, SPECULAR_MODELS
+
+# Light kinds in LightTable.kind.
+DIRECTIONAL, POINT, SPOT = 0, 1, 2
+# Specular model codes in MaterialTable.specular_model (-1: the material names none).
+BLINN, PHONG = 0, 1
+NO_SPECULAR_MODEL = -1
+SPECULAR_CODES = {"blinn": BLINN, "phong": PHONG}
+
+# Points per block: the block's scratch rows (SCRATCH_ROWS × BLOCK_SIZE float32) stay in L1.
+BLOCK_SIZE = 256
+# Smallest positive float32 (normal): max(x, 0)^K for 0 < x < this is taken at this.
+FLOAT32_TINY = np.float32(np.finfo(np.float32).tiny)
+# Below this exponent exp2 underflows float32 and gives 0.
+EXP2_UNDERFLOW = np.float32(-126.0)
+
+_f32 = np.float32
+_FLOOR = _f32(ATTENUATION_DENOMINATOR_FLOOR)
+
+KERNEL_OPTIONS = dict(fastmath=True, cache=True, nogil=True, error_model="numpy")
+INLINE_OPTIONS = dict(fastmath=True, cache=True, inline="always", error_model="numpy")
+
+
+# --- packed tables --------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class LightTable:
+    """Lights packed into contiguous arrays, one row per light (K lights).
+
+    Attributes
+    ----------
+    kind : (K,) int32
+        ``DIRECTIONAL``, ``POINT`` or ``SPOT``.
+    position : (K, 3) float32
+        Light position (zero for directional lights).
+    to_light : (K, 3) float32
+        The constant L of a directional light (−direction); zero for the others.
+    spot_direction : (K, 3) float32
+        L_dir of a spot light, the way it shines (zero for the others).
+    spot_exponent, cos_cutoff : (K,) float32
+        s_exp and the cosine of the cutoff (0 and −1, no cone, for non-spot lights).
+    attenuation : (K, 3) float32
+        (s_c, s_l, s_q); (1, 0, 0) for directional lights.
+    ambient, diffuse, specular : (K, 3) float32
+        L_amb, L_diff and L_spec.
+    """
+
+    kind: np.ndarray
+    position: np.ndarray
+    to_light: np.ndarray
+    spot_direction: np.ndarray
+    spot_exponent: np.ndarray
+    cos_cutoff: np.ndarray
+    attenuation: np.ndarray
+    ambient: np.ndarray
+    diffuse: np.ndarray
+    specular: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.kind)
+
+    @classmethod
+    def from_lights(cls, lights: Sequence[LocalLight]) -> "LightTable":
+        """Pack a sequence of DirectionalLight, PointLight and SpotLight."""
+        count = len(lights)
+        kind = np.empty(count, np.int32)
+        vectors = {name: np.zeros((count, 3), np.float32) for name in (
+            "position", "to_light", "spot_direction", "ambient", "diffuse", "specular")}
+        attenuation = np.tile(np.float32([1.0, 0.0, 0.0]), (count, 1))
+        spot_exponent = np.zeros(count, np.float32)
+        cos_cutoff = np.full(count, -1.0, np.float32)
+        for k, light in enumerate(lights):
+            if isinstance(light, DirectionalLight):
+                kind[k] = DIRECTIONAL
+                vectors["to_light"][k] = np.negative(light.direction)
+            elif isinstance(light, SpotLight):
+                kind[k] = SPOT
+                vectors["position"][k] = light.position
+                vectors["spot_direction"][k] = light.direction
+                spot_exponent[k] = light.spot_exponent
+                cos_cutoff[k] = light.cos_cutoff
+                attenuation[k] = light.attenuation
+            elif isinstance(light, PointLight):
+                kind[k] = POINT
+                vectors["position"][k] = light.position
+                attenuation[k] = light.attenuation
+            else:
+                raise TypeError(f"not a light of the local model: {light!r}")
+            for colour in ("ambient", "diffuse", "specular"):
+                vectors[colour][k] = getattr(light, colour)
+        return cls(kind=kind, spot_exponent=spot_exponent, cos_cutoff=cos_cutoff,
+                   attenuation=np.ascontiguousarray(attenuation), **vectors)
+
+
+@dataclass(frozen=True)
+class MaterialTable:
+    """Materials packed into contiguous arrays (M materials, 2M rows).
+
+    Row ``m`` is material ``m``'s front and row ``M + m`` its back material (the front
+    one again when it has no ``back``), so a point's row is ``m + M·back_facing``.
+
+    Attributes
+    ----------
+    ambient, diffuse, specular, emission : (2M, 3) float32
+        K_amb, K_diff, K_spec and L_emi.
+    shininess : (2M,) float32
+        K_shi.
+    specular_model : (2M,) int32
+        ``BLINN``, ``PHONG`` or ``NO_SPECULAR_MODEL``: the front material's
+        ``specular_model`` for both rows (the reference ignores the back material's).
+    """
+
+    ambient: np.ndarray
+    diffuse: np.ndarray
+    specular: np.ndarray
+    emission: np.ndarray
+    shininess: np.ndarray
+    specular_model: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.shininess) // 2
+
+    @classmethod
+    def from_materials(cls, materials: Sequence[Material]) -> "MaterialTable":
+        """Pack a sequence of Material (with their back materials)."""
+        rows = list(materials) + [m.back_material for m in materials]
+
+        def colours(name):
+            return np.ascontiguousarray(np.array([getattr(m, name) for m in rows], np.float32).reshape(-1, 3))
+
+        codes = [SPECULAR_CODES.get(m.specular_model, NO_SPECULAR_MODEL) for m in materials]
+        return cls(ambient=colours("ambient"), diffuse=colours("diffuse"), specular=colours("specular"),
+                   emission=colours("emission"),
+                   shininess=np.array([m.shininess for m in rows], np.float32),
+                   specular_model=np.array(codes + codes, np.int32))
+
+    def uses_phong(self, override: Optional[str]) -> np.ndarray:
+        """(2M,) bool: which rows use Phong, given the render's override (as the reference)."""
+        if override is not None:
+            if override not in SPECULAR_MODELS:
+                raise ValueError(f"specular must be one of {SPECULAR_MODELS}, got {override!r}")
+            return np.full(len(self.specular_model), override == "phong")
+        default = SPECULAR_CODES[DEFAULT_SPECULAR_MODEL]
+        codes = np.where(self.specular_model == NO_SPECULAR_MODEL, default, self.specular_model)
+        return codes == PHONG
+
+
+@dataclass(frozen=True)
+class ShadingSettings:
+    """The render settings the equation depends on (the keywords of ``reference.terms``).
+
+    Attributes
+    ----------
+    specular : {"blinn", "phong"} or None
+        Override of every material's highlight model; ``None``: the material's, else Blinn.
+    convention : {"lecture", "opengl"}
+    local_viewer : bool
+        False makes V the constant ``viewer_direction`` (the camera's backward axis).
+    viewer_direction : (3,) float or None
+    global_ambient : (3,) float
+        L_glob.
+    two_sided : bool
+        Light back faces with the flipped normal and the back material.
+    clamp : bool or None
+        Clamp to [0, 1]; ``None``: the convention's default (only ``opengl`` clamps).
+    separate_specular : bool
+        With clamping, clamp(clamp(primary) + clamp(secondary)).
+    """
+
+    specular: Optional[str] = None
+    convention: str = "lecture"
+    local_viewer: bool = True
+    viewer_direction: Optional[tuple] = None
+    global_ambient: tuple = (0.0, 0.0, 0.0)
+    two_sided: bool = False
+    clamp: Optional[bool] = None
+    separate_specular: bool = False
+
+    def __post_init__(self):
+        if self.convention not in CONVENTIONS:
+            raise ValueError(f"convention must be one of {CONVENTIONS}, got {self.convention!r}")
+        if self.specular is not None and self.specular not in SPECULAR_MODELS:
+            raise ValueError(f"specular must be one of {SPECULAR_MODELS}, got {self.specular!r}")
+        if not self.local_viewer and self.viewer_direction is None:
+            raise ValueError("local_viewer=False needs viewer_direction (the camera's backward axis)")
+
+    @property
+    def clamps(self) -> bool:
+        return (self.convention == "opengl") if self.clamp is None else bool(self.clamp)
+
+
+@dataclass
+class GBuffer:
+    """Cached visibility for re-shading: the covered samples only, compacted (P points).
+
+    Attributes
+    ----------
+    points : (P, 3) float32
+        World-space positions.
+    normals : (P, 3) float32
+        Shading normals as seen from the front (the kernel normalises them and flips
+        them on back faces under two-sided lighting).
+    material_ids : (P,) int32
+        Index into the MaterialTable.
+    back_facing : (P,) bool
+        Which points are seen from behind.
+    """
+
+    points: np.ndarray
+    normals: np.ndarray
+    material_ids: np.ndarray
+    back_facing: np.ndarray
+
+    def __post_init__(self):
+        self.points = np.ascontiguousarray(self.points, np.float32).reshape(-1, 3)
+        self.normals = np.ascontiguousarray(self.normals, np.float32).reshape(-1, 3)
+        self.material_ids = np.ascontiguousarray(self.material_ids, np.int32).reshape(-1)
+        self.back_facing = np.ascontiguousarray(self.back_facing, np.bool_).reshape(-1)
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+
+@dataclass
+class ShadingAOVs:
+    """Every term of the equation per point; see :func:`shade_points_with_aovs`.
+
+    ``emission + global_ambient + Σ_k (ambient[k] + diffuse[k] + specular[k])`` is the
+    unclamped beauty; the per-light terms are the reference's ``LightTerms.weighted_*``.
+
+    Attributes
+    ----------
+    beauty : (N, 3) float32
+        I_tot, clamped as the settings say.
+    emission, global_ambient : (N, 3) float32
+        L_emi and L_glob ⊗ K_amb.
+    ambient, diffuse, specular : (K, N, 3) float32
+        Per light: C_spot I_amb (OpenGL: d C_spot I_amb), C_spot d I_diff, C_spot d I_spec.
+    spot, attenuation : (K, N) float32
+        C_spot and d per light.
+    """
+
+    beauty: np.ndarray
+    emission: np.ndarray
+    global_ambient: np.ndarray
+    ambient: np.ndarray
+    diffuse: np.ndarray
+    specular: np.ndarray
+    spot: np.ndarray
+    attenuation: np.ndarray
+
+
+# --- vectorisable scalar maths ----------------------------------------------------------
+
+@intrinsic
+def _exponent(typingctx, x):
+    """The unbiased binary exponent of a normal float32, as a float32 (frexp's, minus 1)."""
+    if x != types.float32:
+        return None
+
+    def codegen(context, builder, signature, args):
+        int32 = ir.IntType(32)
+        bits = builder.bitcast(args[0], int32)
+        biased = builder.and_(builder.lshr(bits, ir.Constant(int32, 23)), ir.Constant(int32, 0xFF))
+        return builder.sitofp(builder.sub(biased, ir.Constant(int32, 127)), ir.FloatType())
+    return types.float32(types.float32), codegen
+
+
+@intrinsic
+def _mantissa(typingctx, x):
+    """The significand of a normal float32, in [1, 2): x = mantissa · 2^exponent."""
+    if x != types.float32:
+        return None
+
+    def codegen(context, builder, signature, args):
+        int32 = ir.IntType(32)
+        bits = builder.bitcast(args[0], int32)
+        bits = builder.or_(builder.and_(bits, ir.Constant(int32, 0x7FFFFF)), ir.Constant(int32, 0x3F800000))
+        return builder.bitcast(bits, ir.FloatType())
+    return types.float32(types.float32), codegen
+
+
+@intrinsic
+def _power_of_two(typingctx, n):
+    """2^n for a whole float32 n in [-126, 127]."""
+    if n != types.float32:
+        return None
+
+    def codegen(context, builder, signature, args):
+        int32 = ir.IntType(32)
+        biased = builder.add(builder.fptosi(args[0], int32), ir.Constant(int32, 127))
+        return builder.bitcast(builder.shl(biased, ir.Constant(int32, 23)), ir.FloatType())
+    return types.float32(types.float32), codegen
+
+
+@njit(**INLINE_OPTIONS)
+def _log2(x):
+    """log2(x) for a normal positive float32 (Cephes logf polynomial, about 1 ulp)."""
+    exponent = _exponent(x)
+    mantissa = _mantissa(x)  # in [1, 2)
+    if mantissa > _f32(1.41421356):  # centre on 1: mantissa in [√½, √2)
+        mantissa = mantissa * _f32(0.5)
+        exponent = exponent + _f32(1.0)
+    f = mantissa - _f32(1.0)
+    z = f * f
+    p = _f32(7.0376836292e-2)
+    p = p * f - _f32(1.1514610310e-1)
+    p = p * f + _f32(1.1676998740e-1)
+    p = p * f - _f32(1.2420140846e-1)
+    p = p * f + _f32(1.4249322787e-1)
+    p = p * f - _f32(1.6668057665e-1)
+    p = p * f + _f32(2.0000714765e-1)
+    p = p * f - _f32(2.4999993993e-1)
+    p = p * f + _f32(3.3333331174e-1)
+    log_mantissa = f + (f * z * p - _f32(0.5) * z)  # ln(1 + f)
+    return log_mantissa * _f32(1.4426950408889634) + exponent
+
+
+@njit(**INLINE_OPTIONS)
+def _exp2(y):
+    """2^y for y <= 127 (Cephes exp2f polynomial, about 1 ulp); 0 below 2^-126."""
+    if y < EXP2_UNDERFLOW:
+        return _f32(0.0)
+    whole = np.floor(y + _f32(0.5))
+    f = y - whole  # in [-½, ½]
+    p = _f32(1.535336188319500e-4)
+    p = p * f + _f32(1.339887440266574e-3)
+    p = p * f + _f32(9.618437357674640e-3)
+    p = p * f + _f32(5.550332471162809e-2)
+    p = p * f + _f32(2.402264791363012e-1)
+    p = p * f + _f32(6.931472028550421e-1)
+    return (_f32(1.0) + f * p) * _power_of_two(whole)
+
+
+@njit(**INLINE_OPTIONS)
+def positive_power(base, exponent):
+    """max(base, 0)^exponent with 0^0 = 1, in float32 (the lecture's max(x, 0)^K_shi)."""
+    if base > _f32(0.0):
+        return _exp2(exponent * _log2(max(base, FLOAT32_TINY)))
+    return _f32(1.0) if exponent == _f32(0.0) else _f32(0.0)
+
+
+@njit(**INLINE_OPTIONS)
+def _inverse_length(x, y, z):
+    """1/|v|, and 0 for the zero vector (so normalising it leaves it zero)."""
+    length = np.sqrt(x * x + y * y + z * z)
+    return _f32(1.0) / length if length > _f32(0.0) else _f32(0.0)
+
+
+@njit(**INLINE_OPTIONS)
+def _clamp01(x):
+    return min(max(x, _f32(0.0)), _f32(1.0))
+
+
+# --- the per-point, per-light terms -----------------------------------------------------
+
+@njit(**INLINE_OPTIONS)
+def _light_factors(P_x, P_y, P_z, N_x, N_y, N_z, V_x, V_y, V_z, shininess, is_phong, opengl,
+                   is_local, is_spot, position_x, position_y, position_z, to_light_x, to_light_y, to_light_z,
+                   spot_x, spot_y, spot_z, spot_exponent, cos_cutoff, s_c, s_l, s_q):
+    """One light at one point: (C_spot, d, max(N·L, 0), specular factor), all scalars.
+
+    The point is P, its normal N and V; K_shi and the model (Phong or Blinn-Phong). The
+    light is its position, its constant L (directional lights), its spot direction L_dir,
+    s_exp, cos(cutoff) and (s_c, s_l, s_q). The specular factor is max(N·H, 0)^K_shi
+    (Blinn) or max(R·V, 0)^K_shi (Phong), times the f rule (1 if N·L > 0, else 0) for
+    the ``opengl`` convention.
+    """
+    # L and d: toward a positional light with d = 1/(s_c + s_l r + s_q r²), or constant.
+    if is_local:
+        L_x, L_y, L_z = position_x - P_x, position_y - P_y, position_z - P_z
+        r = np.sqrt(L_x * L_x + L_y * L_y + L_z * L_z)
+        inverse_r = _f32(1.0) / r if r > _f32(0.0) else _f32(0.0)
+        L_x, L_y, L_z = L_x * inverse_r, L_y * inverse_r, L_z * inverse_r
+        d = _f32(1.0) / max(s_c + s_l * r + s_q * r * r, _FLOOR)
+    else:
+        L_x, L_y, L_z = to_light_x, to_light_y, to_light_z
+        d = _f32(1.0)
+    # C_spot = max(−L·L_dir, 0)^s_exp inside the cone, 0 outside.
+    C_spot = _f32(1.0)
+    if is_spot:
+        cos_to_axis = -(L_x * spot_x + L_y * spot_y + L_z * spot_z)
+        inside = cos_to_axis >= cos_cutoff or cos_cutoff <= _f32(-1.0)
+        C_spot = positive_power(cos_to_axis, spot_exponent) if inside else _f32(0.0)
+    N_dot_L = N_x * L_x + N_y * L_y + N_z * L_z
+    # Phong: R = 2(L·N)N − L; Blinn-Phong: H = (L + V)/|L + V|.
+    R_x = _f32(2.0) * N_dot_L * N_x - L_x
+    R_y = _f32(2.0) * N_dot_L * N_y - L_y
+    R_z = _f32(2.0) * N_dot_L * N_z - L_z
+    R_dot_V = R_x * V_x + R_y * V_y + R_z * V_z
+    H_x, H_y, H_z = L_x + V_x, L_y + V_y, L_z + V_z
+    N_dot_H = (N_x * H_x + N_y * H_y + N_z * H_z) * _inverse_length(H_x, H_y, H_z)
+    cosine = R_dot_V if is_phong else N_dot_H
+    specular = positive_power(cosine, shininess)
+    if opengl and not N_dot_L > _f32(0.0):  # the spec's f_i rule
+        specular = _f32(0.0)
+    return C_spot, d, max(N_dot_L, _f32(0.0)), specular
+
+
+# A block's scratch is one flat float32 array of SCRATCH_ROWS rows of BLOCK_SIZE; these are
+# the rows' offsets. Constant offsets let the compiler prove that the rows never overlap, so
+# it vectorises the loops over a block without run-time alias checks.
+SCRATCH_ROWS = 20
+(_PX, _PY, _PZ, _NX, _NY, _NZ, _VX, _VY, _VZ, _SHININESS, _IS_PHONG,
+ # Σ_k of the light colours weighted by the light's factors (material applied at the end):
+ # ambient Σ w_amb L_amb, diffuse Σ C_spot d max(N·L, 0) L_diff, specular Σ C_spot d (...)^K_shi L_spec.
+ _AMBIENT_R, _AMBIENT_G, _AMBIENT_B, _DIFFUSE_R, _DIFFUSE_G, _DIFFUSE_B,
+ _SPECULAR_R, _SPECULAR_G, _SPECULAR_B) = (row * BLOCK_SIZE for row in range(SCRATCH_ROWS))
+
+# Point arrays reach the kernels flattened, (3N,) for (N, 3), and each block takes a slice:
+# x, y, z of point i at [3i], [3i + 1], [3i + 2]. A constant stride of 3 vectorises as
+# interleaved loads; a 2-D array's run-time row stride would not.
+
+
+@njit(**INLINE_OPTIONS)
+def _gather_block(scratch, rows, start, count, points, normals, material_ids, back_facing, has_back_facing,
+                  eye, viewer_direction, local_viewer, two_sided, is_phong, m_shininess):
+    """Fill a block's scratch rows with P, N (flipped on back faces), V, K_shi and the model,
+    and zero the sums; ``rows`` gets each point's material row (back rows on back faces).
+
+    Returns the block's one material row, or -1 if its points have several.
+    """
+    material_count = m_shininess.shape[0] // 2
+    eye_x, eye_y, eye_z = eye[0], eye[1], eye[2]
+    fixed_V_x, fixed_V_y, fixed_V_z = viewer_direction[0], viewer_direction[1], viewer_direction[2]
+    block_points = points[3 * start:3 * (start + count)]
+    block_normals = normals[3 * start:3 * (start + count)]
+    block_ids = material_ids[start:start + count]
+    # P, the unit N and V.
+    for i in range(count):
+        P_x, P_y, P_z = block_points[3 * i], block_points[3 * i + 1], block_points[3 * i + 2]
+        N_x, N_y, N_z = block_normals[3 * i], block_normals[3 * i + 1], block_normals[3 * i + 2]
+        inverse = _inverse_length(N_x, N_y, N_z)
+        scratch[_PX + i] = P_x
+        scratch[_PY + i] = P_y
+        scratch[_PZ + i] = P_z
+        scratch[_NX + i] = N_x * inverse
+        scratch[_NY + i] = N_y * inverse
+        scratch[_NZ + i] = N_z * inverse
+        if local_viewer:
+            V_x, V_y, V_z = eye_x - P_x, eye_y - P_y, eye_z - P_z
+            inverse = _inverse_length(V_x, V_y, V_z)
+            scratch[_VX + i] = V_x * inverse
+            scratch[_VY + i] = V_y * inverse
+            scratch[_VZ + i] = V_z * inverse
+        else:
+            scratch[_VX + i] = fixed_V_x
+            scratch[_VY + i] = fixed_V_y
+            scratch[_VZ + i] = fixed_V_z
+    # Two-sided lighting: back faces get the flipped normal and the back material's row.
+    if two_sided:
+        block_back_facing = back_facing[start:start + count] if has_back_facing else back_facing
+        for i in range(count):
+            if has_back_facing:
+                back = block_back_facing[i]
+            else:
+                back = (scratch[_NX + i] * scratch[_VX + i] + scratch[_NY + i] * scratch[_VY + i]
+                        + scratch[_NZ + i] * scratch[_VZ + i]) < _f32(0.0)
+            sign = _f32(-1.0) if back else _f32(1.0)
+            scratch[_NX + i] *= sign
+            scratch[_NY + i] *= sign
+            scratch[_NZ + i] *= sign
+            rows[i] = block_ids[i] + (material_count if back else 0)
+    else:
+        for i in range(count):
+            rows[i] = block_ids[i]
+    # K_shi and the model; a block of one material (the common case) needs no gathers.
+    uniform_row = rows[0]
+    for i in range(count):
+        if rows[i] != uniform_row:
+            uniform_row = -1
+    if uniform_row >= 0:
+        shininess = m_shininess[uniform_row]
+        phong = _f32(1.0) if is_phong[uniform_row] else _f32(0.0)
+        for i in range(count):
+            scratch[_SHININESS + i] = shininess
+            scratch[_IS_PHONG + i] = phong
+    else:
+        for i in range(count):
+            row = rows[i]
+            scratch[_SHININESS + i] = m_shininess[row]
+            scratch[_IS_PHONG + i] = _f32(1.0) if is_phong[row] else _f32(0.0)
+    for i in range(_AMBIENT_R, _AMBIENT_R + 9 * BLOCK_SIZE):
+        scratch[i] = _f32(0.0)
+    return uniform_row
+
+
+@njit(**INLINE_OPTIONS)
+def _accumulate_light(scratch, count, k, is_local, is_spot, opengl, l_position, l_to_light, l_spot_direction,
+                      l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular):
+    """Add light ``k``'s weighted colours to a block's sums (the vectorised loop)."""
+    position_x, position_y, position_z = l_position[k, 0], l_position[k, 1], l_position[k, 2]
+    to_light_x, to_light_y, to_light_z = l_to_light[k, 0], l_to_light[k, 1], l_to_light[k, 2]
+    spot_x, spot_y, spot_z = l_spot_direction[k, 0], l_spot_direction[k, 1], l_spot_direction[k, 2]
+    spot_exponent, cos_cutoff = l_spot_exponent[k], l_cos_cutoff[k]
+    s_c, s_l, s_q = l_attenuation[k, 0], l_attenuation[k, 1], l_attenuation[k, 2]
+    L_amb_r, L_amb_g, L_amb_b = l_ambient[k, 0], l_ambient[k, 1], l_ambient[k, 2]
+    L_diff_r, L_diff_g, L_diff_b = l_diffuse[k, 0], l_diffuse[k, 1], l_diffuse[k, 2]
+    L_spec_r, L_spec_g, L_spec_b = l_specular[k, 0], l_specular[k, 1], l_specular[k, 2]
+    for i in range(count):
+        C_spot, d, N_dot_L, specular = _light_factors(
+            scratch[_PX + i], scratch[_PY + i], scratch[_PZ + i],
+            scratch[_NX + i], scratch[_NY + i], scratch[_NZ + i],
+            scratch[_VX + i], scratch[_VY + i], scratch[_VZ + i],
+            scratch[_SHININESS + i], scratch[_IS_PHONG + i] > _f32(0.0), opengl, is_local, is_spot,
+            position_x, position_y, position_z, to_light_x, to_light_y, to_light_z,
+            spot_x, spot_y, spot_z, spot_exponent, cos_cutoff, s_c, s_l, s_q)
+        weight = C_spot * d
+        ambient_weight = weight if opengl else C_spot
+        diffuse_weight = weight * N_dot_L
+        specular_weight = weight * specular
+        scratch[_AMBIENT_R + i] += ambient_weight * L_amb_r
+        scratch[_AMBIENT_G + i] += ambient_weight * L_amb_g
+        scratch[_AMBIENT_B + i] += ambient_weight * L_amb_b
+        scratch[_DIFFUSE_R + i] += diffuse_weight * L_diff_r
+        scratch[_DIFFUSE_G + i] += diffuse_weight * L_diff_g
+        scratch[_DIFFUSE_B + i] += diffuse_weight * L_diff_b
+        scratch[_SPECULAR_R + i] += specular_weight * L_spec_r
+        scratch[_SPECULAR_G + i] += specular_weight * L_spec_g
+        scratch[_SPECULAR_B + i] += specular_weight * L_spec_b
+
+
+@njit(**INLINE_OPTIONS)
+def _has_spot_factor(kind, cos_cutoff, opengl):
+    """Whether C_spot is computed: spot lights, except OpenGL's 180° cutoff (C_spot = 1 there)."""
+    return kind == SPOT and not (opengl and cos_cutoff <= _f32(-1.0))
+
+
+@njit(**INLINE_OPTIONS)
+def _accumulate_lights(scratch, count, opengl, l_kind, l_position, l_to_light, l_spot_direction,
+                       l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular):
+    """Σ_k over every light; each kind gets its own copy of the loop, without the others' branches."""
+    for k in range(l_kind.shape[0]):
+        if _has_spot_factor(l_kind[k], l_cos_cutoff[k], opengl):
+            _accumulate_light(scratch, count, k, True, True, opengl, l_position, l_to_light, l_spot_direction,
+                              l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular)
+        elif l_kind[k] != DIRECTIONAL:
+            _accumulate_light(scratch, count, k, True, False, opengl, l_position, l_to_light, l_spot_direction,
+                              l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular)
+        else:
+            _accumulate_light(scratch, count, k, False, False, opengl, l_position, l_to_light, l_spot_direction,
+                              l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular)
+
+
+@njit(**INLINE_OPTIONS)
+def _total(primary, secondary, clamp, separate_specular):
+    """I_tot from the primary (all but specular) and secondary (specular) sums, clamped as asked."""
+    if not clamp:
+        return primary + secondary
+    if separate_specular:
+        return _clamp01(_clamp01(primary) + _clamp01(secondary))
+    return _clamp01(primary + secondary)
+
+
+@njit(**INLINE_OPTIONS)
+def _write_totals(scratch, rows, uniform_row, count, start, m_ambient, m_diffuse, m_specular, m_emission,
+                  global_ambient, clamp, separate_specular, out):
+    """I_tot = L_emi + K_amb ⊗ (L_glob + Σ ambient) + K_diff ⊗ Σ diffuse + K_spec ⊗ Σ specular,
+    into the block's slice of the flat ``out``."""
+    block_out = out[3 * start:3 * (start + count)]
+    if uniform_row >= 0:
+        row = uniform_row
+        E_r, E_g, E_b = m_emission[row, 0], m_emission[row, 1], m_emission[row, 2]
+        Ka_r, Ka_g, Ka_b = m_ambient[row, 0], m_ambient[row, 1], m_ambient[row, 2]
+        Kd_r, Kd_g, Kd_b = m_diffuse[row, 0], m_diffuse[row, 1], m_diffuse[row, 2]
+        Ks_r, Ks_g, Ks_b = m_specular[row, 0], m_specular[row, 1], m_specular[row, 2]
+        G_r, G_g, G_b = global_ambient[0], global_ambient[1], global_ambient[2]
+        for i in range(count):
+            block_out[3 * i] = _total(
+                E_r + Ka_r * (G_r + scratch[_AMBIENT_R + i]) + Kd_r * scratch[_DIFFUSE_R + i],
+                Ks_r * scratch[_SPECULAR_R + i], clamp, separate_specular)
+            block_out[3 * i + 1] = _total(
+                E_g + Ka_g * (G_g + scratch[_AMBIENT_G + i]) + Kd_g * scratch[_DIFFUSE_G + i],
+                Ks_g * scratch[_SPECULAR_G + i], clamp, separate_specular)
+            block_out[3 * i + 2] = _total(
+                E_b + Ka_b * (G_b + scratch[_AMBIENT_B + i]) + Kd_b * scratch[_DIFFUSE_B + i],
+                Ks_b * scratch[_SPECULAR_B + i], clamp, separate_specular)
+    else:
+        for i in range(count):
+            row = rows[i]
+            for c in range(3):
+                offset = c * BLOCK_SIZE + i
+                primary = (m_emission[row, c]
+                           + m_ambient[row, c] * (global_ambient[c] + scratch[_AMBIENT_R + offset])
+                           + m_diffuse[row, c] * scratch[_DIFFUSE_R + offset])
+                secondary = m_specular[row, c] * scratch[_SPECULAR_R + offset]
+                block_out[3 * i + c] = _total(primary, secondary, clamp, separate_specular)
+
+
+@njit(parallel=True, **KERNEL_OPTIONS)
+def _shade_kernel(points, normals, material_ids, back_facing, has_back_facing, eye, viewer_direction,
+                  local_viewer, two_sided, opengl, clamp, separate_specular, global_ambient,
+                  l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff,
+                  l_attenuation, l_ambient, l_diffuse, l_specular,
+                  is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess, worker_count, out):
+    """Beauty only: I_tot of point i into out[3i:3i + 3] (see shade_points)."""
+    point_count = material_ids.shape[0]
+    block_count = (point_count + BLOCK_SIZE - 1) // BLOCK_SIZE
+    worker_count = max(1, min(worker_count, block_count))
+    # Each worker takes every worker_count-th block, with its own scratch.
+    for worker in prange(worker_count):
+        scratch = np.empty(SCRATCH_ROWS * BLOCK_SIZE, np.float32)
+        rows = np.empty(BLOCK_SIZE, np.int32)
+        for block in range(worker, block_count, worker_count):
+            start = block * BLOCK_SIZE
+            count = min(BLOCK_SIZE, point_count - start)
+            uniform_row = _gather_block(scratch, rows, start, count, points, normals, material_ids, back_facing,
+                                        has_back_facing, eye, viewer_direction, local_viewer, two_sided,
+                                        is_phong, m_shininess)
+            _accumulate_lights(scratch, count, opengl, l_kind, l_position, l_to_light, l_spot_direction,
+                               l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular)
+            _write_totals(scratch, rows, uniform_row, count, start, m_ambient, m_diffuse, m_specular, m_emission,
+                          global_ambient, clamp, separate_specular, out)
+
+
+@njit(parallel=True, **KERNEL_OPTIONS)
+def _shade_aov_kernel(points, normals, material_ids, back_facing, has_back_facing, eye, viewer_direction,
+                      local_viewer, two_sided, opengl, clamp, separate_specular, global_ambient,
+                      l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff,
+                      l_attenuation, l_ambient, l_diffuse, l_specular,
+                      is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess, worker_count,
+                      beauty, emission, global_term, ambient, diffuse, specular, spot, attenuation):
+    """Beauty and every term (see shade_points_with_aovs); per-point arrays are unflattened."""
+    point_count = material_ids.shape[0]
+    block_count = (point_count + BLOCK_SIZE - 1) // BLOCK_SIZE
+    worker_count = max(1, min(worker_count, block_count))
+    for worker in prange(worker_count):
+        scratch = np.empty(SCRATCH_ROWS * BLOCK_SIZE, np.float32)
+        rows = np.empty(BLOCK_SIZE, np.int32)
+        for block in range(worker, block_count, worker_count):
+            start = block * BLOCK_SIZE
+            count = min(BLOCK_SIZE, point_count - start)
+            _gather_block(scratch, rows, start, count, points, normals, material_ids, back_facing,
+                          has_back_facing, eye, viewer_direction, local_viewer, two_sided, is_phong, m_shininess)
+            # Here the ambient rows hold the primary sum and the specular rows the secondary.
+            for i in range(count):
+                g, row = start + i, rows[i]
+                for c in range(3):
+                    emission[g, c] = m_emission[row, c]
+                    global_term[g, c] = global_ambient[c] * m_ambient[row, c]
+                    scratch[_AMBIENT_R + c * BLOCK_SIZE + i] = emission[g, c] + global_term[g, c]
+            for k in range(l_kind.shape[0]):
+                is_local = l_kind[k] != DIRECTIONAL
+                is_spot = _has_spot_factor(l_kind[k], l_cos_cutoff[k], opengl)
+                for i in range(count):
+                    g, row = start + i, rows[i]
+                    C_spot, d, N_dot_L, specular_factor = _light_factors(
+                        scratch[_PX + i], scratch[_PY + i], scratch[_PZ + i],
+                        scratch[_NX + i], scratch[_NY + i], scratch[_NZ + i],
+                        scratch[_VX + i], scratch[_VY + i], scratch[_VZ + i],
+                        scratch[_SHININESS + i], scratch[_IS_PHONG + i] > _f32(0.0), opengl, is_local, is_spot,
+                        l_position[k, 0], l_position[k, 1], l_position[k, 2],
+                        l_to_light[k, 0], l_to_light[k, 1], l_to_light[k, 2],
+                        l_spot_direction[k, 0], l_spot_direction[k, 1], l_spot_direction[k, 2],
+                        l_spot_exponent[k], l_cos_cutoff[k],
+                        l_attenuation[k, 0], l_attenuation[k, 1], l_attenuation[k, 2])
+                    weight = C_spot * d
+                    ambient_weight = weight if opengl else C_spot
+                    spot[k, g] = C_spot
+                    attenuation[k, g] = d
+                    for c in range(3):
+                        # The reference's LightTerms.weighted_ambient, _diffuse and _specular.
+                        I_amb = m_ambient[row, c] * l_ambient[k, c]
+                        I_diff = N_dot_L * m_diffuse[row, c] * l_diffuse[k, c]
+                        I_spec = specular_factor * m_specular[row, c] * l_specular[k, c]
+                        ambient[k, g, c] = ambient_weight * I_amb
+                        diffuse[k, g, c] = weight * I_diff
+                        specular[k, g, c] = weight * I_spec
+                        scratch[_AMBIENT_R + c * BLOCK_SIZE + i] += ambient[k, g, c] + diffuse[k, g, c]
+                        scratch[_SPECULAR_R + c * BLOCK_SIZE + i] += specular[k, g, c]
+            for i in range(count):
+                for c in range(3):
+                    offset = c * BLOCK_SIZE + i
+                    beauty[start + i, c] = _total(scratch[_AMBIENT_R + offset], scratch[_SPECULAR_R + offset],
+                                                  clamp, separate_specular)
+
+
+# --- entry points ---------------------------------------------------------------------
+
+def _vector3(value) -> np.ndarray:
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(value, np.float32), (3,)))
+
+
+def _kernel_arguments(points, normals, material_ids, back_facing, eye, lights: LightTable,
+                      materials: MaterialTable, settings: ShadingSettings) -> tuple:
+    """The kernels' common arguments, as contiguous float32/int32/bool arrays."""
+    points = np.ascontiguousarray(points, np.float32).reshape(-1, 3)
+    count = len(points)
+    normals = np.ascontiguousarray(np.broadcast_to(np.asarray(normals, np.float32), (count, 3)))
+    if material_ids is None:
+        material_ids = np.zeros(count, np.int32)
+    material_ids = np.ascontiguousarray(material_ids, np.int32).reshape(-1)
+    if len(material_ids) != count:
+        raise ValueError(f"material_ids has {len(material_ids)} entries for {count} points")
+    if count and (material_ids.min() < 0 or material_ids.max() >= len(materials)):
+        raise ValueError(f"material_ids must lie in [0, {len(materials)})")
+    has_back_facing = back_facing is not None
+    if has_back_facing:
+        back_facing = np.ascontiguousarray(back_facing, np.bool_).reshape(-1)
+        if len(back_facing) != count:
+            raise ValueError(f"back_facing has {len(back_facing)} entries for {count} points")
+    else:
+        back_facing = np.zeros(1, np.bool_)
+    if settings.local_viewer:
+        viewer_direction = np.zeros(3, np.float32)
+    else:
+        viewer_direction = np.asarray(settings.viewer_direction, np.float64)
+        length = np.linalg.norm(viewer_direction)
+        viewer_direction = (viewer_direction / length if length > 0 else viewer_direction).astype(np.float32)
+    return (points.reshape(-1), normals.reshape(-1), material_ids, back_facing, has_back_facing,
+            _vector3(eye), viewer_direction,
+            bool(settings.local_viewer), bool(settings.two_sided), settings.convention == "opengl",
+            settings.clamps, bool(settings.separate_specular), _vector3(settings.global_ambient),
+            lights.kind, lights.position, lights.to_light, lights.spot_direction, lights.spot_exponent,
+            lights.cos_cutoff, lights.attenuation, lights.ambient, lights.diffuse, lights.specular,
+            materials.uses_phong(settings.specular), materials.ambient, materials.diffuse,
+            materials.specular, materials.emission, materials.shininess, get_num_threads())
+
+
+def shade_points(points, normals, material_ids, back_facing, eye, lights: LightTable,
+                 materials: MaterialTable, settings: ShadingSettings = ShadingSettings(), *,
+                 out: Optional[np.ndarray] = None) -> np.ndarray:
+    """Shade points with the local illumination model, fused and compiled.
+
+    I_tot = L_glob ⊗ K_amb + L_emi + Σ_k C_spot^k { I_amb^k + d^k (I_diff^k + I_spec^k) },
+    exactly as :func:`inei.shading.reference.shade` with the same settings.
+
+    Parameters
+    ----------
+    points : (N, 3) float32
+        World-space positions.
+    normals : (N, 3) float32
+        Surface normals N (normalised here; zero stays zero).
+    material_ids : (N,) int32 or None
+        Index into ``materials`` per point (``None``: all 0).
+    back_facing : (N,) bool or None
+        Which points are seen from behind (used under two-sided lighting); ``None`` takes N·V < 0.
+    eye : (3,) float
+        Eye position; V = normalize(eye − point) when ``settings.local_viewer``.
+    lights : LightTable
+    materials : MaterialTable
+    settings : ShadingSettings
+    out : (N, 3) float32, optional
+        Where to write the result.
+
+    Returns
+    -------
+    (N, 3) float32
+        Linear RGB.
+    """
+    arguments = _kernel_arguments(points, normals, material_ids, back_facing, eye, lights, materials, settings)
+    count = len(arguments[2])
+    if out is None:
+        out = np.empty((count, 3), np.float32)
+    elif out.shape != (count, 3) or out.dtype != np.float32 or not out.flags.c_contiguous:
+        raise ValueError(f"out must be a contiguous ({count}, 3) float32 array")
+    _shade_kernel(*arguments, out.reshape(-1))
+    return out
+
+
+def shade_gbuffer(gbuffer: GBuffer, eye, lights: LightTable, materials: MaterialTable,
+                  settings: ShadingSettings = ShadingSettings(), *, out: Optional[np.ndarray] = None) -> np.ndarray:
+    """Re-shade cached visibility: :func:`shade_points` on a :class:`GBuffer`, (P, 3) float32."""
+    return shade_points(gbuffer.points, gbuffer.normals, gbuffer.material_ids, gbuffer.back_facing, eye,
+                        lights, materials, settings, out=out)
+
+
+def shade_points_with_aovs(points, normals, material_ids, back_facing, eye, lights: LightTable,
+                           materials: MaterialTable, settings: ShadingSettings = ShadingSettings()) -> ShadingAOVs:
+    """Shade points and keep every term (a slower kernel than :func:`shade_points`).
+
+    Same arguments as :func:`shade_points`. The terms are those of
+    :func:`inei.shading.reference.terms`: ``emission + global_ambient + Σ_k (ambient[k] +
+    diffuse[k] + specular[k])`` is the unclamped beauty within float32 rounding.
+
+    Returns
+    -------
+    ShadingAOVs
+        beauty, emission, global_ambient (N, 3); ambient, diffuse, specular (K, N, 3);
+        spot, attenuation (K, N); all float32.
+    """
+    arguments = _kernel_arguments(points, normals, material_ids, back_facing, eye, lights, materials, settings)
+    count, light_count = len(arguments[2]), len(lights)
+    aovs = ShadingAOVs(
+        beauty=np.empty((count, 3), np.float32), emission=np.empty((count, 3), np.float32),
+        global_ambient=np.empty((count, 3), np.float32),
+        ambient=np.empty((light_count, count, 3), np.float32), diffuse=np.empty((light_count, count, 3), np.float32),
+        specular=np.empty((light_count, count, 3), np.float32),
+        spot=np.empty((light_count, count), np.float32), attenuation=np.empty((light_count, count), np.float32))
+    _shade_aov_kernel(*arguments, aovs.beauty, aovs.emission, aovs.global_ambient, aovs.ambient, aovs.diffuse,
+                      aovs.specular, aovs.spot, aovs.attenuation)
+    return aovs
