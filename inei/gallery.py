@@ -121,9 +121,9 @@ SPOT = "C_spot = max(−L·L_dir, 0)^s_exp,  I_tot = C_spot { I_amb + d (I_diff 
 ENTRIES: tuple[Entry, ...] = (
     Entry("more_real", "Which is more real?", "どっちが「リアル」？",
           f"local model: {LOCAL_EQUATION}\npath tracer: {RENDERING_EQUATION}",
-          (scene("cornell_box.toml", "local model", integrator="local"), scene("cornell_box.toml", "path tracer")),
+          (scene("more_real.toml", "local model", integrator="local", spp=4), scene("more_real.toml", "path tracer")),
           "The same scene, once with the classic local model and once path traced: only the second has "
-          "soft shadows, light bounced from the coloured walls, and a ceiling lit by the room."),
+          "shadows, light bounced from the coloured walls, and a ceiling lit by the room."),
     Entry("no_light", "No light, no colour", "光源が無ければ色は見えない",
           "no lights, L_emi = 0:  I_tot = 0", (scene("no_light.toml"),),
           "The colour of a thing is light it reflects; without a light source nothing is reflected."),
