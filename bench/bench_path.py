@@ -8,13 +8,16 @@
    the same ``max_depth`` in both renderers, converted to Mitsuba by the test oracle so both
    render the very same triangles, materials and camera. Wall time of one render: *cold* is the
    first render in the process (inei: Numba compilation and the BVH; Mitsuba: scene setup and
-   JIT, though DrJit also caches kernels on disk across processes), *warm* the median of the
+   JIT, though DrJit also caches kernels on disk across processes), *warm* the best of the
    renders after it. Error: RMSE against a Mitsuba ``llvm_ad_rgb`` reference at
    ``REFERENCE_SPP`` spp, cached in bench/.cache/.
 2. Samples per second as the scene grows from the box to about 1M triangles (a UV sphere in the box).
-3. Peak memory (``ru_maxrss``) of a 3840×2160 render with a few spp, each in a fresh process.
+3. Peak memory (VmHWM) of a 3840×2160 render with a few spp, each in a fresh process, beside
+   a process that loads the scene and renders nothing.
 
-Threads: both renderers use every core (Numba's and DrJit's defaults).
+Threads: both renderers use every core (Numba's and DrJit's defaults). Warm times are the best
+of the repeats, with the median and the process CPU time beside them: other work on a shared
+machine slows wall times but hardly CPU times.
 """
 from __future__ import annotations
 
@@ -102,19 +105,30 @@ def inei_render(scene, spp: int, seed: int) -> np.ndarray:
 
 
 def timed(function, *args, **kwargs):
+    """(wall seconds, value) of one call."""
     start = time.perf_counter()
     value = function(*args, **kwargs)
     return time.perf_counter() - start, value
 
 
-def time_renders(render, repeats: int):
-    """(cold seconds, median warm seconds, last image) of ``repeats + 1`` renders with new seeds."""
-    cold, image = timed(render, 0)
-    warm = []
+def time_renders(render, repeats: int) -> tuple[dict, np.ndarray]:
+    """Timings of ``repeats + 1`` renders with new seeds, and the last image.
+
+    ``cold``: wall time of the first render. ``warm``: the best wall time of the others (the
+    least disturbed by other work on the machine), ``warm_median`` their median, and
+    ``warm_cpu`` the best process CPU time (all threads; near load-independent).
+    """
+    start_cpu, start = time.process_time(), time.perf_counter()
+    image = render(0)
+    cold, cold_cpu = time.perf_counter() - start, time.process_time() - start_cpu
+    walls, cpus = [], []
     for seed in range(1, repeats + 1):
-        seconds, image = timed(render, seed)
-        warm.append(seconds)
-    return cold, statistics.median(warm), image
+        start_cpu, start = time.process_time(), time.perf_counter()
+        image = render(seed)
+        walls.append(time.perf_counter() - start)
+        cpus.append(time.process_time() - start_cpu)
+    return dict(cold=cold, cold_cpu=cold_cpu, warm=min(walls), warm_median=statistics.median(walls),
+                warm_cpu=min(cpus)), image
 
 
 def rmse(image: np.ndarray, reference: np.ndarray) -> float:
@@ -149,13 +163,12 @@ def bench_cornell(repeats: int) -> dict:
     rows = {}
     for variant in VARIANTS:
         load_seconds, mitsuba_scene = timed(oracle.load, scene, variant=variant, spp=SPP)
-        cold, warm, image = time_renders(lambda seed: mitsuba_scene.render(SPP, seed), repeats)
-        rows[f"mitsuba {variant}"] = dict(load=load_seconds, cold=cold, warm=warm, rmse=rmse(image, reference),
+        timing, image = time_renders(lambda seed: mitsuba_scene.render(SPP, seed), repeats)
+        rows[f"mitsuba {variant}"] = dict(load=load_seconds, **timing, rmse=rmse(image, reference),
                                           mean=float(image.mean()))
     if inei_available():
-        cold, warm, image = time_renders(lambda seed: inei_render(scene, SPP, seed), repeats)
-        rows["inei render_path"] = dict(load=0.0, cold=cold, warm=warm, rmse=rmse(image, reference),
-                                        mean=float(image.mean()))
+        timing, image = time_renders(lambda seed: inei_render(scene, SPP, seed), repeats)
+        rows["inei render_path"] = dict(load=0.0, **timing, rmse=rmse(image, reference), mean=float(image.mean()))
     builtin = builtin_cornell(repeats)
     return dict(resolution=RESOLUTION, spp=SPP, max_depth=MAX_DEPTH,
                 mitsuba_max_depth=oracle.mitsuba_max_depth(MAX_DEPTH), reference_spp=REFERENCE_SPP,
@@ -169,8 +182,7 @@ def builtin_cornell(repeats: int) -> dict:
     for variant in VARIANTS:
         mi = oracle.mitsuba(variant)
         scene = mi.load_dict(mi.cornell_box())
-        cold, warm, _ = time_renders(lambda seed: np.asarray(mi.render(scene, spp=SPP, seed=seed)), repeats)
-        rows[variant] = dict(cold=cold, warm=warm)
+        rows[variant], _ = time_renders(lambda seed: np.asarray(mi.render(scene, spp=SPP, seed=seed)), repeats)
     return rows
 
 
@@ -182,11 +194,11 @@ def bench_scaling(steps, repeats: int) -> list[dict]:
         scene = with_sphere(base, triangles)
         row = dict(triangles=triangle_count(scene))
         load_seconds, mitsuba_scene = timed(oracle.load, scene, variant="llvm_ad_rgb", spp=SCALING_SPP)
-        cold, warm, _ = time_renders(lambda seed: mitsuba_scene.render(SCALING_SPP, seed), repeats)
-        row["mitsuba llvm_ad_rgb"] = dict(load=load_seconds, cold=cold, warm=warm, samples_per_second=samples / warm)
+        timing, _ = time_renders(lambda seed: mitsuba_scene.render(SCALING_SPP, seed), repeats)
+        row["mitsuba llvm_ad_rgb"] = dict(load=load_seconds, **timing, samples_per_second=samples / timing["warm"])
         if inei_available():
-            cold, warm, _ = time_renders(lambda seed: inei_render(scene, SCALING_SPP, seed), repeats)
-            row["inei render_path"] = dict(cold=cold, warm=warm, samples_per_second=samples / warm)
+            timing, _ = time_renders(lambda seed: inei_render(scene, SCALING_SPP, seed), repeats)
+            row["inei render_path"] = dict(**timing, samples_per_second=samples / timing["warm"])
         results.append(row)
         print(f"  {row['triangles']:>9,} triangles done", flush=True)
     return results
@@ -196,22 +208,33 @@ def memory_child(renderer: str, width: int, height: int, spp: int) -> None:
     """Run in a fresh process: render once, print peak RSS and time as JSON."""
     scene = cornell_scene(width, height)
     start = time.perf_counter()
-    if renderer == "inei":
+    if renderer == "none":
+        image = np.zeros((height, width, 3), np.float32)
+    elif renderer == "inei":
         image = inei_render(scene, spp, 0)
     else:
         image = oracle.load(scene, variant=renderer, spp=spp).render(spp, 0)
     seconds = time.perf_counter() - start
-    peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
-    print(json.dumps(dict(peak_mib=peak_kib / 1024, seconds=seconds, shape=list(image.shape))))
+    print(json.dumps(dict(peak_mib=peak_rss_mib(), seconds=seconds, shape=list(image.shape))))
+
+
+def peak_rss_mib() -> float:
+    """This process's peak resident memory (VmHWM), in MiB.
+
+    Not ``ru_maxrss``: Linux carries a parent's peak across fork and exec into the child's.
+    """
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
 def bench_memory() -> dict:
     width, height = MEMORY_RESOLUTION
     results = {}
-    baseline = subprocess.run([sys.executable, "-c", "import resource, numpy, numba, inei.api;"
-                               "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)"],
+    baseline = subprocess.run([sys.executable, __file__, "--memory-child", "none", str(width), str(height), "0"],
                               capture_output=True, text=True, cwd=ROOT)
-    results["python + numpy + numba + inei imported"] = dict(peak_mib=float(baseline.stdout.strip() or "nan"))
+    results["scene loaded, nothing rendered"] = json.loads(baseline.stdout.strip().splitlines()[-1])
     renderers = (["inei"] if inei_available() else []) + ["llvm_ad_rgb"]
     for renderer in renderers:
         child = subprocess.run([sys.executable, __file__, "--memory-child", renderer, str(width), str(height),
@@ -230,26 +253,32 @@ def print_report(results: dict) -> None:
     print(f"\nCornell box {cornell['resolution']}², {cornell['spp']} spp, inei max_depth {cornell['max_depth']} "
           f"(Mitsuba max_depth {cornell['mitsuba_max_depth']}), {cornell['triangles']} triangles; "
           f"RMSE against Mitsuba at {cornell['reference_spp']} spp (mean {cornell['reference_mean']:.5f})")
-    print(f"  {'renderer':<24}{'cold s':>9}{'warm s':>9}{'RMSE':>10}{'image mean':>12}")
+    print(f"  {'renderer':<24}{'cold s':>9}{'warm s':>9}{'median s':>10}{'CPU s':>9}{'RMSE':>10}{'image mean':>12}")
     for name, row in cornell["rows"].items():
-        print(f"  {name:<24}{row['cold']:>9.3f}{row['warm']:>9.3f}{row['rmse']:>10.5f}{row['mean']:>12.5f}")
+        print(f"  {name:<24}{row['cold']:>9.3f}{row['warm']:>9.3f}{row['warm_median']:>10.3f}{row['warm_cpu']:>9.3f}"
+              f"{row['rmse']:>10.5f}{row['mean']:>12.5f}")
     llvm = cornell["rows"]["mitsuba llvm_ad_rgb"]
-    print("  ratios against mitsuba llvm_ad_rgb (warm time; RMSE; time × MSE = time to equal error):")
+    print("  ratios against mitsuba llvm_ad_rgb (best warm wall time; CPU time; RMSE; wall time × MSE = time to "
+          "equal error):")
     for name, row in cornell["rows"].items():
         if name == "mitsuba llvm_ad_rgb":
             continue
         efficiency = (row["warm"] * row["rmse"] ** 2) / (llvm["warm"] * llvm["rmse"] ** 2)
-        print(f"    {name:<22} time {row['warm'] / llvm['warm']:.2f}×   RMSE {row['rmse'] / llvm['rmse']:.2f}×   "
+        print(f"    {name:<22} time {row['warm'] / llvm['warm']:.2f}×   CPU {row['warm_cpu'] / llvm['warm_cpu']:.2f}×   "
+              f"RMSE {row['rmse'] / llvm['rmse']:.2f}×   "
               f"time to equal error {efficiency:.2f}×")
     print("  mi.cornell_box() as shipped (gaussian filter, max_depth 8): "
           + ", ".join(f"{v} cold {r['cold']:.3f} s / warm {r['warm']:.3f} s" for v, r in cornell["builtin"].items()))
-    print(f"\nSamples per second, {SCALING_RESOLUTION}², {SCALING_SPP} spp, warm (Cornell box + a UV sphere)")
-    names = [n for n in ("inei render_path", "mitsuba llvm_ad_rgb") if n in results["scaling"][0]]
-    print(f"  {'triangles':>10}" + "".join(f"{n + ' Msamples/s':>32}" for n in names))
-    for row in results["scaling"]:
-        print(f"  {row['triangles']:>10,}" + "".join(f"{row[n]['samples_per_second'] / 1e6:>32.2f}" for n in names))
+    if results["scaling"]:
+        print(f"\nSamples per second, {SCALING_RESOLUTION}², {SCALING_SPP} spp, best warm (Cornell box + a UV sphere)")
+        names = [n for n in ("inei render_path", "mitsuba llvm_ad_rgb") if n in results["scaling"][0]]
+        print(f"  {'triangles':>10}" + "".join(f"{n + ' Msamples/s':>32}" for n in names) + f"{'ratio':>8}")
+        for row in results["scaling"]:
+            rates = [row[n]["samples_per_second"] / 1e6 for n in names]
+            ratio = f"{rates[0] / rates[1]:>8.2f}" if len(rates) == 2 else ""
+            print(f"  {row['triangles']:>10,}" + "".join(f"{r:>32.2f}" for r in rates) + ratio)
     memory = results["memory"]
-    print(f"\nPeak memory (ru_maxrss), {memory['resolution'][0]}×{memory['resolution'][1]}, {memory['spp']} spp, "
+    print(f"\nPeak memory (VmHWM), {memory['resolution'][0]}×{memory['resolution'][1]}, {memory['spp']} spp, "
           "fresh process each")
     for name, row in memory["rows"].items():
         if "error" in row:
@@ -283,8 +312,6 @@ def main(argv=None) -> None:
     results["scaling"] = [] if "scaling" in args.skip else bench_scaling(steps, repeats)
     results["memory"] = dict(resolution=list(MEMORY_RESOLUTION), spp=MEMORY_SPP, rows={}) \
         if "memory" in args.skip else bench_memory()
-    if not results["scaling"]:
-        results["scaling"] = [dict(triangles=0, **{"mitsuba llvm_ad_rgb": dict(samples_per_second=float("nan"))})]
     results["load_average"] = os.getloadavg()[0]
     print_report(results)
     print(f"\nload average at the end: {results['load_average']:.2f} (other work on the machine skews timings)")
