@@ -437,12 +437,14 @@ def _light_factors(P_x, P_y, P_z, N_x, N_y, N_z, V_x, V_y, V_z, shininess, is_ph
 # A block's scratch is one flat float32 array of SCRATCH_ROWS rows of BLOCK_SIZE; these are
 # the rows' offsets. Constant offsets let the compiler prove that the rows never overlap, so
 # it vectorises the loops over a block without run-time alias checks.
-SCRATCH_ROWS = 20
+SCRATCH_ROWS = 24
 (_PX, _PY, _PZ, _NX, _NY, _NZ, _VX, _VY, _VZ, _SHININESS, _IS_PHONG,
  # Σ_k of the light colours weighted by the light's factors (material applied at the end):
  # ambient Σ w_amb L_amb, diffuse Σ C_spot d max(N·L, 0) L_diff, specular Σ C_spot d (...)^K_shi L_spec.
  _AMBIENT_R, _AMBIENT_G, _AMBIENT_B, _DIFFUSE_R, _DIFFUSE_G, _DIFFUSE_B,
- _SPECULAR_R, _SPECULAR_G, _SPECULAR_B) = (row * BLOCK_SIZE for row in range(SCRATCH_ROWS))
+ _SPECULAR_R, _SPECULAR_G, _SPECULAR_B,
+ # One light's factors (the AOV kernel): C_spot, d, max(N·L, 0) and the specular factor.
+ _C_SPOT, _D, _N_DOT_L, _SPECULAR_FACTOR) = (row * BLOCK_SIZE for row in range(SCRATCH_ROWS))
 
 # Point arrays reach the kernels flattened, (3N,) for (N, 3), and each block takes a slice:
 # x, y, z of point i at [3i], [3i + 1], [3i + 2]. A constant stride of 3 vectorises as
@@ -558,6 +560,30 @@ def _accumulate_light(scratch, count, k, is_local, is_spot, opengl, l_position, 
 
 
 @njit(**INLINE_OPTIONS)
+def _light_factor_rows(scratch, count, k, is_local, is_spot, opengl, l_position, l_to_light, l_spot_direction,
+                       l_spot_exponent, l_cos_cutoff, l_attenuation):
+    """Light ``k``'s factors at a block's points into the _C_SPOT, _D, _N_DOT_L and
+    _SPECULAR_FACTOR rows (the vectorised loop of the AOV kernel)."""
+    position_x, position_y, position_z = l_position[k, 0], l_position[k, 1], l_position[k, 2]
+    to_light_x, to_light_y, to_light_z = l_to_light[k, 0], l_to_light[k, 1], l_to_light[k, 2]
+    spot_x, spot_y, spot_z = l_spot_direction[k, 0], l_spot_direction[k, 1], l_spot_direction[k, 2]
+    spot_exponent, cos_cutoff = l_spot_exponent[k], l_cos_cutoff[k]
+    s_c, s_l, s_q = l_attenuation[k, 0], l_attenuation[k, 1], l_attenuation[k, 2]
+    for i in range(count):
+        C_spot, d, N_dot_L, specular = _light_factors(
+            scratch[_PX + i], scratch[_PY + i], scratch[_PZ + i],
+            scratch[_NX + i], scratch[_NY + i], scratch[_NZ + i],
+            scratch[_VX + i], scratch[_VY + i], scratch[_VZ + i],
+            scratch[_SHININESS + i], scratch[_IS_PHONG + i] > _f32(0.0), opengl, is_local, is_spot,
+            position_x, position_y, position_z, to_light_x, to_light_y, to_light_z,
+            spot_x, spot_y, spot_z, spot_exponent, cos_cutoff, s_c, s_l, s_q)
+        scratch[_C_SPOT + i] = C_spot
+        scratch[_D + i] = d
+        scratch[_N_DOT_L + i] = N_dot_L
+        scratch[_SPECULAR_FACTOR + i] = specular
+
+
+@njit(**INLINE_OPTIONS)
 def _has_spot_factor(kind, cos_cutoff, opengl):
     """Whether C_spot is computed: spot lights, except OpenGL's 180° cutoff (C_spot = 1 there)."""
     return kind == SPOT and not (opengl and cos_cutoff <= _f32(-1.0))
@@ -657,7 +683,8 @@ def _shade_aov_kernel(points, normals, material_ids, back_facing, has_back_facin
                       l_attenuation, l_ambient, l_diffuse, l_specular,
                       is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess, worker_count,
                       beauty, emission, global_term, ambient, diffuse, specular, spot, attenuation):
-    """Beauty and every term (see shade_points_with_aovs); per-point arrays are unflattened."""
+    """Beauty and every term (see shade_points_with_aovs). Every output is flat: (N, 3) and
+    (K, N, 3) as (3N,) and (3KN,), (K, N) as (KN,)."""
     point_count = material_ids.shape[0]
     block_count = (point_count + BLOCK_SIZE - 1) // BLOCK_SIZE
     worker_count = max(1, min(worker_count, block_count))
@@ -670,46 +697,55 @@ def _shade_aov_kernel(points, normals, material_ids, back_facing, has_back_facin
             _gather_block(scratch, rows, start, count, points, normals, material_ids, back_facing,
                           has_back_facing, eye, viewer_direction, local_viewer, two_sided, is_phong, m_shininess)
             # Here the ambient rows hold the primary sum and the specular rows the secondary.
+            block_emission = emission[3 * start:3 * (start + count)]
+            block_global = global_term[3 * start:3 * (start + count)]
             for i in range(count):
-                g, row = start + i, rows[i]
+                row = rows[i]
                 for c in range(3):
-                    emission[g, c] = m_emission[row, c]
-                    global_term[g, c] = global_ambient[c] * m_ambient[row, c]
-                    scratch[_AMBIENT_R + c * BLOCK_SIZE + i] = emission[g, c] + global_term[g, c]
+                    block_emission[3 * i + c] = m_emission[row, c]
+                    block_global[3 * i + c] = global_ambient[c] * m_ambient[row, c]
+                    scratch[_AMBIENT_R + c * BLOCK_SIZE + i] = block_emission[3 * i + c] + block_global[3 * i + c]
+                    scratch[_SPECULAR_R + c * BLOCK_SIZE + i] = _f32(0.0)
             for k in range(l_kind.shape[0]):
-                is_local = l_kind[k] != DIRECTIONAL
                 is_spot = _has_spot_factor(l_kind[k], l_cos_cutoff[k], opengl)
+                if is_spot:
+                    _light_factor_rows(scratch, count, k, True, True, opengl, l_position, l_to_light,
+                                       l_spot_direction, l_spot_exponent, l_cos_cutoff, l_attenuation)
+                elif l_kind[k] != DIRECTIONAL:
+                    _light_factor_rows(scratch, count, k, True, False, opengl, l_position, l_to_light,
+                                       l_spot_direction, l_spot_exponent, l_cos_cutoff, l_attenuation)
+                else:
+                    _light_factor_rows(scratch, count, k, False, False, opengl, l_position, l_to_light,
+                                       l_spot_direction, l_spot_exponent, l_cos_cutoff, l_attenuation)
+                first = k * point_count + start
+                block_spot = spot[first:first + count]
+                block_attenuation = attenuation[first:first + count]
+                block_ambient = ambient[3 * first:3 * (first + count)]
+                block_diffuse = diffuse[3 * first:3 * (first + count)]
+                block_specular = specular[3 * first:3 * (first + count)]
                 for i in range(count):
-                    g, row = start + i, rows[i]
-                    C_spot, d, N_dot_L, specular_factor = _light_factors(
-                        scratch[_PX + i], scratch[_PY + i], scratch[_PZ + i],
-                        scratch[_NX + i], scratch[_NY + i], scratch[_NZ + i],
-                        scratch[_VX + i], scratch[_VY + i], scratch[_VZ + i],
-                        scratch[_SHININESS + i], scratch[_IS_PHONG + i] > _f32(0.0), opengl, is_local, is_spot,
-                        l_position[k, 0], l_position[k, 1], l_position[k, 2],
-                        l_to_light[k, 0], l_to_light[k, 1], l_to_light[k, 2],
-                        l_spot_direction[k, 0], l_spot_direction[k, 1], l_spot_direction[k, 2],
-                        l_spot_exponent[k], l_cos_cutoff[k],
-                        l_attenuation[k, 0], l_attenuation[k, 1], l_attenuation[k, 2])
+                    row = rows[i]
+                    C_spot, d = scratch[_C_SPOT + i], scratch[_D + i]
                     weight = C_spot * d
                     ambient_weight = weight if opengl else C_spot
-                    spot[k, g] = C_spot
-                    attenuation[k, g] = d
+                    block_spot[i] = C_spot
+                    block_attenuation[i] = d
                     for c in range(3):
                         # The reference's LightTerms.weighted_ambient, _diffuse and _specular.
                         I_amb = m_ambient[row, c] * l_ambient[k, c]
-                        I_diff = N_dot_L * m_diffuse[row, c] * l_diffuse[k, c]
-                        I_spec = specular_factor * m_specular[row, c] * l_specular[k, c]
-                        ambient[k, g, c] = ambient_weight * I_amb
-                        diffuse[k, g, c] = weight * I_diff
-                        specular[k, g, c] = weight * I_spec
-                        scratch[_AMBIENT_R + c * BLOCK_SIZE + i] += ambient[k, g, c] + diffuse[k, g, c]
-                        scratch[_SPECULAR_R + c * BLOCK_SIZE + i] += specular[k, g, c]
+                        I_diff = scratch[_N_DOT_L + i] * m_diffuse[row, c] * l_diffuse[k, c]
+                        I_spec = scratch[_SPECULAR_FACTOR + i] * m_specular[row, c] * l_specular[k, c]
+                        block_ambient[3 * i + c] = ambient_weight * I_amb
+                        block_diffuse[3 * i + c] = weight * I_diff
+                        block_specular[3 * i + c] = weight * I_spec
+                        scratch[_AMBIENT_R + c * BLOCK_SIZE + i] += ambient_weight * I_amb + weight * I_diff
+                        scratch[_SPECULAR_R + c * BLOCK_SIZE + i] += weight * I_spec
+            block_beauty = beauty[3 * start:3 * (start + count)]
             for i in range(count):
                 for c in range(3):
                     offset = c * BLOCK_SIZE + i
-                    beauty[start + i, c] = _total(scratch[_AMBIENT_R + offset], scratch[_SPECULAR_R + offset],
-                                                  clamp, separate_specular)
+                    block_beauty[3 * i + c] = _total(scratch[_AMBIENT_R + offset], scratch[_SPECULAR_R + offset],
+                                                     clamp, separate_specular)
 
 
 # --- entry points ---------------------------------------------------------------------
@@ -824,6 +860,6 @@ def shade_points_with_aovs(points, normals, material_ids, back_facing, eye, ligh
         ambient=np.empty((light_count, count, 3), np.float32), diffuse=np.empty((light_count, count, 3), np.float32),
         specular=np.empty((light_count, count, 3), np.float32),
         spot=np.empty((light_count, count), np.float32), attenuation=np.empty((light_count, count), np.float32))
-    _shade_aov_kernel(*arguments, aovs.beauty, aovs.emission, aovs.global_ambient, aovs.ambient, aovs.diffuse,
-                      aovs.specular, aovs.spot, aovs.attenuation)
+    _shade_aov_kernel(*arguments, *(getattr(aovs, name).reshape(-1) for name in (
+        "beauty", "emission", "global_ambient", "ambient", "diffuse", "specular", "spot", "attenuation")))
     return aovs

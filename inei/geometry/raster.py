@@ -1,0 +1,448 @@
+"""Primary visibility by rasterisation: a z-buffer over triangles, then exact ray hits.
+
+The image plane is the camera's (:class:`inei.camera.Camera`): pixel (x, y) covers
+[x, x+1) × [y, y+1) in raster space, y down, and a sample at offset (o_x, o_y) lies at
+(x + o_x, y + o_y). For every sample the rasteriser finds the nearest triangle; then the
+sample's ray (the one :meth:`Camera.ray_directions` gives) is intersected with that one
+triangle (Möller–Trumbore), so t and the barycentrics (u, v) are exactly a ray caster's.
+
+Steps
+-----
+1. Eye space: x right, y up, the camera looking down −z; eye depth w = −z.
+2. Clipping, in eye space, against the near plane w = near and a guard band
+   |x| <= G·tan(fov/2)·aspect·w, |y| <= G·tan(fov/2)·w (``GUARD_BAND``). Triangles wholly
+   inside keep their projected vertices; those crossing a plane are clipped
+   (Sutherland–Hodgman) and fanned into triangles of the same face; wholly outside: dropped.
+3. Projection to raster space, snapped to a grid of 1/``SUBPIXEL`` pixel. Edge functions
+   are then exact int64 arithmetic, so a sample on an edge shared by two triangles belongs
+   to exactly one of them (fill rule: an edge owns its samples when it runs upward, or
+   rightward if horizontal, with the triangle wound clockwise on screen).
+4. Depth test on 1/w, which is affine in raster space (the perspective-correct depth).
+   Rows are split into bands of ``BAND_ROWS``; triangles are binned by band and the bands
+   shared among the cores.
+5. Exact hits: Möller–Trumbore of each covered sample's ray against its face.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import get_num_threads, njit, prange
+
+# Raster positions are snapped to 1/SUBPIXEL pixel (8 bits of sub-pixel precision).
+SUBPIXEL = 256
+# Clip against a guard band GUARD_BAND times the view frustum, so snapped coordinates stay
+# small enough for exact int64 edge functions.
+GUARD_BAND = 4.0
+# Near plane, as a fraction of the distance from the eye to the farthest vertex.
+NEAR_FRACTION = 1e-7
+# Rows per band: the unit of work shared among the cores.
+BAND_ROWS = 16
+# Most vertices a triangle clipped by 5 planes can have.
+MAX_CLIPPED_VERTICES = 8
+
+KERNEL_OPTIONS = dict(fastmath=False, cache=True, nogil=True, error_model="numpy")
+
+
+# --- clipping and projection --------------------------------------------------------------
+
+@njit(cache=True, inline="always")
+def _plane_distance(plane, x, y, w, near, guard_x, guard_y):
+    """Signed distance-like value of eye point (x, y, w) to clip plane ``plane``; >= 0 is inside."""
+    if plane == 0:
+        return w - near
+    if plane == 1:
+        return guard_x * w - x
+    if plane == 2:
+        return guard_x * w + x
+    if plane == 3:
+        return guard_y * w - y
+    return guard_y * w + y
+
+
+@njit(cache=True)
+def _clip_polygon(polygon, count, scratch, near, guard_x, guard_y):
+    """Sutherland–Hodgman: clip the (count, 3) eye-space polygon (x, y, w) in place against
+    the near plane and the guard band; returns the new vertex count (0: nothing left).
+
+    New vertices are interpolated from the inside vertex toward the outside one, so an
+    edge shared by two triangles is cut at bit-identical points in both.
+    """
+    for plane in range(5):
+        if count == 0:
+            return 0
+        kept = 0
+        for i in range(count):
+            j = (i + 1) % count
+            d_i = _plane_distance(plane, polygon[i, 0], polygon[i, 1], polygon[i, 2], near, guard_x, guard_y)
+            d_j = _plane_distance(plane, polygon[j, 0], polygon[j, 1], polygon[j, 2], near, guard_x, guard_y)
+            if d_i >= 0.0:
+                scratch[kept, 0], scratch[kept, 1], scratch[kept, 2] = polygon[i, 0], polygon[i, 1], polygon[i, 2]
+                kept += 1
+            if (d_i >= 0.0) != (d_j >= 0.0):
+                inside, outside, d_in, d_out = (i, j, d_i, d_j) if d_i >= 0.0 else (j, i, d_j, d_i)
+                s = d_in / (d_in - d_out)
+                for c in range(3):
+                    scratch[kept, c] = polygon[inside, c] + s * (polygon[outside, c] - polygon[inside, c])
+                kept += 1
+        for i in range(kept):
+            polygon[i, 0], polygon[i, 1], polygon[i, 2] = scratch[i, 0], scratch[i, 1], scratch[i, 2]
+        count = kept
+    return count
+
+
+@njit(cache=True, inline="always")
+def _project(x, y, w, tan_x, tan_y, width, height):
+    """Eye point (x, y, w) to snapped raster coordinates (X, Y) in 1/SUBPIXEL pixels, and 1/w."""
+    raster_x = (x / (w * tan_x) + 1.0) * 0.5 * width
+    raster_y = (1.0 - y / (w * tan_y)) * 0.5 * height
+    return (np.int64(np.floor(raster_x * SUBPIXEL + 0.5)), np.int64(np.floor(raster_y * SUBPIXEL + 0.5)),
+            1.0 / w)
+
+
+@njit(cache=True, inline="always")
+def _outcode(x, y, w, near, guard_x, guard_y):
+    """Bit p set where eye point (x, y, w) lies outside clip plane p (0: inside all five)."""
+    code = 0
+    for plane in range(5):
+        if _plane_distance(plane, x, y, w, near, guard_x, guard_y) < 0.0:
+            code |= 1 << plane
+    return code
+
+
+@njit(**KERNEL_OPTIONS)
+def _to_eye_space(positions, view):
+    """Eye-space positions (V, 3) under the 4×4 ``view``, and the largest distance from the eye."""
+    eye_positions = np.empty_like(positions)
+    farthest_squared = 0.0
+    for i in range(positions.shape[0]):
+        squared = 0.0
+        for r in range(3):
+            value = (view[r, 0] * positions[i, 0] + view[r, 1] * positions[i, 1] + view[r, 2] * positions[i, 2]
+                     + view[r, 3])
+            eye_positions[i, r] = value
+            squared += value * value
+        farthest_squared = max(farthest_squared, squared)
+    return eye_positions, np.sqrt(farthest_squared)
+
+
+@njit(parallel=True, **KERNEL_OPTIONS)
+def _project_vertices(eye_positions, near, tan_x, tan_y, width, height, outcode, vertex_x, vertex_y,
+                      vertex_inverse_w):
+    """Per vertex: its outcode and, when inside every plane, its snapped raster position and 1/w."""
+    guard_x, guard_y = GUARD_BAND * tan_x, GUARD_BAND * tan_y
+    for i in prange(eye_positions.shape[0]):
+        x, y, w = eye_positions[i, 0], eye_positions[i, 1], -eye_positions[i, 2]
+        outcode[i] = _outcode(x, y, w, near, guard_x, guard_y)
+        if outcode[i] == 0:
+            vertex_x[i], vertex_y[i], vertex_inverse_w[i] = _project(x, y, w, tan_x, tan_y, width, height)
+        else:
+            vertex_x[i], vertex_y[i], vertex_inverse_w[i] = 0, 0, 0.0
+
+
+@njit(cache=True)
+def _clipped_fan(eye_positions, face, near, tan_x, tan_y, width, height):
+    """A face crossing a clip plane: its clipped polygon projected, as (count, X, Y, 1/w)."""
+    polygon = np.empty((MAX_CLIPPED_VERTICES + 2, 3))
+    scratch = np.empty((MAX_CLIPPED_VERTICES + 2, 3))
+    for k in range(3):
+        v = face[k]
+        polygon[k, 0], polygon[k, 1], polygon[k, 2] = eye_positions[v, 0], eye_positions[v, 1], -eye_positions[v, 2]
+    count = _clip_polygon(polygon, 3, scratch, near, GUARD_BAND * tan_x, GUARD_BAND * tan_y)
+    projected_x = np.empty(MAX_CLIPPED_VERTICES + 2, np.int64)
+    projected_y = np.empty(MAX_CLIPPED_VERTICES + 2, np.int64)
+    inverse_w = np.empty(MAX_CLIPPED_VERTICES + 2)
+    for k in range(count):
+        projected_x[k], projected_y[k], inverse_w[k] = _project(
+            polygon[k, 0], polygon[k, 1], polygon[k, 2], tan_x, tan_y, width, height)
+    return count, projected_x, projected_y, inverse_w
+
+
+@njit(parallel=True, **KERNEL_OPTIONS)
+def _setup_triangles(eye_positions, faces, outcode, vertex_x, vertex_y, vertex_inverse_w, near, tan_x, tan_y,
+                     width, height, counts_only, offsets, tri_face, tri_x, tri_y, tri_inverse_w):
+    """Clip and project every face. With ``counts_only`` return the number of screen
+    triangles per face; else write them at ``offsets[f]`` into the tri_* arrays."""
+    face_count = faces.shape[0]
+    counts = np.zeros(face_count, np.int64)
+    for f in prange(face_count):
+        a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
+        if outcode[a] & outcode[b] & outcode[c]:  # wholly outside one plane
+            continue
+        if (outcode[a] | outcode[b] | outcode[c]) == 0:  # wholly inside: as projected
+            counts[f] = 1
+            if not counts_only:
+                slot = offsets[f]
+                tri_face[slot] = f
+                for corner in range(3):
+                    v = faces[f, corner]
+                    tri_x[slot, corner], tri_y[slot, corner] = vertex_x[v], vertex_y[v]
+                    tri_inverse_w[slot, corner] = vertex_inverse_w[v]
+            continue
+        # Crossing a plane: clip, then a fan (0, i, i + 1) of triangles that all keep face f.
+        count, projected_x, projected_y, inverse_w = _clipped_fan(eye_positions, faces[f], near, tan_x, tan_y,
+                                                                  width, height)
+        counts[f] = max(count - 2, 0)
+        if counts_only:
+            continue
+        for t in range(count - 2):
+            slot = offsets[f] + t
+            tri_face[slot] = f
+            for corner in range(3):
+                k = 0 if corner == 0 else t + corner
+                tri_x[slot, corner], tri_y[slot, corner] = projected_x[k], projected_y[k]
+                tri_inverse_w[slot, corner] = inverse_w[k]
+    return counts
+
+
+# --- binning and the z-buffer -------------------------------------------------------------
+
+@njit(**KERNEL_OPTIONS)
+def _bin_by_band(tri_x, tri_y, width, height, band_count):
+    """Screen triangles per band of rows, as (band_start, items): items[band_start[b]:band_start[b+1]]."""
+    triangle_count = tri_x.shape[0]
+    first_band = np.empty(triangle_count, np.int64)
+    last_band = np.empty(triangle_count, np.int64)
+    counts = np.zeros(band_count + 1, np.int64)
+    for t in range(triangle_count):
+        min_x = min(tri_x[t, 0], tri_x[t, 1], tri_x[t, 2])
+        max_x = max(tri_x[t, 0], tri_x[t, 1], tri_x[t, 2])
+        min_y = min(tri_y[t, 0], tri_y[t, 1], tri_y[t, 2])
+        max_y = max(tri_y[t, 0], tri_y[t, 1], tri_y[t, 2])
+        # Conservative in pixels (samples lie within their pixel); off-screen: no band.
+        if max_x < 0 or min_x >= width * SUBPIXEL or max_y < 0 or min_y >= height * SUBPIXEL:
+            first_band[t], last_band[t] = 0, -1
+            continue
+        row_lo = max(min_y // SUBPIXEL - 1, 0)
+        row_hi = min(max_y // SUBPIXEL + 1, height - 1)
+        first_band[t], last_band[t] = row_lo // BAND_ROWS, row_hi // BAND_ROWS
+        for b in range(first_band[t], last_band[t] + 1):
+            counts[b + 1] += 1
+    band_start = np.cumsum(counts)
+    fill = band_start[:-1].copy()
+    items = np.empty(band_start[-1], np.int64)
+    for t in range(triangle_count):
+        for b in range(first_band[t], last_band[t] + 1):
+            items[fill[b]] = t
+            fill[b] += 1
+    return band_start, items
+
+
+@njit(cache=True, inline="always")
+def _ceil_div(a, b):
+    return -((-a) // b)
+
+
+@njit(parallel=True, **KERNEL_OPTIONS)
+def _rasterize_bands(tri_face, tri_x, tri_y, tri_inverse_w, band_start, items, sample_x, sample_y,
+                     width, height, worker_count, face_id):
+    """The z-buffer: for each sample offset s, face_id[s, y, x] = the nearest covering face."""
+    band_count = band_start.shape[0] - 1
+    sample_count = sample_x.shape[0]
+    worker_count = max(1, min(worker_count, band_count))
+    # Each worker takes every worker_count-th band (interleaved, so the load evens out).
+    for worker in prange(worker_count):
+        inverse_depth = np.empty((BAND_ROWS, width))
+        nearest = np.empty((BAND_ROWS, width), np.int32)
+        for band in range(worker, band_count, worker_count):
+            row_lo = band * BAND_ROWS
+            row_hi = min(row_lo + BAND_ROWS, height) - 1
+            for s in range(sample_count):
+                offset_x, offset_y = sample_x[s], sample_y[s]
+                inverse_depth[:, :] = 0.0  # 1/w = 0: infinitely far
+                nearest[:, :] = -1
+                for n in range(band_start[band], band_start[band + 1]):
+                    _rasterize_triangle(items[n], tri_face, tri_x, tri_y, tri_inverse_w, offset_x, offset_y,
+                                        row_lo, row_hi, width, inverse_depth, nearest)
+                for y in range(row_lo, row_hi + 1):
+                    for x in range(width):
+                        face_id[s, y, x] = nearest[y - row_lo, x]
+
+
+@njit(cache=True, inline="always")
+def _owns_edge(dx, dy):
+    """Fill rule: which of an edge's two directions owns the samples exactly on it."""
+    return dy < 0 or (dy == 0 and dx > 0)
+
+
+@njit(cache=True, inline="always")
+def _rasterize_triangle(t, tri_face, tri_x, tri_y, tri_inverse_w, offset_x, offset_y, row_lo, row_hi, width,
+                        inverse_depth, nearest):
+    """Depth-test screen triangle ``t`` into one band's buffers, for samples at
+    (x·SUBPIXEL + offset_x, y·SUBPIXEL + offset_y)."""
+    x0, y0, x1, y1, x2, y2 = tri_x[t, 0], tri_y[t, 0], tri_x[t, 1], tri_y[t, 1], tri_x[t, 2], tri_y[t, 2]
+    w0, w1, w2 = tri_inverse_w[t, 0], tri_inverse_w[t, 1], tri_inverse_w[t, 2]
+    # Twice the signed area; wind every triangle the same way (positive) on screen.
+    area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
+    if area == 0:
+        return
+    if area < 0:
+        x1, y1, x2, y2, w1, w2 = x2, y2, x1, y1, w2, w1
+        area = -area
+    # Pixels whose sample can lie inside the bounding box.
+    px_lo = max(_ceil_div(min(x0, x1, x2) - offset_x, SUBPIXEL), 0)
+    px_hi = min((max(x0, x1, x2) - offset_x) // SUBPIXEL, width - 1)
+    py_lo = max(_ceil_div(min(y0, y1, y2) - offset_y, SUBPIXEL), row_lo)
+    py_hi = min((max(y0, y1, y2) - offset_y) // SUBPIXEL, row_hi)
+    if px_lo > px_hi or py_lo > py_hi:
+        return
+    # Edge function of the edge opposite each vertex: E_i(P) = A_i P_x + B_i P_y + C_i, with
+    # E_i = area at vertex i and 0 on the edge; +1 on owned edges makes "E >= 0" strict.
+    A0, B0 = y1 - y2, x2 - x1
+    A1, B1 = y2 - y0, x0 - x2
+    A2, B2 = y0 - y1, x1 - x0
+    bias0 = 0 if _owns_edge(x2 - x1, y2 - y1) else -1
+    bias1 = 0 if _owns_edge(x0 - x2, y0 - y2) else -1
+    bias2 = 0 if _owns_edge(x1 - x0, y1 - y0) else -1
+    start_x = px_lo * SUBPIXEL + offset_x
+    start_y = py_lo * SUBPIXEL + offset_y
+    row_E0 = A0 * (start_x - x1) + B0 * (start_y - y1)
+    row_E1 = A1 * (start_x - x2) + B1 * (start_y - y2)
+    row_E2 = A2 * (start_x - x0) + B2 * (start_y - y0)
+    step_x0, step_x1, step_x2 = A0 * SUBPIXEL, A1 * SUBPIXEL, A2 * SUBPIXEL
+    step_y0, step_y1, step_y2 = B0 * SUBPIXEL, B1 * SUBPIXEL, B2 * SUBPIXEL
+    inverse_area = 1.0 / area
+    face = tri_face[t]
+    for py in range(py_lo, py_hi + 1):
+        E0, E1, E2 = row_E0, row_E1, row_E2
+        row = py - row_lo
+        for px in range(px_lo, px_hi + 1):
+            # Branch-free: inside the three edges, and nearer (1/w interpolates linearly).
+            inside = (E0 + bias0 >= 0) & (E1 + bias1 >= 0) & (E2 + bias2 >= 0)
+            inverse_w = (E0 * w0 + E1 * w1 + E2 * w2) * inverse_area
+            nearer = inside & (inverse_w > inverse_depth[row, px])
+            inverse_depth[row, px] = inverse_w if nearer else inverse_depth[row, px]
+            nearest[row, px] = face if nearer else nearest[row, px]
+            E0 += step_x0
+            E1 += step_x1
+            E2 += step_x2
+        row_E0 += step_y0
+        row_E1 += step_y1
+        row_E2 += step_y2
+
+
+# --- exact hits ----------------------------------------------------------------------------
+
+@njit(cache=True, inline="always")
+def moller_trumbore(origin_x, origin_y, origin_z, d_x, d_y, d_z, a_x, a_y, a_z, b_x, b_y, b_z, c_x, c_y, c_z):
+    """Ray o + t d against the plane of triangle (a, b, c): (t, u, v, ok).
+
+    The hit is (1 − u − v) a + u b + v c (Embree's convention); ``ok`` is False only when
+    the ray is parallel to the plane. u and v are not restricted to the triangle.
+    """
+    e1_x, e1_y, e1_z = b_x - a_x, b_y - a_y, b_z - a_z
+    e2_x, e2_y, e2_z = c_x - a_x, c_y - a_y, c_z - a_z
+    p_x, p_y, p_z = d_y * e2_z - d_z * e2_y, d_z * e2_x - d_x * e2_z, d_x * e2_y - d_y * e2_x
+    determinant = e1_x * p_x + e1_y * p_y + e1_z * p_z
+    if determinant == 0.0:
+        return np.inf, 0.0, 0.0, False
+    inverse = 1.0 / determinant
+    s_x, s_y, s_z = origin_x - a_x, origin_y - a_y, origin_z - a_z
+    u = (s_x * p_x + s_y * p_y + s_z * p_z) * inverse
+    q_x, q_y, q_z = s_y * e1_z - s_z * e1_y, s_z * e1_x - s_x * e1_z, s_x * e1_y - s_y * e1_x
+    v = (d_x * q_x + d_y * q_y + d_z * q_z) * inverse
+    t = (e2_x * q_x + e2_y * q_y + e2_z * q_z) * inverse
+    return t, u, v, True
+
+
+@njit(parallel=True, fastmath=True, cache=True, nogil=True, error_model="numpy")
+def _exact_hits(face_id, positions, faces, origin, right, up, backward, tan_half_fov, aspect, sample_x, sample_y,
+                t_out, u_out, v_out):
+    """t, u, v of each covered sample's ray against its face (rays as Camera.ray_directions)."""
+    sample_count, height, width = face_id.shape
+    inverse_width, inverse_height = 1.0 / width, 1.0 / height
+    for row in prange(sample_count * height):
+        s, y = row // height, row % height
+        ndc_y = (1.0 - (y + sample_y[s]) * inverse_height * 2.0) * tan_half_fov
+        # The ray direction before normalising: ndc_x right + ndc_y up − backward.
+        base_x = ndc_y * up[0] - backward[0]
+        base_y = ndc_y * up[1] - backward[1]
+        base_z = ndc_y * up[2] - backward[2]
+        for x in range(width):
+            f = face_id[s, y, x]
+            if f < 0:
+                t_out[s, y, x], u_out[s, y, x], v_out[s, y, x] = np.inf, 0.0, 0.0
+                continue
+            ndc_x = ((x + sample_x[s]) * inverse_width * 2.0 - 1.0) * tan_half_fov * aspect
+            d_x, d_y, d_z = ndc_x * right[0] + base_x, ndc_x * right[1] + base_y, ndc_x * right[2] + base_z
+            inverse_length = 1.0 / np.sqrt(d_x * d_x + d_y * d_y + d_z * d_z)
+            d_x, d_y, d_z = d_x * inverse_length, d_y * inverse_length, d_z * inverse_length
+            a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
+            t, u, v, ok = moller_trumbore(origin[0], origin[1], origin[2], d_x, d_y, d_z,
+                                          positions[a, 0], positions[a, 1], positions[a, 2],
+                                          positions[b, 0], positions[b, 1], positions[b, 2],
+                                          positions[c, 0], positions[c, 1], positions[c, 2])
+            if not ok:  # edge-on: nothing to see after all
+                face_id[s, y, x] = -1
+                t, u, v = np.inf, 0.0, 0.0
+            t_out[s, y, x], u_out[s, y, x], v_out[s, y, x] = t, u, v
+
+
+# --- entry point -------------------------------------------------------------------------
+
+def rasterize(positions, faces, camera, sample_offsets=((0.5, 0.5),)) -> np.ndarray:
+    """The nearest face of every sample, by z-buffer rasterisation.
+
+    Parameters
+    ----------
+    positions : (V, 3) float
+        World-space vertex positions.
+    faces : (F, 3) int
+        Vertex indices per triangle (either winding: nothing is culled).
+    camera : Camera
+    sample_offsets : (S, 2) float
+        Sub-pixel sample positions in [0, 1)², as for :meth:`Camera.ray_directions`.
+
+    Returns
+    -------
+    (S, H, W) int32
+        Face index per sample, −1 where no triangle covers it.
+    """
+    positions = np.ascontiguousarray(positions, np.float64).reshape(-1, 3)
+    faces = np.ascontiguousarray(faces, np.int32).reshape(-1, 3)
+    offsets = np.asarray(sample_offsets, np.float64).reshape(-1, 2)
+    width, height = camera.width, camera.height
+    face_id = np.full((len(offsets), height, width), -1, np.int32)
+    if len(faces) == 0:
+        return face_id
+    eye_positions, farthest = _to_eye_space(positions, camera.view_matrix())
+    near = NEAR_FRACTION * max(farthest, 1e-300)
+    tan_y = camera.tan_half_fov
+    tan_x = tan_y * camera.aspect
+    vertex_count = len(positions)
+    outcode = np.empty(vertex_count, np.int64)
+    vertex_x, vertex_y = np.empty(vertex_count, np.int64), np.empty(vertex_count, np.int64)
+    vertex_inverse_w = np.empty(vertex_count)
+    _project_vertices(eye_positions, near, tan_x, tan_y, width, height, outcode, vertex_x, vertex_y, vertex_inverse_w)
+    vertex_data = (eye_positions, faces, outcode, vertex_x, vertex_y, vertex_inverse_w, near, tan_x, tan_y,
+                   width, height)
+    counts = _setup_triangles(*vertex_data, True, np.zeros(len(faces), np.int64), np.zeros(0, np.int32),
+                              np.zeros((0, 3), np.int64), np.zeros((0, 3), np.int64), np.zeros((0, 3)))
+    slots = np.concatenate([[0], np.cumsum(counts)])
+    total = int(slots[-1])
+    tri_face = np.empty(total, np.int32)
+    tri_x, tri_y = np.empty((total, 3), np.int64), np.empty((total, 3), np.int64)
+    tri_inverse_w = np.empty((total, 3))
+    _setup_triangles(*vertex_data, False, slots[:-1], tri_face, tri_x, tri_y, tri_inverse_w)
+    band_count = (height + BAND_ROWS - 1) // BAND_ROWS
+    band_start, items = _bin_by_band(tri_x, tri_y, width, height, band_count)
+    sample_x = np.floor(offsets[:, 0] * SUBPIXEL + 0.5).astype(np.int64)
+    sample_y = np.floor(offsets[:, 1] * SUBPIXEL + 0.5).astype(np.int64)
+    _rasterize_bands(tri_face, tri_x, tri_y, tri_inverse_w, band_start, items, sample_x, sample_y,
+                     width, height, get_num_threads(), face_id)
+    return face_id
+
+
+def exact_hits(face_id, positions, faces, camera, sample_offsets=((0.5, 0.5),)):
+    """(t, u, v) float32 ``(S, H, W)`` of each sample's ray against its face (see :func:`moller_trumbore`).
+
+    ``face_id`` is updated in place where a ray turns out parallel to its face (−1 then).
+    Background samples get t = inf, u = v = 0.
+    """
+    positions = np.ascontiguousarray(positions, np.float64).reshape(-1, 3)
+    faces = np.ascontiguousarray(faces, np.int32).reshape(-1, 3)
+    offsets = np.asarray(sample_offsets, np.float64).reshape(-1, 2)
+    right, up, backward = (np.ascontiguousarray(axis, np.float64) for axis in camera.basis())
+    t, u, v = (np.empty(face_id.shape, np.float32) for _ in range(3))
+    _exact_hits(face_id, positions, faces, np.asarray(camera.position, np.float64), right, up, backward,
+                camera.tan_half_fov, camera.aspect, np.ascontiguousarray(offsets[:, 0]),
+                np.ascontiguousarray(offsets[:, 1]), t, u, v)
+    return t, u, v
