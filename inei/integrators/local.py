@@ -23,15 +23,16 @@ beauty image.
 """
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
+from functools import cached_property
 from typing import Callable, Optional
 
 import numpy as np
+from numba import njit, prange
 
 from ..camera import stratified_offsets
 from ..geometry.merge import MergedGeometry, merge_objects
-from ..geometry.visibility import primary_hits
+from ..geometry import visibility
 from ..shading import kernels
 from .result import IntegratorResult
 
@@ -40,52 +41,48 @@ SHADING_MODES = ("phong", "gouraud", "flat")
 
 @dataclass
 class Visibility:
-    """The covered samples of an (S, H, W) sample grid, compacted.
+    """The nearest hit of every sample of an (S, H, W) grid, and its covered samples.
 
-    ``sample_index`` are flat indices into the grid; every other array has one row per
-    covered sample. ``barycentric`` is (w, u, v) of the hit in its triangle.
+    ``sample_index`` are the flat indices of the covered samples; ``face_ids``,
+    ``barycentric`` (w, u, v) and ``hit_points`` have one row per covered sample.
     """
 
     shape: tuple[int, int, int]
+    hits: visibility.Hits
     sample_index: np.ndarray
-    face_ids: np.ndarray
-    barycentric: np.ndarray
     hit_points: np.ndarray
-    ray_directions: np.ndarray
 
     @property
     def covered_count(self) -> int:
         return len(self.sample_index)
 
+    @cached_property
+    def face_ids(self) -> np.ndarray:
+        return self.hits.face_id.reshape(-1)[self.sample_index]
+
+    @cached_property
+    def barycentric(self) -> np.ndarray:
+        u = self.hits.u.reshape(-1)[self.sample_index].astype(np.float64)
+        v = self.hits.v.reshape(-1)[self.sample_index].astype(np.float64)
+        return np.stack([1.0 - u - v, u, v], axis=1)
+
 
 def primary_visibility(geometry: MergedGeometry, camera, spp: int) -> Visibility:
     """Primary visibility for ``spp`` stratified samples per pixel."""
     offsets = stratified_offsets(spp)
-    shape = (len(offsets), camera.height, camera.width)
-    if geometry.triangle_count == 0:
-        empty = np.zeros((0, 3))
-        return Visibility(shape, np.zeros(0, np.int64), np.zeros(0, np.int32), empty, empty, empty)
-    hits = primary_hits(geometry.positions, geometry.faces, camera, offsets)
-    face_grid = hits.face_id.reshape(-1)
-    sample_index = np.flatnonzero(face_grid >= 0)
-    face_ids = face_grid[sample_index]
-    u = hits.u.reshape(-1)[sample_index].astype(np.float64)
-    v = hits.v.reshape(-1)[sample_index].astype(np.float64)
-    barycentric = np.stack([1.0 - u - v, u, v], axis=1)
-    corners = geometry.positions[geometry.faces[face_ids]]            # (M, 3 corners, 3)
-    hit_points = np.einsum("mk,mkc->mc", barycentric, corners)
-    directions = camera.ray_directions(offsets).reshape(-1, 3)[sample_index]
-    return Visibility(shape, sample_index, face_ids.astype(np.int32), barycentric, hit_points, directions)
+    hits = visibility.primary_hits(geometry.positions, geometry.faces, camera, offsets)
+    sample_index = hits.covered()
+    points = visibility.hit_points(hits, geometry.positions, geometry.faces, sample_index)
+    return Visibility(hits.shape, hits, sample_index, points)
 
 
-def shading_inputs(geometry: MergedGeometry, visibility: Visibility, mode: str, eye) -> kernels.GBuffer:
+def shading_inputs(geometry: MergedGeometry, samples: Visibility, mode: str, eye) -> kernels.GBuffer:
     """The evaluations a shading mode needs: per sample (phong, flat) or per corner (gouraud)."""
-    faces = visibility.face_ids
     if mode == "phong":
-        corner_normals = geometry.normals[geometry.faces[faces]]
-        normals = np.einsum("mk,mkc->mc", visibility.barycentric, corner_normals)
-        back = np.einsum("mc,mc->m", geometry.face_normals[faces], visibility.ray_directions) > 0
-        return kernels.GBuffer(visibility.hit_points, normals, geometry.face_materials[faces], back)
+        hits, index = samples.hits, samples.sample_index
+        normals = visibility.interpolate_normals(hits, geometry.normals, geometry.faces, index)
+        back = visibility.back_facing(hits, geometry.positions, geometry.faces, samples.hit_points, eye, index)
+        return kernels.GBuffer(samples.hit_points, normals, geometry.face_materials[samples.face_ids], back)
     if mode == "flat":
         centroids = geometry.positions[geometry.faces].mean(axis=1)
         to_eye = np.asarray(eye) - centroids
@@ -101,26 +98,43 @@ def shading_inputs(geometry: MergedGeometry, visibility: Visibility, mode: str, 
     raise ValueError(f"shading must be one of {SHADING_MODES}, got {mode!r}")
 
 
-def gather(values: np.ndarray, geometry: MergedGeometry, visibility: Visibility, mode: str) -> np.ndarray:
+def gather(values: np.ndarray, geometry: MergedGeometry, samples: Visibility, mode: str) -> np.ndarray:
     """Per-evaluation values -> per covered sample (interpolating corners for Gouraud)."""
     if mode == "phong":
         return values
     if mode == "flat":
-        return values[visibility.face_ids]
-    corners = values.reshape((geometry.triangle_count, 3) + values.shape[1:])[visibility.face_ids]
+        return values[samples.face_ids]
+    corners = values.reshape((geometry.triangle_count, 3) + values.shape[1:])[samples.face_ids]
     if values.ndim == 1:
-        return np.einsum("mk,mk->m", visibility.barycentric, corners)
-    return np.einsum("mk,mkc->mc", visibility.barycentric, corners)
+        return np.einsum("mk,mk->m", samples.barycentric, corners).astype(np.float32)
+    return np.einsum("mk,mkc->mc", samples.barycentric, corners).astype(np.float32)
 
 
-def resolve(samples: np.ndarray, visibility: Visibility, fill) -> np.ndarray:
+@njit(parallel=True, cache=True)
+def _resolve_kernel(sample_index, values, sample_count, fill, slot, out):
+    """out[p] = (Σ covered samples' values + uncovered count × fill) / S, per pixel p."""
+    pixel_count = out.shape[0]
+    for m in prange(sample_index.shape[0]):
+        slot[sample_index[m]] = m
+    for p in prange(pixel_count):
+        for c in range(values.shape[1]):
+            total = 0.0
+            for s in range(sample_count):
+                m = slot[s * pixel_count + p]
+                total += values[m, c] if m >= 0 else fill[c]
+            out[p, c] = total / sample_count
+
+
+def resolve(values: np.ndarray, samples: Visibility, fill) -> np.ndarray:
     """Average covered-sample values into pixels; uncovered samples count as ``fill``."""
-    s, h, w = visibility.shape
-    channels = samples.shape[1:]
-    grid = np.empty((s * h * w,) + channels, dtype=np.float64)
-    grid[...] = fill
-    grid[visibility.sample_index] = samples
-    return grid.reshape((s, h, w) + channels).mean(axis=0).astype(np.float32)
+    sample_count, height, width = samples.shape
+    channels = values.shape[1:]
+    flat = np.ascontiguousarray(values, np.float32).reshape(len(values), -1)
+    fill = np.broadcast_to(np.asarray(fill, np.float32), (flat.shape[1],)).copy()
+    out = np.empty((height * width, flat.shape[1]), np.float32)
+    slot = np.full(sample_count * height * width, -1, np.int64)
+    _resolve_kernel(samples.sample_index, flat, sample_count, fill, slot, out)
+    return out.reshape((height, width) + channels)
 
 
 class LocalRenderer:
@@ -185,17 +199,17 @@ class LocalRenderer:
 
     def geometry_aovs(self) -> dict:
         """normal, depth and position buffers (pixel averages over covered samples)."""
-        visibility, geometry = self.visibility, self.geometry
+        samples, geometry = self.visibility, self.geometry
         inputs = self.inputs("phong")
         normals = inputs.normals / np.maximum(np.linalg.norm(inputs.normals, axis=1, keepdims=True), 1e-30)
-        coverage = resolve(np.ones(visibility.covered_count), visibility, 0.0)
+        coverage = resolve(np.ones(samples.covered_count), samples, 0.0)
         backward = self.scene.camera.basis()[2]
-        depth = (np.asarray(self.scene.camera.position) - visibility.hit_points) @ backward
+        depth = (np.asarray(self.scene.camera.position) - samples.hit_points) @ backward
         with np.errstate(invalid="ignore", divide="ignore"):
-            mean = lambda values: resolve(values, visibility, 0.0) / (coverage if values.ndim == 1 else coverage[..., None])  # noqa: E731
+            mean = lambda values: resolve(values, samples, 0.0) / (coverage if values.ndim == 1 else coverage[..., None])  # noqa: E731
             depth_image = np.where(coverage > 0, mean(depth), np.inf).astype(np.float32)
             normal_image = np.nan_to_num(mean(normals)).astype(np.float32)
-            position_image = np.nan_to_num(mean(visibility.hit_points)).astype(np.float32)
+            position_image = np.nan_to_num(mean(samples.hit_points)).astype(np.float32)
         return {"normal": normal_image, "depth": depth_image, "position": position_image}
 
 
