@@ -1,0 +1,267 @@
+"""Numba building blocks of Monte Carlo rendering: vectors, random numbers and warps.
+
+Vectors are 3-tuples of float64 ``(x, y, z)`` so that compiled code keeps them in
+registers. Every warp maps uniform numbers in [0, 1)² to a direction or point and has a
+``*_pdf`` twin giving its density (solid angle or area), which the chi-square tests
+(tests/pathtracer/test_chi2.py) check against each other.
+
+Random numbers: PCG32 (O'Neill 2014, "PCG: a family of simple fast space-efficient
+statistically good algorithms for random number generation"), one stream per
+(seed, pixel, sample index) so that an image does not depend on the thread count or on
+how samples are split into passes.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .geometry.bvh import FASTMATH
+
+INV_PI = 1.0 / math.pi
+INV_TWO_PI = 0.5 / math.pi
+INV_FOUR_PI = 0.25 / math.pi
+TWO_PI = 2.0 * math.pi
+
+# PCG32 constants (O'Neill's reference implementation)
+PCG_MULTIPLIER = np.uint64(6364136223846793005)
+PCG_INCREMENT = np.uint64(1442695040888963407)
+# SplitMix64 (Steele et al. 2014) to turn (seed, pixel, sample) into a PCG state
+SPLITMIX_GAMMA = np.uint64(0x9E3779B97F4A7C15)
+SPLITMIX_MUL_1 = np.uint64(0xBF58476D1CE4E5B9)
+SPLITMIX_MUL_2 = np.uint64(0x94D049BB133111EB)
+UINT32_TO_UNIT = 1.0 / 4294967296.0          # 2^-32
+ONE_MINUS_EPSILON = 1.0 - 2.0 ** -53           # largest float64 below 1
+
+# Mitsuba's / Rec. 709 luminance weights of linear RGB
+LUMINANCE_WEIGHTS = (0.212671, 0.715160, 0.072169)
+
+
+# --- vectors ------------------------------------------------------------------------------
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def scale(a, s):
+    return (a[0] * s, a[1] * s, a[2] * s)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def mul(a, b):
+    """Per-channel product (⊗)."""
+    return (a[0] * b[0], a[1] * b[1], a[2] * b[2])
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def neg(a):
+    return (-a[0], -a[1], -a[2])
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def length(a):
+    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def normalize(a):
+    """Unit vector along ``a``; the zero vector stays zero."""
+    n = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+    if n == 0.0:
+        return (0.0, 0.0, 0.0)
+    inv = 1.0 / n
+    return (a[0] * inv, a[1] * inv, a[2] * inv)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def max3(a):
+    return max(a[0], max(a[1], a[2]))
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def luminance(a):
+    return LUMINANCE_WEIGHTS[0] * a[0] + LUMINANCE_WEIGHTS[1] * a[1] + LUMINANCE_WEIGHTS[2] * a[2]
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def reflect(w, n):
+    """Mirror direction of ``w`` about ``n``: 2(w·n)n − w (both pointing away from the surface)."""
+    return sub(scale(n, 2.0 * dot(w, n)), w)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def orthonormal_basis(n):
+    """Tangents (s, t) with (s, t, n) right-handed and orthonormal (Duff et al. 2017)."""
+    sign = 1.0 if n[2] >= 0.0 else -1.0
+    a = -1.0 / (sign + n[2])
+    b = n[0] * n[1] * a
+    s = (1.0 + sign * n[0] * n[0] * a, sign * b, -sign * n[0])
+    t = (b, sign + n[1] * n[1] * a, -n[1])
+    return s, t
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def to_world(local, n):
+    """A direction given in the frame (s, t, n) of :func:`orthonormal_basis`, in world space."""
+    s, t = orthonormal_basis(n)
+    return (s[0] * local[0] + t[0] * local[1] + n[0] * local[2],
+            s[1] * local[0] + t[1] * local[1] + n[1] * local[2],
+            s[2] * local[0] + t[2] * local[1] + n[2] * local[2])
+
+
+# --- random numbers -----------------------------------------------------------------------
+
+@njit(cache=True, inline="always")
+def splitmix64(x):
+    x = x + SPLITMIX_GAMMA
+    x = (x ^ (x >> np.uint64(30))) * SPLITMIX_MUL_1
+    x = (x ^ (x >> np.uint64(27))) * SPLITMIX_MUL_2
+    return x ^ (x >> np.uint64(31))
+
+
+@njit(cache=True)
+def seed_state(state, seed, pixel, sample):
+    """Start ``state`` (uint64[1]) on the stream of (seed, pixel index, sample index)."""
+    h = splitmix64(np.uint64(seed))
+    h = splitmix64(h ^ np.uint64(pixel))
+    h = splitmix64(h ^ np.uint64(sample))
+    state[0] = h
+
+
+@njit(cache=True, inline="always")
+def next_float(state):
+    """One uniform float64 in [0, 1) from the PCG32 stream in ``state`` (uint64[1])."""
+    old = state[0]
+    state[0] = old * PCG_MULTIPLIER + PCG_INCREMENT
+    xorshifted = np.uint32(((old >> np.uint64(18)) ^ old) >> np.uint64(27))
+    rot = np.uint32(old >> np.uint64(59))
+    bits = np.uint32((xorshifted >> rot) | (xorshifted << ((np.uint32(32) - rot) & np.uint32(31))))
+    return min(float(bits) * UINT32_TO_UNIT, ONE_MINUS_EPSILON)
+
+
+# --- warps: directions ----------------------------------------------------------------------
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def square_to_uniform_disk_concentric(u1, u2):
+    """Shirley–Chiu concentric map of the square onto the unit disk."""
+    a = 2.0 * u1 - 1.0
+    b = 2.0 * u2 - 1.0
+    if a == 0.0 and b == 0.0:
+        return 0.0, 0.0
+    if a * a > b * b:
+        r = a
+        phi = (math.pi / 4.0) * (b / a)
+    else:
+        r = b
+        phi = math.pi / 2.0 - (math.pi / 4.0) * (a / b)
+    return r * math.cos(phi), r * math.sin(phi)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def square_to_cosine_hemisphere(u1, u2):
+    """Local direction with density cos θ / π about +z (Malley's method)."""
+    x, y = square_to_uniform_disk_concentric(u1, u2)
+    z = math.sqrt(max(0.0, 1.0 - x * x - y * y))
+    return (x, y, z)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def cosine_hemisphere_pdf(cos_theta):
+    return cos_theta * INV_PI if cos_theta > 0.0 else 0.0
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def square_to_uniform_sphere(u1, u2):
+    z = 1.0 - 2.0 * u1
+    r = math.sqrt(max(0.0, 1.0 - z * z))
+    phi = TWO_PI * u2
+    return (r * math.cos(phi), r * math.sin(phi), z)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def square_to_uniform_cone(u1, u2, cos_max):
+    """Local direction uniform in the cone of half-angle arccos(cos_max) about +z."""
+    cos_theta = 1.0 - u1 * (1.0 - cos_max)
+    sin_theta = math.sqrt(max(0.0, 1.0 - cos_theta * cos_theta))
+    phi = TWO_PI * u2
+    return (sin_theta * math.cos(phi), sin_theta * math.sin(phi), cos_theta)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def uniform_cone_pdf(cos_max):
+    """1 / solid angle of the cone: 1 / (2π (1 − cos θ_max))."""
+    return 1.0 / (TWO_PI * (1.0 - cos_max))
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def square_to_power_cosine(u1, u2, exponent):
+    """Local direction with density (n + 1)/(2π) cos^n θ about +z (Phong lobes)."""
+    cos_theta = u1 ** (1.0 / (exponent + 1.0))
+    sin_theta = math.sqrt(max(0.0, 1.0 - cos_theta * cos_theta))
+    phi = TWO_PI * u2
+    return (sin_theta * math.cos(phi), sin_theta * math.sin(phi), cos_theta)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def power_cosine_pdf(cos_theta, exponent):
+    if cos_theta <= 0.0:
+        return 0.0
+    return (exponent + 1.0) * INV_TWO_PI * cos_theta ** exponent
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def henyey_greenstein_pdf(cos_theta, g):
+    """p(θ) = (1 − g²) / (4π (1 + g² − 2g cos θ)^{3/2}), θ between old and new propagation directions."""
+    denominator = 1.0 + g * g - 2.0 * g * cos_theta
+    return INV_FOUR_PI * (1.0 - g * g) / (denominator * math.sqrt(denominator))
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def sample_henyey_greenstein(u1, u2, g):
+    """Local direction about +z (the old propagation direction) with density :func:`henyey_greenstein_pdf`."""
+    if abs(g) < 1e-3:
+        cos_theta = 1.0 - 2.0 * u1
+    else:
+        ratio = (1.0 - g * g) / (1.0 - g + 2.0 * g * u1)
+        cos_theta = (1.0 + g * g - ratio * ratio) / (2.0 * g)
+    cos_theta = min(1.0, max(-1.0, cos_theta))
+    sin_theta = math.sqrt(max(0.0, 1.0 - cos_theta * cos_theta))
+    phi = TWO_PI * u2
+    return (sin_theta * math.cos(phi), sin_theta * math.sin(phi), cos_theta)
+
+
+# --- warps: points --------------------------------------------------------------------------
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def square_to_triangle(u1, u2):
+    """Barycentrics (b1, b2) uniform over a triangle (the square-root parameterisation)."""
+    s = math.sqrt(u1)
+    return s * (1.0 - u2), s * u2
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def power_heuristic(pdf_a, pdf_b):
+    """Veach's power heuristic (β = 2): the MIS weight of strategy a."""
+    a2 = pdf_a * pdf_a
+    b2 = pdf_b * pdf_b
+    if a2 + b2 == 0.0:
+        return 0.0
+    return a2 / (a2 + b2)
