@@ -278,8 +278,11 @@ class SunLightSpec(_Emitter):
     type: Literal["sun"]
     direction: Vector3 = (0.0, -1.0, 0.0)
     angular_diameter: float = Field(0.53, gt=0, lt=180, description="degrees")
+    irradiance: Optional[NonNegativeColour] = Field(
+        None, description="W/m² on a surface facing the sun; replaces radiance (the disk's) when given")
 
     _direction = field_validator("direction")(classmethod(lambda cls, v: _non_zero(v)))
+    _irradiance = field_validator("irradiance")(classmethod(lambda cls, v: _non_negative(v) if v is not None else v))
 
 
 class EnvironmentMapSpec(Strict):
