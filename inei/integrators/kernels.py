@@ -1,0 +1,191 @@
+"""Numba pieces every compiled integrator shares: camera rays, scene queries, hit records.
+
+A scene query asks the triangle tracer (Embree through its C API, :class:`EmbreeTracer`,
+or numba's own BVH, :class:`BVHTracer`; the choice is made when a kernel is compiled for
+the tracer's type) and tests the analytic emitters (rect, disk, sphere lights), which are
+few, one by one.
+"""
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+from numba import carray, njit, types
+from numba.extending import intrinsic, overload
+
+from ..emitters import intersect_shape
+from ..geometry.bvh import FASTMATH, NO_HIT, TRAVERSAL_STACK_SIZE, any_hit, closest_hit
+from ..geometry.embree import embree_any_hit, embree_closest_hit, new_ray_record
+from ..sampling import add, cross, dot, neg, normalize, scale
+
+NO_SHAPE = -1
+
+EmbreeTracer = namedtuple("EmbreeTracer", ["scene", "intersect", "occlude"])
+EmbreeTracer.__doc__ = """Triangle queries by Embree: the RTCScene address, rtcIntersect1 and rtcOccluded1.
+
+Embree's primID is the row of the kernel's ``triangles`` array.
+"""
+BVHTracer = namedtuple("BVHTracer", ["node_bounds", "node_child", "node_count", "triangles"])
+BVHTracer.__doc__ = """Triangle queries by numba's BVH (:mod:`inei.geometry.bvh`): the fields of its
+:class:`~inei.geometry.bvh.BVHArrays` (a flat tuple, as parallel kernels need), whose leaf
+order is the order of the kernel's ``triangles`` array."""
+
+
+@intrinsic
+def _address_as_pointer(typingctx, address, dtype):
+    """(integer address, dtype) -> a typed pointer to it."""
+    pointee = dtype.dtype
+    signature = types.CPointer(pointee)(address, dtype)
+
+    def codegen(context, builder, sig, args):
+        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(pointee)))
+    return signature, codegen
+
+
+@njit(cache=True, inline="always")
+def unowned(array):
+    """A view of a C-contiguous ``array`` that numba does not reference-count.
+
+    Arrays taken out of a tuple are reference-counted with atomic operations each time;
+    when several threads do that on the same arrays, the counters' cache lines bounce
+    between cores and a parallel kernel runs no faster than a serial one. Kernels hand
+    their tables to the hot code through these views (the caller keeps the data alive).
+    """
+    return carray(_address_as_pointer(array.ctypes.data, array.dtype), array.shape)
+
+
+def unowned_tracer(tracer):
+    """``tracer`` with unowned views of its arrays (see :func:`unowned`)."""
+
+
+@overload(unowned_tracer, inline="always")
+def _unowned_tracer(tracer):
+    if _is_embree(tracer):
+        return lambda tracer: tracer
+
+    def bvh_impl(tracer):
+        return BVHTracer(unowned(tracer.node_bounds), unowned(tracer.node_child), unowned(tracer.node_count),
+                         unowned(tracer.triangles))
+    return bvh_impl
+
+
+@njit(cache=True)
+def new_scratch():
+    """Per-thread scratch space of the ray queries: (BVH stack, Embree ray words, floats)."""
+    words, floats = new_ray_record()
+    return np.empty(TRAVERSAL_STACK_SIZE, np.int32), words, floats
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def camera_ray(camera, x, y, jitter_x, jitter_y, width, height):
+    """Origin and unit direction through raster point (x + jitter_x, y + jitter_y).
+
+    ``camera`` is :func:`inei.integrators.packed.camera_array`; the same mapping as
+    :meth:`inei.camera.Camera.ray_directions`.
+    """
+    ndc_x = (x + jitter_x) / width * 2.0 - 1.0
+    ndc_y = 1.0 - (y + jitter_y) / height * 2.0
+    d = (camera[9] + ndc_x * camera[3] + ndc_y * camera[6],
+         camera[10] + ndc_x * camera[4] + ndc_y * camera[7],
+         camera[11] + ndc_x * camera[5] + ndc_y * camera[8])
+    return (camera[0], camera[1], camera[2]), normalize(d)
+
+
+def closest_triangle(tracer, o, d, t_max, stack, words, floats):
+    """Nearest triangle hit ``(t, triangle, u, v)`` in (0, t_max); dispatched on the tracer's type."""
+
+
+def any_triangle(tracer, o, d, t_max, stack, words, floats):
+    """Whether a triangle is hit in (0, t_max); dispatched on the tracer's type."""
+
+
+def _is_embree(tracer) -> bool:
+    return isinstance(tracer, types.BaseNamedTuple) and tracer.instance_class is EmbreeTracer
+
+
+@overload(closest_triangle, inline="always")
+def _closest_triangle(tracer, o, d, t_max, stack, words, floats):
+    # Chosen when the kernel is compiled, so each backend's kernel holds only its own code.
+    if _is_embree(tracer):
+        def embree_impl(tracer, o, d, t_max, stack, words, floats):
+            return embree_closest_hit(tracer.intersect, tracer.scene, words, floats, o, d, t_max)
+        return embree_impl
+
+    def bvh_impl(tracer, o, d, t_max, stack, words, floats):
+        return closest_hit(tracer, o[0], o[1], o[2], d[0], d[1], d[2], 0.0, t_max, stack)
+    return bvh_impl
+
+
+@overload(any_triangle, inline="always")
+def _any_triangle(tracer, o, d, t_max, stack, words, floats):
+    if _is_embree(tracer):
+        def embree_impl(tracer, o, d, t_max, stack, words, floats):
+            return embree_any_hit(tracer.occlude, tracer.scene, words, floats, o, d, t_max)
+        return embree_impl
+
+    def bvh_impl(tracer, o, d, t_max, stack, words, floats):
+        return any_hit(tracer, o[0], o[1], o[2], d[0], d[1], d[2], 0.0, t_max, stack)
+    return bvh_impl
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def intersect_scene(tracer, em, o, d, t_max, stack, words, floats):
+    """Nearest hit along o + t d, t in (0, t_max): ``(t, triangle, u, v, shape)``.
+
+    ``triangle`` (a row of the kernel's ``triangles``) is NO_HIT unless a triangle is
+    nearest; ``shape`` is the analytic emitter hit, NO_SHAPE otherwise; t = inf when
+    nothing is hit.
+    """
+    t, tri, u, v = closest_triangle(tracer, o, d, t_max, stack, words, floats)
+    shape = NO_SHAPE
+    for k in range(em.shapes.shape[0]):
+        e = em.shapes[k]
+        t_shape = intersect_shape(em, e, o, d, 0.0, min(t, t_max))
+        if t_shape < t:
+            t, tri, shape = t_shape, NO_HIT, e
+    return t, tri, u, v, shape
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def occluded(tracer, em, o, d, t_max, stack, words, floats):
+    """Whether anything lies on o + t d for t in (0, t_max)."""
+    for k in range(em.shapes.shape[0]):
+        if intersect_shape(em, em.shapes[k], o, d, 0.0, t_max) < np.inf:
+            return True
+    return any_triangle(tracer, o, d, t_max, stack, words, floats)
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def surface_at(tris, normals, tri, u, v):
+    """Hit point, geometric normal (by the winding) and shading normal of a triangle hit.
+
+    ``tris`` is the (T, 3, 3) v0/e1/e2 array, ``normals`` the (T, 3, 3) corner normals.
+    """
+    v0 = (float(tris[tri, 0, 0]), float(tris[tri, 0, 1]), float(tris[tri, 0, 2]))
+    e1 = (float(tris[tri, 1, 0]), float(tris[tri, 1, 1]), float(tris[tri, 1, 2]))
+    e2 = (float(tris[tri, 2, 0]), float(tris[tri, 2, 1]), float(tris[tri, 2, 2]))
+    p = add(v0, add(scale(e1, u), scale(e2, v)))
+    ng = normalize(cross(e1, e2))
+    w = 1.0 - u - v
+    ns = normalize((w * normals[tri, 0, 0] + u * normals[tri, 1, 0] + v * normals[tri, 2, 0],
+                    w * normals[tri, 0, 1] + u * normals[tri, 1, 1] + v * normals[tri, 2, 1],
+                    w * normals[tri, 0, 2] + u * normals[tri, 1, 2] + v * normals[tri, 2, 2]))
+    if dot(ns, ng) <= 0.0:   # missing or inconsistent vertex normals
+        ns = ng
+    return p, ng, ns
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def offset_origin(p, ng, direction, epsilon):
+    """``p`` moved by ``epsilon`` along ±ng, to the side ``direction`` leaves to."""
+    if dot(direction, ng) < 0.0:
+        return add(p, scale(ng, -epsilon))
+    return add(p, scale(ng, epsilon))
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def flip_to(n, w):
+    """``n`` or −n, whichever lies on the side of ``w``."""
+    if dot(n, w) < 0.0:
+        return neg(n)
+    return n

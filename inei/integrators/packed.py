@@ -1,0 +1,169 @@
+"""A built scene as the flat arrays the compiled integrators read.
+
+:func:`pack_scene` merges every object's world-space triangles, builds the BVH
+or the Embree scene (:mod:`inei.geometry.embree`, the default when Embree is installed;
+``INEI_RAY_BACKEND=numba`` or ``backend="numba"`` picks numba's own BVH), reorders
+per-triangle attributes into the tracer's triangle order,
+packs the materials (:mod:`inei.bsdf`) and the emitters (:mod:`inei.emitters`): explicit
+emitters first, then the local lights (unit bridge), then one emitter per emissive
+(object, material) pair. Packing is cached per scene geometry, so re-rendering a scene
+with other settings does not rebuild the BVH.
+"""
+from __future__ import annotations
+
+import os
+import weakref
+from collections import namedtuple
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from ..bsdf import EMISSION, pack_materials
+from ..emitters import EmitterArrays, pack_emitters
+from ..errors import InputError
+from ..geometry import embree
+from ..geometry.bvh import BVH, BVHArrays, NODE_DTYPE, _triangle_records
+from ..geometry.merge import merge_objects
+from ..geometry.topology import subsurface_problem
+
+RAY_OFFSET_SCALE = 1e-5     # ray origins leave surfaces by this × (1 + max |coordinate|)
+RAY_BACKENDS = ("embree", "numba")
+
+SurfaceArrays = namedtuple("SurfaceArrays", ["material", "emitter", "normals"])
+SurfaceArrays.__doc__ = """Per triangle, in BVH leaf order.
+
+material : (T,) int32
+    Row of the material table.
+emitter : (T,) int32
+    Mesh emitter of an emissive triangle, −1 otherwise.
+normals : (T, 3, 3) float32
+    Unit shading normals at the three corners.
+"""
+
+
+def default_backend() -> str:
+    """``$INEI_RAY_BACKEND`` if set, else Embree when it loads, else numba's BVH."""
+    chosen = os.environ.get("INEI_RAY_BACKEND")
+    if chosen:
+        if chosen not in RAY_BACKENDS:
+            raise ValueError(f"INEI_RAY_BACKEND must be one of {RAY_BACKENDS}, got {chosen!r}")
+        return chosen
+    return "embree" if embree.available() else "numba"
+
+
+class TriangleTracer:
+    """Triangles in attribute order with whichever structure answers ray queries."""
+
+    def __init__(self, positions, faces, backend: str):
+        if backend == "numba":
+            bvh = BVH.build(positions, faces)
+            self.arrays, self.order, self.embree_scene = bvh.arrays, bvh.primitive_index, None
+        elif backend == "embree":
+            order = np.arange(len(faces), dtype=np.int64)
+            triangles = _triangle_records(np.ascontiguousarray(positions, np.float64),
+                                          np.ascontiguousarray(faces, np.int64), order).astype(NODE_DTYPE)
+            bounds = np.zeros((1, 2, 3), NODE_DTYPE)
+            self.arrays = BVHArrays(bounds, np.zeros(1, np.int32), np.zeros(1, np.int32), triangles)
+            self.order = order
+            self.embree_scene = embree.EmbreeScene.build(positions, faces)
+        else:
+            raise ValueError(f"backend must be one of {RAY_BACKENDS}, got {backend!r}")
+        self.backend = backend
+
+    def kernel_tracer(self):
+        """The tracer tuple the kernels take (:class:`~inei.integrators.kernels.EmbreeTracer` or ``BVHTracer``)."""
+        from .kernels import BVHTracer, EmbreeTracer
+
+        if self.embree_scene is not None:
+            intersect, occlude = embree.query_functions()
+            return EmbreeTracer(self.embree_scene.handle, intersect, occlude)
+        return BVHTracer(*self.arrays)
+
+
+@dataclass
+class PackedScene:
+    """Everything a compiled integrator needs, as arrays."""
+
+    tracer: object
+    triangles: np.ndarray
+    surfaces: SurfaceArrays
+    materials: np.ndarray
+    emitters: EmitterArrays
+    camera: np.ndarray
+    scene_scale: float
+    triangle_count: int
+
+
+def camera_array(camera) -> np.ndarray:
+    """(12,) float64: eye, right × tan(fov/2) × aspect, up × tan(fov/2), forward (see Camera.ray_directions)."""
+    right, up, backward = camera.basis()
+    tan = camera.tan_half_fov
+    return np.concatenate([camera.position, right * tan * camera.aspect, up * tan, -backward]).astype(np.float64)
+
+
+_GEOMETRY_CACHE: dict = {}
+
+
+def _geometry_key(scene):
+    return tuple((id(o.mesh), id(o.mesh.positions), id(o.mesh.faces), id(o.mesh.normals),
+                  id(o.mesh.face_materials), tuple(id(m) for m in o.mesh.materials)) for o in scene.objects)
+
+
+def _packed_geometry(scene, backend: str):
+    """(merged geometry, TriangleTracer) of the scene's objects, cached while the meshes live."""
+    key = (backend, _geometry_key(scene))
+    cached = _GEOMETRY_CACHE.get(key)
+    if cached is not None:
+        refs, geometry, bvh = cached
+        if all(r() is not None for r in refs):
+            return geometry, bvh
+    for index, scene_object in enumerate(scene.objects):
+        problem = subsurface_problem(scene_object.mesh)
+        if problem:
+            raise InputError(str(scene.path) if scene.path else None, f"objects[{index}]", problem)
+    geometry = merge_objects(scene.objects)
+    bvh = TriangleTracer(geometry.positions, geometry.faces, backend)
+    refs = [weakref.ref(o.mesh.positions) for o in scene.objects]
+    _GEOMETRY_CACHE.clear()  # keep one scene's geometry: big meshes are big
+    _GEOMETRY_CACHE[key] = (refs, geometry, bvh)
+    return geometry, bvh
+
+
+def pack_scene(scene, backend: Optional[str] = None) -> PackedScene:
+    """Pack a :class:`~inei.scene.build.Scene` for the compiled integrators."""
+    geometry, bvh = _packed_geometry(scene, backend or default_backend())
+    order = bvh.order
+    materials = pack_materials(geometry.materials, scene.settings.specular)
+    face_material = geometry.face_materials[order].astype(np.int32)
+    normals = geometry.normals[geometry.faces[order]].astype(np.float32) if len(order) else np.zeros((0, 3, 3), np.float32)
+
+    # Emissive (object, material) pairs become mesh emitters
+    emissive_rows = np.flatnonzero(np.any(materials[:len(geometry.materials), EMISSION:EMISSION + 3] > 0, axis=1))
+    first_mesh_emitter = len(scene.emitters) + len(scene.lights)
+    tri_emitter = np.full(len(order), -1, np.int32)
+    mesh_emitters = []
+    if len(emissive_rows):
+        areas_all = _triangle_areas(bvh.arrays.triangles)
+        objects = geometry.face_objects[order]
+        for row in emissive_rows:
+            for obj in np.unique(objects[face_material == row]):
+                triangles = np.flatnonzero((face_material == row) & (objects == obj) & (areas_all > 0))
+                if len(triangles) == 0:
+                    continue
+                tri_emitter[triangles] = first_mesh_emitter + len(mesh_emitters)
+                mesh_emitters.append((triangles, areas_all[triangles], materials[row, EMISSION:EMISSION + 3]))
+    emitters = pack_emitters(scene.emitters, scene.lights, mesh_emitters)
+
+    positions = geometry.positions
+    extent = float(np.abs(positions).max()) if len(positions) else 1.0
+    extent = max(extent, float(np.abs(scene.camera.position).max()))
+    return PackedScene(tracer=bvh.kernel_tracer(), triangles=bvh.arrays.triangles, surfaces=SurfaceArrays(face_material, tri_emitter, np.ascontiguousarray(normals)),
+                       materials=materials, emitters=emitters, camera=camera_array(scene.camera),
+                       scene_scale=RAY_OFFSET_SCALE * (1.0 + extent), triangle_count=len(order))
+
+
+def _triangle_areas(triangles: np.ndarray) -> np.ndarray:
+    e1 = triangles[:, 1].astype(np.float64)
+    e2 = triangles[:, 2].astype(np.float64)
+    return 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)

@@ -1,0 +1,362 @@
+"""The path tracer: next-event estimation, MIS, Russian roulette and subsurface random walks.
+
+Each camera sample follows one path inside a single compiled loop (a "megakernel",
+:func:`trace_path`); pixels are rendered in parallel over tiles by
+:mod:`inei.integrators.progressive`. At every surface vertex:
+
+1. Emission. A front-facing emissive triangle or an analytic light that the path hits adds
+   throughput ⊗ L_e, weighted by the power heuristic w = p_bsdf² / (p_bsdf² + p_light²)
+   against the light sampling that could have found it (w = 1 after a delta bounce and for
+   camera rays).
+2. Next-event estimation. One emitter is chosen uniformly (probability 1/E), a point or
+   direction on it sampled (:func:`inei.emitters.sample_emitter`) and a shadow ray traced;
+   the contribution throughput ⊗ f_r ⊗ L_i cos θ_i / (p_light / E) is weighted by the power
+   heuristic against BSDF sampling (w = 1 for delta lights).
+3. BSDF sampling (:func:`inei.bsdf.sample_bsdf`) picks the next direction; throughput is
+   multiplied by f_r cos θ_i / p.
+4. Russian roulette from :data:`RR_DEPTH` bounces on: the path survives with probability
+   q = min(max(throughput) η², 0.95) and is divided by q (Mitsuba 3's rule; η is the
+   product of the relative indices of refraction crossed).
+
+Rays that escape add the infinite emitters (skies, sun, environment map) with MIS; when
+the scene has none, camera rays (and rays after only delta bounces) see
+``settings.background``, which does not light the scene.
+
+Maximum depth. ``max_depth`` counts path segments, exactly as Mitsuba 3's ``max_depth``:
+1 shows only emitters seen directly, 2 adds direct lighting, 3 one indirect bounce, and so
+on; 0 renders black. A scattering event in a medium counts as a bounce, as in Mitsuba's
+``volpath``.
+
+Subsurface scattering. A material with ``subsurface`` is a smooth dielectric boundary of
+index ``ior`` around a homogeneous medium with σ_t = 1 / mean free path and
+σ_s = albedo σ_t (per RGB channel) and Henyey–Greenstein phase function of anisotropy g.
+Inside, free-flight distances are sampled with a channel c chosen uniformly and
+t ∼ σ_t,c exp(−σ_t,c t) ("spectral MIS": the weight uses the channel-averaged density
+p(t) = ⅓ Σ_c σ_t,c exp(−σ_t,c t)), so that the throughput changes by σ_s T(t) / p(t) at a
+scattering event and by T(d) / P(t > d) when the boundary at distance d is reached.
+There is no next-event estimation inside a medium (the dielectric boundary would block
+every shadow ray, as in Mitsuba's ``volpath``).
+
+Term buffers (``aovs=True``), pixel means: ``emission`` (emitters and background seen
+directly), ``direct`` (light after exactly one scattering event), ``indirect`` (after two
+or more), ``diffuse`` and ``specular`` (what reached the camera through the diffuse lobe,
+resp. the glossy or delta components, at the first vertex), ``albedo`` (reflectance at
+the first hit, K_diff + K_spec + K_mirror + K_trans clipped to 1, or the medium's albedo)
+and ``normal`` (shading normal at the first hit, facing the camera).
+emission + direct + indirect = emission + diffuse + specular = the image.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable, Optional
+
+import numpy as np
+from numba import njit, prange
+
+from ..bsdf import (ABSORBED, DIELECTRIC_TRANSMISSION, DIFFUSE, EMISSION, HAS_MEDIUM, MIRROR, SIGMA_S, SIGMA_T,
+                    SPECULAR, TRANSMISSION, ANISOTROPY, eval_bsdf, has_smooth_component, sample_bsdf)
+from ..emitters import SHADOW_RAY_SHRINK, unowned_emitters, infinite_emission, mesh_pdf, sample_emitter, shape_emission, shape_pdf
+from ..geometry.bvh import FASTMATH
+from ..sampling import (add, dot, max3, mul, neg, next_float, power_heuristic, sample_henyey_greenstein, scale,
+                        seed_state, to_world)
+from .kernels import (camera_ray, flip_to, intersect_scene, new_scratch, occluded, offset_origin, surface_at, unowned,
+                      unowned_tracer)
+from .packed import pack_scene
+from .progressive import Progressive, resolve_budget
+from .result import IntegratorResult
+
+RR_DEPTH = 5                   # Russian roulette from this many bounces on (Mitsuba's rr_depth)
+RR_MAX_SURVIVAL = 0.95
+AOV_NAMES = ("emission", "direct", "indirect", "diffuse", "specular", "albedo", "normal")
+AOV_CHANNELS = 3 * len(AOV_NAMES)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _ratio(a, b):
+    """Per-channel a / b (0 where b = 0)."""
+    return (a[0] / b[0] if b[0] != 0.0 else 0.0, a[1] / b[1] if b[1] != 0.0 else 0.0,
+            a[2] / b[2] if b[2] != 0.0 else 0.0)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _record(c, bounces, share, emitted, direct, diffuse):
+    """Sort a contribution ``c`` that scattered ``bounces`` times into the term sums."""
+    if bounces == 0:
+        return add(emitted, c), direct, diffuse
+    diffuse = add(diffuse, mul(c, share))
+    if bounces == 1:
+        return emitted, add(direct, c), diffuse
+    return emitted, direct, diffuse
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def _first_hit_albedo(mats, m):
+    if mats[m, HAS_MEDIUM] > 0.5:
+        return _ratio((mats[m, SIGMA_S], mats[m, SIGMA_S + 1], mats[m, SIGMA_S + 2]),
+                      (mats[m, SIGMA_T], mats[m, SIGMA_T + 1], mats[m, SIGMA_T + 2]))
+    total = (0.0, 0.0, 0.0)
+    for column in (DIFFUSE, SPECULAR, MIRROR, TRANSMISSION):
+        total = add(total, (mats[m, column], mats[m, column + 1], mats[m, column + 2]))
+    return (min(total[0], 1.0), min(total[1], 1.0), min(total[2], 1.0))
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def trace_path(tracer, triangles, normals, tri_material, tri_emitter, mats, em, o, d, state, stack, words, floats,
+               max_depth, background, epsilon):
+    """Radiance arriving at ``o`` from direction −``d`` along one sampled path.
+
+    ``tracer`` answers triangle queries (:mod:`inei.integrators.kernels`); ``triangles``,
+    ``normals``, ``tri_material`` and ``tri_emitter`` are the per-triangle arrays of
+    :class:`~inei.integrators.packed.SurfaceArrays`; ``state`` the random stream;
+    ``stack``, ``words``, ``floats`` scratch space of the ray queries.
+
+    Returns ``(L, emitted, direct, diffuse, albedo, normal)``: the estimate and its terms
+    (see the module docstring), all 3-tuples.
+    """
+    zero = (0.0, 0.0, 0.0)
+    L = zero
+    emitted, direct, diffuse = zero, zero, zero
+    albedo, normal = zero, zero
+    if max_depth <= 0:
+        return L, emitted, direct, diffuse, albedo, normal
+    throughput = (1.0, 1.0, 1.0)
+    share = (1.0, 1.0, 1.0)          # diffuse lobe's share of the throughput after the first vertex
+    eta_product = 1.0
+    prev_pdf, prev_delta = 0.0, True
+    prev_p, prev_n = o, (0.0, 0.0, 1.0)
+    specular_chain = True
+    medium = -1
+    depth = 0
+    emitter_count = em.kind.shape[0]
+    selection = 1.0 / emitter_count if emitter_count > 0 else 0.0
+    while True:
+        t, tri, u, v, shape = intersect_scene(tracer, em, o, d, np.inf, stack, words, floats)
+
+        # Inside a medium: free flight to a scattering event or to the boundary
+        if medium >= 0:
+            if t == np.inf:
+                break   # leaked out of a closed mesh (numerically): give up the path
+            channel = min(int(next_float(state) * 3.0), 2)
+            sigma_t = (mats[medium, SIGMA_T], mats[medium, SIGMA_T + 1], mats[medium, SIGMA_T + 2])
+            t_scatter = -math.log(1.0 - next_float(state)) / sigma_t[channel]
+            if t_scatter < t:
+                # Scattering event: throughput ⊗= σ_s T(t) / p(t), p(t) = ⅓ Σ σ_t T(t)
+                transmittance = (math.exp(-sigma_t[0] * t_scatter), math.exp(-sigma_t[1] * t_scatter),
+                                 math.exp(-sigma_t[2] * t_scatter))
+                pdf = (sigma_t[0] * transmittance[0] + sigma_t[1] * transmittance[1]
+                       + sigma_t[2] * transmittance[2]) / 3.0
+                sigma_s = (mats[medium, SIGMA_S], mats[medium, SIGMA_S + 1], mats[medium, SIGMA_S + 2])
+                throughput = scale(mul(throughput, mul(sigma_s, transmittance)), 1.0 / pdf)
+                if depth + 1 >= max_depth:
+                    break
+                # Henyey–Greenstein phase function, sampled exactly (weight 1)
+                o = add(o, scale(d, t_scatter))
+                d = to_world(sample_henyey_greenstein(next_float(state), next_float(state),
+                                                      mats[medium, ANISOTROPY]), d)
+                prev_delta = True
+                depth += 1
+                if depth >= RR_DEPTH:
+                    q = min(max3(throughput) * eta_product * eta_product, RR_MAX_SURVIVAL)
+                    if next_float(state) >= q:
+                        break
+                    throughput = scale(throughput, 1.0 / q)
+                continue
+            # Reached the boundary: throughput ⊗= T(d) / P(t > d), P = ⅓ Σ T(d)
+            transmittance = (math.exp(-sigma_t[0] * t), math.exp(-sigma_t[1] * t), math.exp(-sigma_t[2] * t))
+            probability = (transmittance[0] + transmittance[1] + transmittance[2]) / 3.0
+            throughput = scale(mul(throughput, transmittance), 1.0 / probability)
+
+        # Escaped: the infinite emitters, or the background
+        if t == np.inf:
+            if em.infinite.shape[0] > 0:
+                for k in range(em.infinite.shape[0]):
+                    e = em.infinite[k]
+                    Le, pdf_light = infinite_emission(em, e, d, prev_n)
+                    w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * pdf_light)
+                    c = scale(mul(throughput, Le), w)
+                    L = add(L, c)
+                    emitted, direct, diffuse = _record(c, depth, share, emitted, direct, diffuse)
+            elif specular_chain:
+                c = mul(throughput, background)
+                L = add(L, c)
+                emitted, direct, diffuse = _record(c, depth, share, emitted, direct, diffuse)
+            break
+
+        # An analytic area light: its emission, then the path ends (it does not reflect)
+        if shape >= 0:
+            x = add(o, scale(d, t))
+            Le = shape_emission(em, shape, x, d)
+            w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * shape_pdf(em, shape, prev_p, x, d))
+            c = scale(mul(throughput, Le), w)
+            L = add(L, c)
+            emitted, direct, diffuse = _record(c, depth, share, emitted, direct, diffuse)
+            break
+
+        p, ng, ns = surface_at(triangles, normals, tri, u, v)
+        m = tri_material[tri]
+        wo = neg(d)
+        nf = flip_to(ns, wo)
+        if depth == 0:
+            albedo = _first_hit_albedo(mats, m)
+            normal = nf
+
+        # Emission of a front-facing emissive triangle
+        e_tri = tri_emitter[tri]
+        if e_tri >= 0 and dot(d, ng) < 0.0:
+            Le = (mats[m, EMISSION], mats[m, EMISSION + 1], mats[m, EMISSION + 2])
+            w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * mesh_pdf(em, e_tri, prev_p, p, d, ng))
+            c = scale(mul(throughput, Le), w)
+            L = add(L, c)
+            emitted, direct, diffuse = _record(c, depth, share, emitted, direct, diffuse)
+
+        if depth + 1 >= max_depth:
+            break
+
+        # Next-event estimation: one emitter, one shadow ray
+        if emitter_count > 0 and has_smooth_component(mats, m):
+            e = min(int(next_float(state) * emitter_count), emitter_count - 1)
+            u1 = next_float(state)
+            u2 = next_float(state)
+            wi, distance, Li, pdf_light, delta_light = sample_emitter(em, triangles, e, p, nf, u1, u2)
+            if pdf_light > 0.0 and max3(Li) > 0.0:
+                f, f_diffuse, pdf_bsdf = eval_bsdf(mats, m, ns, ng, wo, wi)
+                if max3(f) > 0.0:
+                    origin = offset_origin(p, ng, wi, epsilon)
+                    t_max = distance * (1.0 - SHADOW_RAY_SHRINK) if distance < np.inf else np.inf
+                    if not occluded(tracer, em, origin, wi, t_max, stack, words, floats):
+                        pdf_choice = selection * pdf_light
+                        w = 1.0 if delta_light else power_heuristic(pdf_choice, pdf_bsdf)
+                        k = abs(dot(nf, wi)) * w / pdf_choice
+                        c = scale(mul(mul(throughput, f), Li), k)
+                        L = add(L, c)
+                        nee_share = _ratio(f_diffuse, f) if depth == 0 else share
+                        emitted, direct, diffuse = _record(c, depth + 1, nee_share, emitted, direct, diffuse)
+
+        # BSDF sampling: the next direction
+        uc = next_float(state)
+        u1 = next_float(state)
+        u2 = next_float(state)
+        wi, weight, weight_diffuse, pdf, delta, kind, eta = sample_bsdf(mats, m, ns, ng, wo, uc, u1, u2)
+        if kind == ABSORBED or max3(weight) <= 0.0:
+            break
+        if depth == 0:
+            share = _ratio(weight_diffuse, weight)
+        throughput = mul(throughput, weight)
+        if kind == DIELECTRIC_TRANSMISSION and mats[m, HAS_MEDIUM] > 0.5:
+            medium = m if dot(wi, ng) < 0.0 else -1
+        if not delta:
+            specular_chain = False
+        eta_product *= eta
+        prev_pdf, prev_delta, prev_p, prev_n = pdf, delta, p, nf
+        o = offset_origin(p, ng, wi, epsilon)
+        d = wi
+        depth += 1
+
+        # Russian roulette
+        if depth >= RR_DEPTH:
+            q = min(max3(throughput) * eta_product * eta_product, RR_MAX_SURVIVAL)
+            if next_float(state) >= q:
+                break
+            throughput = scale(throughput, 1.0 / q)
+    return L, emitted, direct, diffuse, albedo, normal
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _finite(c):
+    return math.isfinite(c[0]) and math.isfinite(c[1]) and math.isfinite(c[2])
+
+
+@njit(fastmath=FASTMATH, cache=True, parallel=True)
+def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height, tracer, triangles, normals,
+                  tri_material, tri_emitter, mats, em, max_depth, background, epsilon, accumulator, terms,
+                  want_terms):
+    for k in prange(tiles.shape[0]):
+        # Views without reference counts for the hot loop (see kernels.unowned)
+        tile_tracer = unowned_tracer(tracer)
+        tile_em = unowned_emitters(em, unowned)
+        tile_triangles, tile_normals = unowned(triangles), unowned(normals)
+        tile_material, tile_emitter, tile_mats = unowned(tri_material), unowned(tri_emitter), unowned(mats)
+        state = np.zeros(1, np.uint64)
+        stack, words, floats = new_scratch()
+        x0, y0, x1, y1 = tiles[k, 0], tiles[k, 1], tiles[k, 2], tiles[k, 3]
+        for y in range(y0, y1):
+            for x in range(x0, x1):
+                pixel = y * width + x
+                total = (0.0, 0.0, 0.0)
+                s_emitted, s_direct, s_diffuse = total, total, total
+                s_albedo, s_normal = total, total
+                for s in range(sample_start, sample_start + sample_count):
+                    seed_state(state, seed, pixel, s)
+                    jitter_x = next_float(state)
+                    jitter_y = next_float(state)
+                    o, d = camera_ray(camera, x, y, jitter_x, jitter_y, width, height)
+                    L, emitted, direct, diffuse, albedo, normal = trace_path(
+                        tile_tracer, tile_triangles, tile_normals, tile_material, tile_emitter, tile_mats, tile_em,
+                        o, d, state, stack, words, floats, max_depth, background, epsilon)
+                    if not (_finite(L) and _finite(emitted) and _finite(direct) and _finite(diffuse)):
+                        continue   # a numerically failed sample counts as black
+                    total = add(total, L)
+                    if want_terms:
+                        s_emitted = add(s_emitted, emitted)
+                        s_direct = add(s_direct, direct)
+                        s_diffuse = add(s_diffuse, diffuse)
+                        s_albedo = add(s_albedo, albedo)
+                        s_normal = add(s_normal, normal)
+                for c in range(3):
+                    accumulator[y, x, c] += total[c]
+                if want_terms:
+                    for c in range(3):
+                        terms[y, x, c] += s_emitted[c]
+                        terms[y, x, 3 + c] += s_direct[c]
+                        terms[y, x, 6 + c] += total[c] - s_emitted[c] - s_direct[c]
+                        terms[y, x, 9 + c] += s_diffuse[c]
+                        terms[y, x, 12 + c] += total[c] - s_emitted[c] - s_diffuse[c]
+                        terms[y, x, 15 + c] += s_albedo[c]
+                        terms[y, x, 18 + c] += s_normal[c]
+
+
+def render_path(scene, *, spp: Optional[int] = None, time_budget: Optional[float] = None,
+                seed: Optional[int] = None, progress: Optional[Callable[[int, Optional[int]], None]] = None,
+                aovs: bool = False) -> IntegratorResult:
+    """Render ``scene`` with the path tracer.
+
+    Parameters
+    ----------
+    scene : Scene
+        A built scene (:func:`inei.load_scene`); ``scene.settings`` gives ``max_depth``,
+        ``background``, ``specular`` and the defaults for ``spp`` and ``seed``.
+    spp : int, optional
+        Samples per pixel (default: ``settings.spp`` unless a time budget is given).
+    time_budget : float, optional
+        Stop after about this many seconds (at a pass boundary, at least 1 spp).
+    seed : int, optional
+        Random seed (default ``settings.seed``); the image is a function of seed and spp.
+    progress : callable, optional
+        ``progress(samples_per_pixel_done, total_spp_or_None)`` after every pass.
+    aovs : bool
+        Also return the term buffers (see the module docstring).
+
+    Returns
+    -------
+    IntegratorResult
+        ``image`` (H, W, 3) float32 radiance; ``interrupted`` after Ctrl-C.
+    """
+    settings = scene.settings
+    spp, time_budget = resolve_budget(settings.spp, spp, time_budget)
+    seed = settings.seed if seed is None else int(seed)
+    packed = pack_scene(scene)
+    width, height = scene.camera.width, scene.camera.height
+    background = tuple(float(c) for c in settings.background)
+
+    def kernel(tiles, start, count, accumulator, terms):
+        _render_tiles(tiles, start, count, seed, packed.camera, width, height, packed.tracer, packed.triangles,
+                      packed.surfaces.normals, packed.surfaces.material, packed.surfaces.emitter, packed.materials, packed.emitters, int(settings.max_depth), background,
+                      packed.scene_scale, accumulator, terms, aovs)
+
+    renderer = Progressive(kernel, width, height, AOV_CHANNELS if aovs else 0)
+    interrupted = renderer.run(spp, time_budget, progress)
+    terms = {}
+    if aovs:
+        terms = {name: renderer.term(3 * k, 3) for k, name in enumerate(AOV_NAMES)}
+    return IntegratorResult(image=renderer.image(), aovs=terms, spp=renderer.samples_per_pixel,
+                            interrupted=interrupted)

@@ -1,0 +1,139 @@
+"""Progressive rendering over tiles: sample budgets, time budgets, progress and Ctrl-C.
+
+An integrator supplies a compiled kernel that adds ``count`` samples (sample indices
+``start`` … ``start + count − 1``) of every pixel of some tiles into an accumulation
+buffer. This driver renders passes over the whole image, sized so that a pass takes
+about :data:`PASS_SECONDS`, each split into kernel calls of about :data:`CALL_SAMPLES`
+samples so that Ctrl-C is noticed quickly. Every sample draws its random numbers from
+its own stream (seed, pixel, sample index), so an image depends only on the seed and the
+samples per pixel, not on passes, tiles or threads.
+
+Memory: one float64 (H, W, 3) accumulator plus float32 (H, W, C) term buffers when asked;
+3840×2160 needs 0.2 GB for the image and 0.7 GB more with the path tracer's term buffers.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import Callable, Optional
+
+import numpy as np
+
+TILE_SIZE = 32
+PASS_SECONDS = 0.5
+CALL_SAMPLES = 1 << 19
+MAX_PASS_GROWTH = 8
+
+
+def tiles_of(width: int, height: int, tile_size: int = TILE_SIZE) -> np.ndarray:
+    """(N, 4) int64 tiles (x0, y0, x1, y1) covering the image in row-major order."""
+    rows = []
+    for y0 in range(0, height, tile_size):
+        for x0 in range(0, width, tile_size):
+            rows.append((x0, y0, min(x0 + tile_size, width), min(y0 + tile_size, height)))
+    return np.asarray(rows, dtype=np.int64).reshape(-1, 4)
+
+
+class Progressive:
+    """Accumulates samples of a tile kernel until a sample or time budget is met.
+
+    Parameters
+    ----------
+    kernel : callable
+        ``kernel(tiles, start, count, accumulator, terms)`` adds samples ``start`` …
+        ``start + count − 1`` of each pixel of ``tiles`` into ``accumulator`` (H, W, 3)
+        float64 and ``terms`` (H, W, C) float32.
+    width, height : int
+    term_channels : int
+        C, the number of float32 term channels (0: none).
+    """
+
+    def __init__(self, kernel: Callable, width: int, height: int, term_channels: int = 0):
+        self.kernel = kernel
+        self.width, self.height = width, height
+        self.tiles = tiles_of(width, height)
+        self.accumulator = np.zeros((height, width, 3), np.float64)
+        self.terms = np.zeros((height, width, term_channels) if term_channels else (1, 1, 1), np.float32)
+        self.tile_samples = np.zeros(len(self.tiles), np.int64)
+
+    def _pass(self, start: int, count: int) -> None:
+        pixels_per_tile = max(1, int(np.mean((self.tiles[:, 2] - self.tiles[:, 0]) * (self.tiles[:, 3] - self.tiles[:, 1]))))
+        tiles_per_call = max(1, CALL_SAMPLES // (pixels_per_tile * count))
+        for first in range(0, len(self.tiles), tiles_per_call):
+            chunk = self.tiles[first:first + tiles_per_call]
+            self.kernel(chunk, start, count, self.accumulator, self.terms)
+            self.tile_samples[first:first + len(chunk)] += count
+
+    def run(self, spp: Optional[int], time_budget: Optional[float] = None,
+            progress: Optional[Callable[[int, Optional[int]], None]] = None) -> bool:
+        """Render until ``spp`` samples per pixel or ``time_budget`` seconds; True if interrupted.
+
+        With only a time budget, passes continue until the budget is spent (at least one
+        sample per pixel is always taken).
+        """
+        if spp is None and time_budget is None:
+            raise ValueError("give spp, time_budget or both")
+        started = time.perf_counter()
+        done = 0
+        pass_count = 1
+        seconds_per_sample = None
+        try:
+            while spp is None or done < spp:
+                if seconds_per_sample is not None:
+                    pass_count = max(1, min(int(PASS_SECONDS / max(seconds_per_sample, 1e-9)),
+                                            pass_count * MAX_PASS_GROWTH))
+                if spp is not None:
+                    pass_count = min(pass_count, spp - done)
+                if time_budget is not None and done > 0:
+                    remaining = time_budget - (time.perf_counter() - started)
+                    if seconds_per_sample is not None:
+                        pass_count = min(pass_count, int(remaining / max(seconds_per_sample, 1e-9)))
+                    if remaining <= 0 or pass_count < 1:
+                        break
+                pass_started = time.perf_counter()
+                self._pass(done, pass_count)
+                done += pass_count
+                elapsed = time.perf_counter() - pass_started
+                seconds_per_sample = elapsed / pass_count
+                if progress is not None:
+                    progress(done, spp)
+        except KeyboardInterrupt:
+            return True
+        return False
+
+    @property
+    def samples_per_pixel(self) -> int:
+        """Samples every pixel has received."""
+        return int(self.tile_samples.min()) if len(self.tile_samples) else 0
+
+    def _per_pixel_samples(self) -> np.ndarray:
+        counts = np.zeros((self.height, self.width), np.float64)
+        for (x0, y0, x1, y1), n in zip(self.tiles, self.tile_samples):
+            counts[y0:y1, x0:x1] = n
+        return counts
+
+    def image(self) -> np.ndarray:
+        """The mean of the samples so far, (H, W, 3) float32 (tiles without samples are 0)."""
+        counts = self._per_pixel_samples()
+        with np.errstate(invalid="ignore", divide="ignore"):
+            image = np.where(counts[..., None] > 0, self.accumulator / counts[..., None], 0.0)
+        return image.astype(np.float32)
+
+    def term(self, first: int, channels: int) -> np.ndarray:
+        """Mean of term channels ``first`` … ``first + channels − 1`` (H, W[, channels]) float32."""
+        counts = self._per_pixel_samples().astype(np.float32)
+        block = self.terms[..., first:first + channels]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean = np.where(counts[..., None] > 0, block / counts[..., None], 0.0).astype(np.float32)
+        return mean[..., 0] if channels == 1 else mean
+
+
+def resolve_budget(settings_spp: int, spp: Optional[int], time_budget: Optional[float]) -> tuple[Optional[int], Optional[float]]:
+    """The (spp, time budget) to render with: explicit values win; with neither, the scene's spp."""
+    if time_budget is not None and (not math.isfinite(time_budget) or time_budget <= 0):
+        raise ValueError(f"time_budget must be a positive number of seconds, got {time_budget!r}")
+    if spp is not None and spp < 1:
+        raise ValueError(f"spp must be >= 1, got {spp!r}")
+    if spp is None and time_budget is None:
+        spp = settings_spp
+    return spp, time_budget

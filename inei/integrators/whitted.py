@@ -1,0 +1,294 @@
+"""Whitted ray tracing: the lecture's local equation with shadow rays, plus mirrors and glass.
+
+At each hit the local model is evaluated exactly as :func:`inei.shading.shade` does with
+the lecture's convention (the same terms, the same Phong or Blinn-Phong choice, two-sided
+lighting with the back material when ``settings.two_sided``), except that a light whose
+shadow ray is blocked contributes only its ambient term:
+
+    I_local = L_glob ⊗ K_amb + L_emi + Σ_k C_spot^k { I_amb^k + S^k d^k (I_diff^k + I_spec^k) },
+
+with S^k = 1 when nothing lies between the point and light k, else 0 (a hard shadow). V is
+the direction back along the ray. Then, recursively (Whitted 1980),
+
+    I = I_local + K_mirror ⊗ I(R) + K_trans ⊗ (F I(R) + (1 − F) I(T)),
+
+R the mirror direction, T the refracted direction (Snell's law, ``ior``), F the exact
+dielectric Fresnel reflectance (1 under total internal reflection). ``max_depth`` is the
+number of mirror or refraction bounces followed (0: the local model with shadows only);
+rays that miss everything see ``settings.background``. Area and sky lights are not
+part of this model (they need the path tracer). Shadow rays are blocked by every surface,
+glass included.
+
+Term buffers: ``local`` (I_local at the first hit), ``reflection`` (K_mirror ⊗ I(R) +
+K_trans ⊗ F I(R)), ``refraction`` (K_trans ⊗ (1 − F) I(T)) and ``normal``; the first three
+add up to the image.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable, Optional
+
+import numpy as np
+from numba import njit, prange
+
+from ..bsdf import (AMBIENT, BACK, DIFFUSE, EMISSION, IOR, MIRROR, PHONG, SHININESS, SPECULAR,
+                    TRANSMISSION, fresnel_dielectric, refract)
+from ..emitters import unowned_emitters
+from ..geometry.bvh import FASTMATH
+from ..lights import DirectionalLight, PointLight, SpotLight
+from ..sampling import add, dot, max3, mul, neg, next_float, normalize, reflect, scale, seed_state, sub
+from .kernels import camera_ray, intersect_scene, new_scratch, occluded, offset_origin, surface_at, unowned, unowned_tracer
+from .packed import pack_scene
+from .progressive import Progressive, resolve_budget
+from .result import IntegratorResult
+
+# Local light table columns
+KIND, POSITION, DIRECTION, ATTENUATION, SPOT_EXPONENT, COS_CUTOFF, L_AMB, L_DIFF, L_SPEC = 0, 1, 4, 7, 10, 11, 12, 15, 18
+LIGHT_FIELDS = 21
+DIRECTIONAL, POINT, SPOT = 0, 1, 2
+ATTENUATION_DENOMINATOR_FLOOR = 1e-12   # as inei.shading.reference
+AOV_NAMES = ("local", "reflection", "refraction", "normal")
+MAX_STACK = 256                          # pending rays of the explicit recursion
+SHADOW_RAY_SHRINK_FACTOR = 1.0 - 1e-6    # shadow rays stop just short of a point light
+
+
+def pack_lights(lights) -> np.ndarray:
+    """(K, LIGHT_FIELDS) float64 table of directional, point and spot lights."""
+    rows = []
+    for light in lights:
+        row = np.zeros(LIGHT_FIELDS)
+        if isinstance(light, SpotLight):
+            row[KIND] = SPOT
+            row[DIRECTION:DIRECTION + 3] = light.direction
+            row[SPOT_EXPONENT] = light.spot_exponent
+            row[COS_CUTOFF] = light.cos_cutoff
+        elif isinstance(light, PointLight):
+            row[KIND] = POINT
+        elif isinstance(light, DirectionalLight):
+            row[KIND] = DIRECTIONAL
+            row[DIRECTION:DIRECTION + 3] = light.direction
+        else:
+            raise TypeError(f"not a local light: {light!r}")
+        if not isinstance(light, DirectionalLight):
+            row[POSITION:POSITION + 3] = light.position
+            row[ATTENUATION:ATTENUATION + 3] = light.attenuation
+        row[L_AMB:L_AMB + 3] = light.ambient
+        row[L_DIFF:L_DIFF + 3] = light.diffuse
+        row[L_SPEC:L_SPEC + 3] = light.specular
+        rows.append(row)
+    return np.asarray(rows, dtype=np.float64).reshape(-1, LIGHT_FIELDS)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _row3(table, i, column):
+    return (table[i, column], table[i, column + 1], table[i, column + 2])
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def local_shading(tracer, em, mats, lights, m, p, ng, n, to_eye, global_ambient, epsilon, stack, words, floats):
+    """I_local at point ``p`` (normal ``n`` already chosen for the side, material row ``m``)."""
+    K_amb = _row3(mats, m, AMBIENT)
+    K_diff = _row3(mats, m, DIFFUSE)
+    K_spec = _row3(mats, m, SPECULAR)
+    K_shi = mats[m, SHININESS]
+    phong = mats[m, PHONG] > 0.5
+    total = add(mul(global_ambient, K_amb), _row3(mats, m, EMISSION))
+    for k in range(lights.shape[0]):
+        kind = int(lights[k, KIND])
+        if kind == DIRECTIONAL:
+            to_light = neg(_row3(lights, k, DIRECTION))
+            distance = np.inf
+            attenuation = 1.0
+        else:
+            offset = sub(_row3(lights, k, POSITION), p)
+            distance = math.sqrt(dot(offset, offset))
+            to_light = normalize(offset)
+            # d = 1 / (s_c + s_l r + s_q r²)
+            s_c, s_l, s_q = lights[k, ATTENUATION], lights[k, ATTENUATION + 1], lights[k, ATTENUATION + 2]
+            attenuation = 1.0 / max(s_c + s_l * distance + s_q * distance * distance, ATTENUATION_DENOMINATOR_FLOOR)
+        C_spot = 1.0
+        if kind == SPOT:
+            # C_spot = max(−L·L_dir, 0)^s_exp inside the cone, 0 outside
+            cos_to_axis = -dot(to_light, _row3(lights, k, DIRECTION))
+            cos_cutoff = lights[k, COS_CUTOFF]
+            if cos_cutoff > -1.0 and cos_to_axis < cos_cutoff:
+                C_spot = 0.0
+            else:
+                C_spot = max(cos_to_axis, 0.0) ** lights[k, SPOT_EXPONENT]
+        # I_amb = K_amb ⊗ L_amb (never shadowed)
+        total = add(total, scale(mul(K_amb, _row3(lights, k, L_AMB)), C_spot))
+        # I_diff = max(N·L, 0) K_diff ⊗ L_diff; I_spec = max(R·V or N·H, 0)^K_shi K_spec ⊗ L_spec
+        I_diff = scale(mul(K_diff, _row3(lights, k, L_DIFF)), max(dot(n, to_light), 0.0))
+        if phong:
+            cosine = dot(reflect(to_light, n), to_eye)
+        else:
+            cosine = dot(n, normalize(add(to_light, to_eye)))
+        power = max(cosine, 0.0) ** K_shi if K_shi > 0.0 else 1.0   # 0^0 = 1, as the reference
+        I_spec = scale(mul(K_spec, _row3(lights, k, L_SPEC)), power)
+        lit = scale(add(I_diff, I_spec), C_spot * attenuation)
+        if max3(lit) <= 0.0:
+            continue
+        # Shadow ray: S = 0 if anything lies between p and the light
+        origin = offset_origin(p, ng, to_light, epsilon)
+        t_max = distance * SHADOW_RAY_SHRINK_FACTOR if distance < np.inf else np.inf
+        if not occluded(tracer, em, origin, to_light, t_max, stack, words, floats):
+            total = add(total, lit)
+    return total
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def trace_whitted(tracer, triangles, normals, tri_material, mats, em, lights, o, d, max_depth, background,
+                  global_ambient, two_sided, epsilon, stack, words, floats, pending_o, pending_d, pending_w,
+                  pending_depth, branch):
+    """I along one camera ray: ``(image, local, reflection, refraction, normal)`` 3-tuples."""
+    zero = (0.0, 0.0, 0.0)
+    image, first_local, first_reflection, first_refraction, first_normal = zero, zero, zero, zero, zero
+    # Explicit recursion: rays still to trace, with the weight their radiance enters I with
+    top = 0
+    pending_o[0, 0], pending_o[0, 1], pending_o[0, 2] = o
+    pending_d[0, 0], pending_d[0, 1], pending_d[0, 2] = d
+    pending_w[0, 0], pending_w[0, 1], pending_w[0, 2] = 1.0, 1.0, 1.0
+    pending_depth[0] = 0
+    branch[0] = 0   # which first-hit term a ray's radiance belongs to: 0 local, 1 reflection, 2 refraction
+    top = 1
+    while top > 0:
+        top -= 1
+        o = (pending_o[top, 0], pending_o[top, 1], pending_o[top, 2])
+        d = (pending_d[top, 0], pending_d[top, 1], pending_d[top, 2])
+        w = (pending_w[top, 0], pending_w[top, 1], pending_w[top, 2])
+        depth = pending_depth[top]
+        term = branch[top]
+        t, tri, u, v, shape = intersect_scene(tracer, em, o, d, np.inf, stack, words, floats)
+        if tri < 0:
+            c = mul(w, background)
+            image = add(image, c)
+            if depth == 0:
+                first_local = add(first_local, c)
+            elif term == 1:
+                first_reflection = add(first_reflection, c)
+            else:
+                first_refraction = add(first_refraction, c)
+            continue
+        p, ng, ns = surface_at(triangles, normals, tri, u, v)
+        m = tri_material[tri]
+        to_eye = neg(d)
+        n = ns
+        if two_sided and dot(ng, to_eye) < 0.0:
+            n = neg(ns)
+            back = int(mats[m, BACK])
+            if back >= 0:
+                m = back
+        ng_side = ng if dot(ng, to_eye) >= 0.0 else neg(ng)
+        if depth == 0:
+            first_normal = n
+        c = mul(w, local_shading(tracer, em, mats, lights, m, p, ng_side, n, to_eye, global_ambient, epsilon,
+                                 stack, words, floats))
+        image = add(image, c)
+        if depth == 0:
+            first_local = add(first_local, c)
+        elif term == 1:
+            first_reflection = add(first_reflection, c)
+        else:
+            first_refraction = add(first_refraction, c)
+        if depth >= max_depth or top + 2 > MAX_STACK:
+            continue
+        K_mirror = _row3(mats, m, MIRROR)
+        K_trans = _row3(mats, m, TRANSMISSION)
+        reflect_weight = K_mirror
+        ns_side = ns if dot(ng, to_eye) >= 0.0 else neg(ns)
+        if max3(K_trans) > 0.0:
+            # Glass: Fresnel between reflection and refraction; the outward normal tells the side
+            if dot(ng, to_eye) >= 0.0:
+                eta = mats[m, IOR]
+            else:
+                eta = 1.0 / mats[m, IOR]
+            cos_o = max(dot(to_eye, ns_side), 1e-9)
+            F, cos_t = fresnel_dielectric(cos_o, eta)
+            reflect_weight = add(reflect_weight, scale(K_trans, F))
+            if F < 1.0:
+                direction = refract(to_eye, ns_side, eta, cos_o, cos_t)
+                weight = mul(w, scale(K_trans, 1.0 - F))
+                if max3(weight) > 0.0:
+                    origin = offset_origin(p, ng_side, direction, epsilon)
+                    pending_o[top, 0], pending_o[top, 1], pending_o[top, 2] = origin
+                    pending_d[top, 0], pending_d[top, 1], pending_d[top, 2] = direction
+                    pending_w[top, 0], pending_w[top, 1], pending_w[top, 2] = weight
+                    pending_depth[top] = depth + 1
+                    branch[top] = 2 if depth == 0 else term
+                    top += 1
+        weight = mul(w, reflect_weight)
+        if max3(weight) > 0.0:
+            direction = reflect(to_eye, ns_side)
+            origin = offset_origin(p, ng_side, direction, epsilon)
+            pending_o[top, 0], pending_o[top, 1], pending_o[top, 2] = origin
+            pending_d[top, 0], pending_d[top, 1], pending_d[top, 2] = direction
+            pending_w[top, 0], pending_w[top, 1], pending_w[top, 2] = weight
+            pending_depth[top] = depth + 1
+            branch[top] = 1 if depth == 0 else term
+            top += 1
+    return image, first_local, first_reflection, first_refraction, first_normal
+
+
+@njit(fastmath=FASTMATH, cache=True, parallel=True)
+def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height, tracer, triangles, normals,
+                  tri_material, mats, em, lights, max_depth, background, global_ambient, two_sided, epsilon,
+                  accumulator, terms, want_terms):
+    for k in prange(tiles.shape[0]):
+        tile_tracer = unowned_tracer(tracer)
+        tile_em = unowned_emitters(em, unowned)
+        tile_triangles, tile_normals = unowned(triangles), unowned(normals)
+        tile_material, tile_mats, tile_lights = unowned(tri_material), unowned(mats), unowned(lights)
+        state = np.zeros(1, np.uint64)
+        stack, words, floats = new_scratch()
+        pending_o = np.empty((MAX_STACK, 3))
+        pending_d = np.empty((MAX_STACK, 3))
+        pending_w = np.empty((MAX_STACK, 3))
+        pending_depth = np.empty(MAX_STACK, np.int64)
+        branch = np.empty(MAX_STACK, np.int64)
+        sums = np.zeros(15)
+        x0, y0, x1, y1 = tiles[k, 0], tiles[k, 1], tiles[k, 2], tiles[k, 3]
+        for y in range(y0, y1):
+            for x in range(x0, x1):
+                pixel = y * width + x
+                sums[:] = 0.0
+                for s in range(sample_start, sample_start + sample_count):
+                    seed_state(state, seed, pixel, s)
+                    o, d = camera_ray(camera, x, y, next_float(state), next_float(state), width, height)
+                    result = trace_whitted(tile_tracer, tile_triangles, tile_normals, tile_material, tile_mats,
+                                           tile_em, tile_lights, o, d, max_depth, background, global_ambient,
+                                           two_sided, epsilon, stack, words, floats, pending_o, pending_d,
+                                           pending_w, pending_depth, branch)
+                    for j in range(5):
+                        for c in range(3):
+                            sums[3 * j + c] += result[j][c]
+                for c in range(3):
+                    accumulator[y, x, c] += sums[c]
+                if want_terms:
+                    for c in range(12):
+                        terms[y, x, c] += sums[3 + c]
+
+
+def render_whitted(scene, *, spp: Optional[int] = None, time_budget: Optional[float] = None,
+                   seed: Optional[int] = None, progress: Optional[Callable[[int, Optional[int]], None]] = None,
+                   aovs: bool = False) -> IntegratorResult:
+    """Render ``scene`` with Whitted ray tracing; arguments as :func:`inei.integrators.path.render_path`."""
+    settings = scene.settings
+    spp, time_budget = resolve_budget(settings.spp, spp, time_budget)
+    seed = settings.seed if seed is None else int(seed)
+    packed = pack_scene(scene)
+    lights = pack_lights(scene.lights)
+    width, height = scene.camera.width, scene.camera.height
+    background = tuple(float(c) for c in settings.background)
+    global_ambient = tuple(float(c) for c in settings.global_ambient)
+
+    def kernel(tiles, start, count, accumulator, terms):
+        _render_tiles(tiles, start, count, seed, packed.camera, width, height, packed.tracer, packed.triangles,
+                      packed.surfaces.normals, packed.surfaces.material, packed.materials, packed.emitters, lights,
+                      int(settings.max_depth), background, global_ambient, bool(settings.two_sided),
+                      packed.scene_scale, accumulator, terms, aovs)
+
+    renderer = Progressive(kernel, width, height, 12 if aovs else 0)
+    interrupted = renderer.run(spp, time_budget, progress)
+    terms = {name: renderer.term(3 * k, 3) for k, name in enumerate(AOV_NAMES)} if aovs else {}
+    return IntegratorResult(image=renderer.image(), aovs=terms, spp=renderer.samples_per_pixel,
+                            interrupted=interrupted)
