@@ -40,9 +40,7 @@ MANIFEST_NAME = ".gallery.json"
 INDEX_NAME = "index.html"
 MANIFEST_FORMAT = 1  # bump when the manifest or the file layout changes
 HASH_SIZE_LIMIT = 64 * 1024 * 1024  # bytes; larger referenced files are fingerprinted by (size, mtime)
-PATH_TIME_BUDGET_SECONDS = 60.0  # cap on one progressive render; it stops early, with fewer spp, past this
 MIN_FIGURE_DPI = 36  # lobe figures at small --scale stay legible
-PROGRESSIVE_INTEGRATORS = ("path", "whitted", "ao")
 
 ProgressCallback = Callable[[int, int, str], None]  # (images done, images to render, what is being rendered)
 
@@ -378,9 +376,7 @@ def render_scene_image(image: SceneImage, examples_dir: Path, outdir: Path, file
     width, height = _scaled(loaded.camera.width, scale), _scaled(loaded.camera.height, scale)
     if spp is not None:
         overrides["spp"] = spp
-    integrator = overrides.get("integrator", loaded.settings.integrator)
-    time_budget = PATH_TIME_BUDGET_SECONDS if integrator in PROGRESSIVE_INTEGRATORS else None
-    result = api.render(loaded, time_budget=time_budget, width=width, height=height, **overrides)
+    result = api.render(loaded, width=width, height=height, **overrides)
     path = outdir / file
     result.save(path)
     copy = f"{Path(file).parent.as_posix()}/{Path(image.scene).name}"
@@ -566,7 +562,7 @@ def _e(text) -> str:
 def _image_caption(image: dict) -> str:
     parts = [image.get("label", ""), f"{image['width']}×{image['height']}"]
     if image.get("spp") is not None:
-        parts.append(f"{image['spp']} spp" + (" (stopped early)" if image.get("interrupted") else ""))
+        parts.append(f"{image['spp']} spp" + (" (interrupted)" if image.get("interrupted") else ""))
     parts.append(f"{image.get('seconds', 0.0):.2f} s")
     return " · ".join(p for p in parts if p)
 
