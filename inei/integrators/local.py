@@ -129,7 +129,7 @@ def resolve(values: np.ndarray, samples: Visibility, fill) -> np.ndarray:
     """Average covered-sample values into pixels; uncovered samples count as ``fill``."""
     sample_count, height, width = samples.shape
     channels = values.shape[1:]
-    flat = np.ascontiguousarray(values, np.float32).reshape(len(values), -1)
+    flat = np.ascontiguousarray(values, np.float32).reshape(len(values), int(np.prod(channels, dtype=np.int64)))
     fill = np.broadcast_to(np.asarray(fill, np.float32), (flat.shape[1],)).copy()
     out = np.empty((height * width, flat.shape[1]), np.float32)
     slot = np.full(sample_count * height * width, -1, np.int64)
