@@ -329,3 +329,78 @@ def test_cli_gallery_builds_the_named_entries(tmp_path, fake_render):
     assert (tmp_path / "out" / "index.html").is_file()
     result = CliRunner().invoke(app, ["gallery", str(tmp_path / "out"), "--scale", "0.1", "--only", "diffuse"])
     assert result.exit_code == 0 and "0 rendered, 1 up to date" in result.output
+
+
+# --- the real gallery, small, in a real browser -------------------------------------------------
+
+@pytest.fixture(scope="module")
+def real_gallery(tmp_path_factory):
+    """Every entry rendered by the real renderer at a small scale and 1 spp."""
+    outdir = tmp_path_factory.mktemp("gallery")
+    return gallery.build_gallery(outdir, scale=BROWSER_SCALE, spp=BROWSER_SPP)
+
+
+def test_the_real_gallery_renders_every_entry(real_gallery):
+    assert real_gallery.failed == {}
+    assert real_gallery.rendered == [entry.id for entry in gallery.ENTRIES]
+
+
+def test_the_gallery_page_opens_in_a_browser_with_every_image_loaded(real_gallery):
+    assert CHROMIUM.is_file(), f"{CHROMIUM} is missing: apt-get install chromium (scripts/setup.sh)"
+    from playwright.sync_api import sync_playwright  # the test extra; an ImportError fails the test
+
+    outside = []
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page()
+            page.set_default_timeout(PAGE_TIMEOUT_MS)
+
+            def only_local_files(route):
+                if route.request.url.startswith("file://"):
+                    route.continue_()
+                else:
+                    outside.append(route.request.url)
+                    route.abort()
+
+            page.route("**/*", only_local_files)
+            page.goto(real_gallery.index.as_uri(), wait_until="load")
+            images = page.evaluate("""() => Array.from(document.images, image => ({
+                src: image.getAttribute('src'), complete: image.complete, width: image.naturalWidth,
+                height: image.naturalHeight}))""")
+            entries = page.evaluate("""() => Array.from(document.querySelectorAll('section.entry'), section => ({
+                id: section.id,
+                title: section.querySelector('h2')?.textContent.trim() ?? '',
+                formula: section.querySelector('.formula')?.textContent.trim() ?? '',
+                scene: Array.from(section.querySelectorAll('pre.scene'), pre => pre.textContent).join(''),
+                images: section.querySelectorAll('img').length}))""")
+        finally:
+            browser.close()
+
+    assert outside == []
+    assert len(images) == sum(len(entry.images) for entry in gallery.ENTRIES)
+    broken = [image["src"] for image in images if not (image["complete"] and image["width"] > 0 and image["height"] > 0)]
+    assert broken == []
+    assert [entry["id"] for entry in entries] == [entry.id for entry in gallery.ENTRIES]
+    for shown, entry in zip(entries, gallery.ENTRIES):
+        assert shown["title"] == entry.title and shown["formula"] == entry.formula
+        assert shown["images"] == len(entry.images)
+        has_scene = any(isinstance(image, gallery.SceneImage) for image in entry.images)
+        assert ("[camera]" in shown["scene"]) == has_scene, entry.id
+
+
+def test_the_real_gallery_second_run_renders_nothing(real_gallery):
+    report = gallery.build_gallery(real_gallery.outdir, scale=BROWSER_SCALE, spp=BROWSER_SPP)
+    assert report.rendered == [] and report.skipped == real_gallery.rendered
+
+
+def test_the_real_gallery_renders_only_an_edited_scene_again(real_gallery, tmp_path):
+    examples, outdir = tmp_path / "examples", tmp_path / "out"
+    shutil.copytree(EXAMPLES, examples)
+    shutil.copytree(real_gallery.outdir, outdir)
+    before = (outdir / "diffuse" / "00_diffuse_only.png").read_bytes()
+    path = examples / "diffuse_only.toml"
+    path.write_text(path.read_text().replace("diffuse = [0.8, 0.6, 0.3]", "diffuse = [0.3, 0.6, 0.8]"))
+    report = gallery.build_gallery(outdir, scale=BROWSER_SCALE, spp=BROWSER_SPP, examples_dir=examples)
+    assert report.rendered == ["diffuse"]
+    assert (outdir / "diffuse" / "00_diffuse_only.png").read_bytes() != before
