@@ -29,7 +29,8 @@ def fail(error: InputError) -> None:
 class DelayedProgress:
     """A progress bar that appears only once a render has taken longer than about a second."""
 
-    def __init__(self, description: str, pixels: int, delay: float = PROGRESS_DELAY_SECONDS):
+    def __init__(self, description: str, pixels: int = 0, delay: float = PROGRESS_DELAY_SECONDS):
+        """``pixels`` > 0 shows a samples-per-second rate (progress counted in samples per pixel)."""
         self.description, self.pixels, self.delay = description, pixels, delay
         self.done, self.total = 0, None
         self.started = time.perf_counter()
@@ -58,7 +59,7 @@ class DelayedProgress:
             self.done, self.total = done, total
             if self._progress is not None:
                 elapsed = max(time.perf_counter() - self.started, 1e-9)
-                rate = f"{done * self.pixels / elapsed / 1e6:.2f} M samples/s" if done else ""
+                rate = f"{done * self.pixels / elapsed / 1e6:.2f} M samples/s" if done and self.pixels else ""
                 self._progress.update(self._task, completed=done, total=total, rate=rate)
 
     def __exit__(self, *exc):
@@ -129,7 +130,7 @@ def render(
         loaded = api.apply_overrides(loaded, width=width, height=height, spp=spp, specular=specular,
                                      convention=convention, shading=shading, integrator=integrator, seed=seed,
                                      max_depth=max_depth, encoding=encoding, blinn_match=blinn_match)
-        pixels = loaded.camera.width * loaded.camera.height
+        pixels = loaded.camera.width * loaded.camera.height if loaded.settings.integrator != "local" else 0
         with DelayedProgress(f"rendering {scene.name}", pixels) as progress:
             result = api.render(loaded, aovs=aov_dir is not None or output.suffix.lower() == ".exr",
                                 time_budget=time_budget, progress=progress)

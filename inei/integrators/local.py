@@ -214,11 +214,14 @@ class LocalRenderer:
 
 
 def render_local(scene, *, aovs: bool = False, progress: Optional[Callable] = None) -> IntegratorResult:
-    """Render ``scene`` with the local model (see :class:`LocalRenderer`)."""
+    """Render ``scene`` with the local model (see :class:`LocalRenderer`).
+
+    ``progress(done, 2)`` is called before visibility, before shading and at the end.
+    """
+    report = progress or (lambda done, total: None)
+    report(0, 2)
     renderer = LocalRenderer(scene)
-    if progress is not None:
-        progress(0, 1)
+    report(1, 2)
     result = renderer.render(aovs=aovs)
-    if progress is not None:
-        progress(1, 1)
+    report(2, 2)
     return result

@@ -253,6 +253,9 @@ class GBuffer:
         self.normals = np.ascontiguousarray(self.normals, np.float32).reshape(-1, 3)
         self.material_ids = np.ascontiguousarray(self.material_ids, np.int32).reshape(-1)
         self.back_facing = np.ascontiguousarray(self.back_facing, np.bool_).reshape(-1)
+        if len(self.material_ids) and self.material_ids.min() < 0:
+            raise ValueError("material_ids must be >= 0")
+        self.max_material_id = int(self.material_ids.max()) if len(self.material_ids) else -1
 
     def __len__(self) -> int:
         return len(self.points)
@@ -563,7 +566,7 @@ def _accumulate_light(scratch, count, k, is_local, is_spot, opengl, l_position, 
 def _light_factor_rows(scratch, count, k, is_local, is_spot, opengl, l_position, l_to_light, l_spot_direction,
                        l_spot_exponent, l_cos_cutoff, l_attenuation):
     """Light ``k``'s factors at a block's points into the _C_SPOT, _D, _N_DOT_L and
-    _SPECULAR_FACTOR rows (the vectorised loop of the AOV kernel)."""
+    _SPECULAR_FACTOR rows (the vectorised loop of the AOV kernel; one copy for every kind)."""
     position_x, position_y, position_z = l_position[k, 0], l_position[k, 1], l_position[k, 2]
     to_light_x, to_light_y, to_light_z = l_to_light[k, 0], l_to_light[k, 1], l_to_light[k, 2]
     spot_x, spot_y, spot_z = l_spot_direction[k, 0], l_spot_direction[k, 1], l_spot_direction[k, 2]
@@ -592,17 +595,16 @@ def _has_spot_factor(kind, cos_cutoff, opengl):
 @njit(**INLINE_OPTIONS)
 def _accumulate_lights(scratch, count, opengl, l_kind, l_position, l_to_light, l_spot_direction,
                        l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular):
-    """Σ_k over every light; each kind gets its own copy of the loop, without the others' branches."""
+    """Σ_k over every light. Lights with a spot factor get their own copy of the loop (its
+    power function would cost every other light as much again)."""
     for k in range(l_kind.shape[0]):
         if _has_spot_factor(l_kind[k], l_cos_cutoff[k], opengl):
             _accumulate_light(scratch, count, k, True, True, opengl, l_position, l_to_light, l_spot_direction,
                               l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular)
-        elif l_kind[k] != DIRECTIONAL:
-            _accumulate_light(scratch, count, k, True, False, opengl, l_position, l_to_light, l_spot_direction,
-                              l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular)
         else:
-            _accumulate_light(scratch, count, k, False, False, opengl, l_position, l_to_light, l_spot_direction,
-                              l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular)
+            _accumulate_light(scratch, count, k, l_kind[k] != DIRECTIONAL, False, opengl, l_position, l_to_light,
+                              l_spot_direction, l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse,
+                              l_specular)
 
 
 @njit(**INLINE_OPTIONS)
@@ -650,6 +652,29 @@ def _write_totals(scratch, rows, uniform_row, count, start, m_ambient, m_diffuse
                 block_out[3 * i + c] = _total(primary, secondary, clamp, separate_specular)
 
 
+@njit(**KERNEL_OPTIONS)
+def _shade_worker(worker, worker_count, points, normals, material_ids, back_facing, has_back_facing, eye,
+                  viewer_direction, local_viewer, two_sided, opengl, clamp, separate_specular, global_ambient,
+                  l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff,
+                  l_attenuation, l_ambient, l_diffuse, l_specular,
+                  is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess, out):
+    """One worker's share of the beauty kernel: every worker_count-th block, from ``worker``."""
+    point_count = material_ids.shape[0]
+    block_count = (point_count + BLOCK_SIZE - 1) // BLOCK_SIZE
+    scratch = np.empty(SCRATCH_ROWS * BLOCK_SIZE, np.float32)
+    rows = np.empty(BLOCK_SIZE, np.int32)
+    for block in range(worker, block_count, worker_count):
+        start = block * BLOCK_SIZE
+        count = min(BLOCK_SIZE, point_count - start)
+        uniform_row = _gather_block(scratch, rows, start, count, points, normals, material_ids, back_facing,
+                                    has_back_facing, eye, viewer_direction, local_viewer, two_sided,
+                                    is_phong, m_shininess)
+        _accumulate_lights(scratch, count, opengl, l_kind, l_position, l_to_light, l_spot_direction,
+                           l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular)
+        _write_totals(scratch, rows, uniform_row, count, start, m_ambient, m_diffuse, m_specular, m_emission,
+                      global_ambient, clamp, separate_specular, out)
+
+
 @njit(parallel=True, **KERNEL_OPTIONS)
 def _shade_kernel(points, normals, material_ids, back_facing, has_back_facing, eye, viewer_direction,
                   local_viewer, two_sided, opengl, clamp, separate_specular, global_ambient,
@@ -657,23 +682,76 @@ def _shade_kernel(points, normals, material_ids, back_facing, has_back_facing, e
                   l_attenuation, l_ambient, l_diffuse, l_specular,
                   is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess, worker_count, out):
     """Beauty only: I_tot of point i into out[3i:3i + 3] (see shade_points)."""
+    block_count = (material_ids.shape[0] + BLOCK_SIZE - 1) // BLOCK_SIZE
+    worker_count = max(1, min(worker_count, block_count))
+    for worker in prange(worker_count):
+        _shade_worker(worker, worker_count, points, normals, material_ids, back_facing, has_back_facing, eye,
+                      viewer_direction, local_viewer, two_sided, opengl, clamp, separate_specular, global_ambient,
+                      l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff,
+                      l_attenuation, l_ambient, l_diffuse, l_specular,
+                      is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess, out)
+
+
+@njit(**KERNEL_OPTIONS)
+def _shade_aov_worker(worker, worker_count, points, normals, material_ids, back_facing, has_back_facing, eye,
+                      viewer_direction, local_viewer, two_sided, opengl, clamp, separate_specular, global_ambient,
+                      l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff,
+                      l_attenuation, l_ambient, l_diffuse, l_specular,
+                      is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess,
+                      beauty, emission, global_term, ambient, diffuse, specular, spot, attenuation):
+    """One worker's share of the AOV kernel: every worker_count-th block, from ``worker``."""
     point_count = material_ids.shape[0]
     block_count = (point_count + BLOCK_SIZE - 1) // BLOCK_SIZE
-    worker_count = max(1, min(worker_count, block_count))
-    # Each worker takes every worker_count-th block, with its own scratch.
-    for worker in prange(worker_count):
-        scratch = np.empty(SCRATCH_ROWS * BLOCK_SIZE, np.float32)
-        rows = np.empty(BLOCK_SIZE, np.int32)
-        for block in range(worker, block_count, worker_count):
-            start = block * BLOCK_SIZE
-            count = min(BLOCK_SIZE, point_count - start)
-            uniform_row = _gather_block(scratch, rows, start, count, points, normals, material_ids, back_facing,
-                                        has_back_facing, eye, viewer_direction, local_viewer, two_sided,
-                                        is_phong, m_shininess)
-            _accumulate_lights(scratch, count, opengl, l_kind, l_position, l_to_light, l_spot_direction,
-                               l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular)
-            _write_totals(scratch, rows, uniform_row, count, start, m_ambient, m_diffuse, m_specular, m_emission,
-                          global_ambient, clamp, separate_specular, out)
+    scratch = np.empty(SCRATCH_ROWS * BLOCK_SIZE, np.float32)
+    rows = np.empty(BLOCK_SIZE, np.int32)
+    for block in range(worker, block_count, worker_count):
+        start = block * BLOCK_SIZE
+        count = min(BLOCK_SIZE, point_count - start)
+        _gather_block(scratch, rows, start, count, points, normals, material_ids, back_facing,
+                      has_back_facing, eye, viewer_direction, local_viewer, two_sided, is_phong, m_shininess)
+        # Here the ambient rows hold the primary sum and the specular rows the secondary.
+        block_emission = emission[3 * start:3 * (start + count)]
+        block_global = global_term[3 * start:3 * (start + count)]
+        for i in range(count):
+            row = rows[i]
+            for c in range(3):
+                block_emission[3 * i + c] = m_emission[row, c]
+                block_global[3 * i + c] = global_ambient[c] * m_ambient[row, c]
+                scratch[_AMBIENT_R + c * BLOCK_SIZE + i] = block_emission[3 * i + c] + block_global[3 * i + c]
+                scratch[_SPECULAR_R + c * BLOCK_SIZE + i] = _f32(0.0)
+        for k in range(l_kind.shape[0]):
+            _light_factor_rows(scratch, count, k, l_kind[k] != DIRECTIONAL,
+                               _has_spot_factor(l_kind[k], l_cos_cutoff[k], opengl), opengl, l_position,
+                               l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff, l_attenuation)
+            first = k * point_count + start
+            block_spot = spot[first:first + count]
+            block_attenuation = attenuation[first:first + count]
+            block_ambient = ambient[3 * first:3 * (first + count)]
+            block_diffuse = diffuse[3 * first:3 * (first + count)]
+            block_specular = specular[3 * first:3 * (first + count)]
+            for i in range(count):
+                row = rows[i]
+                C_spot, d = scratch[_C_SPOT + i], scratch[_D + i]
+                weight = C_spot * d
+                ambient_weight = weight if opengl else C_spot
+                block_spot[i] = C_spot
+                block_attenuation[i] = d
+                for c in range(3):
+                    # The reference's LightTerms.weighted_ambient, _diffuse and _specular.
+                    I_amb = m_ambient[row, c] * l_ambient[k, c]
+                    I_diff = scratch[_N_DOT_L + i] * m_diffuse[row, c] * l_diffuse[k, c]
+                    I_spec = scratch[_SPECULAR_FACTOR + i] * m_specular[row, c] * l_specular[k, c]
+                    block_ambient[3 * i + c] = ambient_weight * I_amb
+                    block_diffuse[3 * i + c] = weight * I_diff
+                    block_specular[3 * i + c] = weight * I_spec
+                    scratch[_AMBIENT_R + c * BLOCK_SIZE + i] += ambient_weight * I_amb + weight * I_diff
+                    scratch[_SPECULAR_R + c * BLOCK_SIZE + i] += weight * I_spec
+        block_beauty = beauty[3 * start:3 * (start + count)]
+        for i in range(count):
+            for c in range(3):
+                offset = c * BLOCK_SIZE + i
+                block_beauty[3 * i + c] = _total(scratch[_AMBIENT_R + offset], scratch[_SPECULAR_R + offset],
+                                                 clamp, separate_specular)
 
 
 @njit(parallel=True, **KERNEL_OPTIONS)
@@ -685,114 +763,78 @@ def _shade_aov_kernel(points, normals, material_ids, back_facing, has_back_facin
                       beauty, emission, global_term, ambient, diffuse, specular, spot, attenuation):
     """Beauty and every term (see shade_points_with_aovs). Every output is flat: (N, 3) and
     (K, N, 3) as (3N,) and (3KN,), (K, N) as (KN,)."""
-    point_count = material_ids.shape[0]
-    block_count = (point_count + BLOCK_SIZE - 1) // BLOCK_SIZE
+    block_count = (material_ids.shape[0] + BLOCK_SIZE - 1) // BLOCK_SIZE
     worker_count = max(1, min(worker_count, block_count))
     for worker in prange(worker_count):
-        scratch = np.empty(SCRATCH_ROWS * BLOCK_SIZE, np.float32)
-        rows = np.empty(BLOCK_SIZE, np.int32)
-        for block in range(worker, block_count, worker_count):
-            start = block * BLOCK_SIZE
-            count = min(BLOCK_SIZE, point_count - start)
-            _gather_block(scratch, rows, start, count, points, normals, material_ids, back_facing,
-                          has_back_facing, eye, viewer_direction, local_viewer, two_sided, is_phong, m_shininess)
-            # Here the ambient rows hold the primary sum and the specular rows the secondary.
-            block_emission = emission[3 * start:3 * (start + count)]
-            block_global = global_term[3 * start:3 * (start + count)]
-            for i in range(count):
-                row = rows[i]
-                for c in range(3):
-                    block_emission[3 * i + c] = m_emission[row, c]
-                    block_global[3 * i + c] = global_ambient[c] * m_ambient[row, c]
-                    scratch[_AMBIENT_R + c * BLOCK_SIZE + i] = block_emission[3 * i + c] + block_global[3 * i + c]
-                    scratch[_SPECULAR_R + c * BLOCK_SIZE + i] = _f32(0.0)
-            for k in range(l_kind.shape[0]):
-                is_spot = _has_spot_factor(l_kind[k], l_cos_cutoff[k], opengl)
-                if is_spot:
-                    _light_factor_rows(scratch, count, k, True, True, opengl, l_position, l_to_light,
-                                       l_spot_direction, l_spot_exponent, l_cos_cutoff, l_attenuation)
-                elif l_kind[k] != DIRECTIONAL:
-                    _light_factor_rows(scratch, count, k, True, False, opengl, l_position, l_to_light,
-                                       l_spot_direction, l_spot_exponent, l_cos_cutoff, l_attenuation)
-                else:
-                    _light_factor_rows(scratch, count, k, False, False, opengl, l_position, l_to_light,
-                                       l_spot_direction, l_spot_exponent, l_cos_cutoff, l_attenuation)
-                first = k * point_count + start
-                block_spot = spot[first:first + count]
-                block_attenuation = attenuation[first:first + count]
-                block_ambient = ambient[3 * first:3 * (first + count)]
-                block_diffuse = diffuse[3 * first:3 * (first + count)]
-                block_specular = specular[3 * first:3 * (first + count)]
-                for i in range(count):
-                    row = rows[i]
-                    C_spot, d = scratch[_C_SPOT + i], scratch[_D + i]
-                    weight = C_spot * d
-                    ambient_weight = weight if opengl else C_spot
-                    block_spot[i] = C_spot
-                    block_attenuation[i] = d
-                    for c in range(3):
-                        # The reference's LightTerms.weighted_ambient, _diffuse and _specular.
-                        I_amb = m_ambient[row, c] * l_ambient[k, c]
-                        I_diff = scratch[_N_DOT_L + i] * m_diffuse[row, c] * l_diffuse[k, c]
-                        I_spec = scratch[_SPECULAR_FACTOR + i] * m_specular[row, c] * l_specular[k, c]
-                        block_ambient[3 * i + c] = ambient_weight * I_amb
-                        block_diffuse[3 * i + c] = weight * I_diff
-                        block_specular[3 * i + c] = weight * I_spec
-                        scratch[_AMBIENT_R + c * BLOCK_SIZE + i] += ambient_weight * I_amb + weight * I_diff
-                        scratch[_SPECULAR_R + c * BLOCK_SIZE + i] += weight * I_spec
-            block_beauty = beauty[3 * start:3 * (start + count)]
-            for i in range(count):
-                for c in range(3):
-                    offset = c * BLOCK_SIZE + i
-                    block_beauty[3 * i + c] = _total(scratch[_AMBIENT_R + offset], scratch[_SPECULAR_R + offset],
-                                                     clamp, separate_specular)
+        _shade_aov_worker(worker, worker_count, points, normals, material_ids, back_facing, has_back_facing, eye,
+                          viewer_direction, local_viewer, two_sided, opengl, clamp, separate_specular,
+                          global_ambient, l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent,
+                          l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular,
+                          is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess,
+                          beauty, emission, global_term, ambient, diffuse, specular, spot, attenuation)
 
 
 # --- entry points ---------------------------------------------------------------------
 
-def _vector3(value) -> np.ndarray:
-    return np.ascontiguousarray(np.broadcast_to(np.asarray(value, np.float32), (3,)))
+def _readonly(value, dtype, shape=None) -> np.ndarray:
+    """A C-contiguous, read-only array of ``dtype`` (copied only when it must be).
+
+    Every input reaches the kernels read-only, so that numba compiles (and caches) one
+    signature whether or not the caller's arrays happen to be writable.
+    """
+    array = np.asarray(value, dtype)
+    if shape is not None and array.shape != shape:
+        array = np.broadcast_to(array, shape)
+    array = np.ascontiguousarray(array)
+    view = array.view()
+    view.flags.writeable = False
+    return view
 
 
 def _kernel_arguments(points, normals, material_ids, back_facing, eye, lights: LightTable,
-                      materials: MaterialTable, settings: ShadingSettings) -> tuple:
-    """The kernels' common arguments, as contiguous float32/int32/bool arrays."""
-    points = np.ascontiguousarray(points, np.float32).reshape(-1, 3)
+                      materials: MaterialTable, settings: ShadingSettings, max_material_id=None) -> tuple:
+    """The kernels' common arguments: read-only contiguous float32/int32/bool arrays, the
+    point arrays flattened."""
+    points = _readonly(points, np.float32).reshape(-1, 3)
     count = len(points)
-    normals = np.ascontiguousarray(np.broadcast_to(np.asarray(normals, np.float32), (count, 3)))
-    if material_ids is None:
-        material_ids = np.zeros(count, np.int32)
-    material_ids = np.ascontiguousarray(material_ids, np.int32).reshape(-1)
+    normals = _readonly(normals, np.float32, (count, 3))
+    material_ids = _readonly(np.zeros(count, np.int32) if material_ids is None else material_ids,
+                             np.int32).reshape(-1)
     if len(material_ids) != count:
         raise ValueError(f"material_ids has {len(material_ids)} entries for {count} points")
-    if count and (material_ids.min() < 0 or material_ids.max() >= len(materials)):
-        raise ValueError(f"material_ids must lie in [0, {len(materials)})")
+    if max_material_id is None and count:
+        max_material_id = int(material_ids.max())
+        if material_ids.min() < 0:
+            raise ValueError("material_ids must be >= 0")
+    if count and max_material_id >= len(materials):
+        raise ValueError(f"material id {max_material_id} is not in a table of {len(materials)} materials")
     has_back_facing = back_facing is not None
-    if has_back_facing:
-        back_facing = np.ascontiguousarray(back_facing, np.bool_).reshape(-1)
-        if len(back_facing) != count:
-            raise ValueError(f"back_facing has {len(back_facing)} entries for {count} points")
-    else:
-        back_facing = np.zeros(1, np.bool_)
-    if settings.local_viewer:
-        viewer_direction = np.zeros(3, np.float32)
-    else:
+    back_facing = _readonly(back_facing if has_back_facing else np.zeros(1), np.bool_).reshape(-1)
+    if has_back_facing and len(back_facing) != count:
+        raise ValueError(f"back_facing has {len(back_facing)} entries for {count} points")
+    viewer_direction = np.zeros(3)
+    if not settings.local_viewer:
         viewer_direction = np.asarray(settings.viewer_direction, np.float64)
         length = np.linalg.norm(viewer_direction)
-        viewer_direction = (viewer_direction / length if length > 0 else viewer_direction).astype(np.float32)
+        viewer_direction = viewer_direction / length if length > 0 else viewer_direction
+    vector = lambda value: _readonly(value, np.float32, (3,))  # noqa: E731
+    table = lambda array: _readonly(array, array.dtype)  # noqa: E731
     return (points.reshape(-1), normals.reshape(-1), material_ids, back_facing, has_back_facing,
-            _vector3(eye), viewer_direction,
+            vector(eye), vector(viewer_direction),
             bool(settings.local_viewer), bool(settings.two_sided), settings.convention == "opengl",
-            settings.clamps, bool(settings.separate_specular), _vector3(settings.global_ambient),
-            lights.kind, lights.position, lights.to_light, lights.spot_direction, lights.spot_exponent,
-            lights.cos_cutoff, lights.attenuation, lights.ambient, lights.diffuse, lights.specular,
-            materials.uses_phong(settings.specular), materials.ambient, materials.diffuse,
-            materials.specular, materials.emission, materials.shininess, get_num_threads())
+            settings.clamps, bool(settings.separate_specular), vector(settings.global_ambient),
+            *(table(getattr(lights, name)) for name in (
+                "kind", "position", "to_light", "spot_direction", "spot_exponent", "cos_cutoff", "attenuation",
+                "ambient", "diffuse", "specular")),
+            table(materials.uses_phong(settings.specular)),
+            *(table(getattr(materials, name)) for name in ("ambient", "diffuse", "specular", "emission",
+                                                           "shininess")),
+            get_num_threads())
 
 
 def shade_points(points, normals, material_ids, back_facing, eye, lights: LightTable,
                  materials: MaterialTable, settings: ShadingSettings = ShadingSettings(), *,
-                 out: Optional[np.ndarray] = None) -> np.ndarray:
+                 out: Optional[np.ndarray] = None, max_material_id: Optional[int] = None) -> np.ndarray:
     """Shade points with the local illumination model, fused and compiled.
 
     I_tot = L_glob ⊗ K_amb + L_emi + Σ_k C_spot^k { I_amb^k + d^k (I_diff^k + I_spec^k) },
@@ -815,13 +857,16 @@ def shade_points(points, normals, material_ids, back_facing, eye, lights: LightT
     settings : ShadingSettings
     out : (N, 3) float32, optional
         Where to write the result.
+    max_material_id : int, optional
+        ``material_ids.max()`` if known (saves a pass over the ids).
 
     Returns
     -------
     (N, 3) float32
         Linear RGB.
     """
-    arguments = _kernel_arguments(points, normals, material_ids, back_facing, eye, lights, materials, settings)
+    arguments = _kernel_arguments(points, normals, material_ids, back_facing, eye, lights, materials, settings,
+                                  max_material_id)
     count = len(arguments[2])
     if out is None:
         out = np.empty((count, 3), np.float32)
@@ -835,7 +880,7 @@ def shade_gbuffer(gbuffer: GBuffer, eye, lights: LightTable, materials: Material
                   settings: ShadingSettings = ShadingSettings(), *, out: Optional[np.ndarray] = None) -> np.ndarray:
     """Re-shade cached visibility: :func:`shade_points` on a :class:`GBuffer`, (P, 3) float32."""
     return shade_points(gbuffer.points, gbuffer.normals, gbuffer.material_ids, gbuffer.back_facing, eye,
-                        lights, materials, settings, out=out)
+                        lights, materials, settings, out=out, max_material_id=gbuffer.max_material_id)
 
 
 def shade_points_with_aovs(points, normals, material_ids, back_facing, eye, lights: LightTable,

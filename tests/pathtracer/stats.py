@@ -45,11 +45,15 @@ class PassStatistics:
         Estimated variance of ``mean`` (s² / K).
     passes : int
         K, the number of passes.
+    image_mean_variance : float
+        Estimated variance of the image mean, from the K image means of the passes (the
+        channels of a pixel come from the same paths, so they are not independent).
     """
 
     mean: np.ndarray
     variance: np.ndarray
     passes: int
+    image_mean_variance: float = 0.0
 
     @property
     def image_mean(self) -> float:
@@ -66,17 +70,25 @@ def pass_statistics(passes) -> PassStatistics:
     if not np.all(np.isfinite(passes)):
         raise ValueError("passes contain NaN or infinite values")
     count = passes.shape[0]
-    return PassStatistics(mean=passes.mean(axis=0), variance=passes.var(axis=0, ddof=1) / count, passes=count)
+    image_means = passes.mean(axis=(1, 2, 3))
+    return PassStatistics(mean=passes.mean(axis=0), variance=passes.var(axis=0, ddof=1) / count, passes=count,
+                          image_mean_variance=float(image_means.var(ddof=1) / count))
 
 
 def merge(a: PassStatistics, b: PassStatistics) -> PassStatistics:
     """The statistics of the union of two sets of passes with the same samples per pass."""
     count = a.passes + b.passes
-    mean = (a.passes * a.mean + b.passes * b.mean) / count
-    # back to sums of squared deviations, then to the variance of the combined mean
-    squares = (a.variance * a.passes * (a.passes - 1) + b.variance * b.passes * (b.passes - 1)
-               + a.passes * (a.mean - mean) ** 2 + b.passes * (b.mean - mean) ** 2)
-    return PassStatistics(mean=mean, variance=squares / (count - 1) / count, passes=count)
+
+    def pooled(mean_a, variance_a, mean_b, variance_b):
+        mean = (a.passes * mean_a + b.passes * mean_b) / count
+        # back to sums of squared deviations, then to the variance of the combined mean
+        squares = (variance_a * a.passes * (a.passes - 1) + variance_b * b.passes * (b.passes - 1)
+                   + a.passes * (mean_a - mean) ** 2 + b.passes * (mean_b - mean) ** 2)
+        return mean, squares / (count - 1) / count
+
+    mean, variance = pooled(a.mean, a.variance, b.mean, b.variance)
+    _, image_mean_variance = pooled(a.image_mean, a.image_mean_variance, b.image_mean, b.image_mean_variance)
+    return PassStatistics(mean=mean, variance=variance, passes=count, image_mean_variance=float(image_mean_variance))
 
 
 def region_statistics(stats: PassStatistics, block: int = DEFAULT_BLOCK) -> tuple[np.ndarray, np.ndarray]:
@@ -110,6 +122,7 @@ class Comparison:
     mean_b: float
     mean_tolerance: float
     detectable: float              # median relative bias a region test would detect (at |Z| = z_crit)
+    mean_z: float = 0.0            # Z of the image-mean difference (reported, not tested)
 
     @property
     def regions_passed(self) -> bool:
@@ -136,7 +149,8 @@ class Comparison:
     def report(self, names=("A", "B")) -> str:
         a, b = names
         lines = [f"image mean {a} {self.mean_a:.6g} vs {b} {self.mean_b:.6g}: "
-                 f"{100 * self.relative_mean_difference:+.3f}% (tolerance ±{100 * self.mean_tolerance:g}%)",
+                 f"{100 * self.relative_mean_difference:+.3f}% (tolerance ±{100 * self.mean_tolerance:g}%; "
+                 f"Z = {self.mean_z:+.2f})",
                  f"{self.z.size} region tests, Bonferroni p > {self.threshold:.3g}; "
                  f"max |Z| = {np.abs(self.z).max():.2f}; "
                  f"median detectable relative bias per region {100 * self.detectable:.2f}%"]
@@ -178,5 +192,7 @@ def compare(a: PassStatistics, b: PassStatistics, *, block: int = DEFAULT_BLOCK,
     with np.errstate(divide="ignore", invalid="ignore"):
         detectable = z_critical * np.sqrt(variance) / np.abs(mean_b)
     detectable = float(np.median(detectable[np.isfinite(detectable)])) if np.isfinite(detectable).any() else math.inf
+    mean_variance = a.image_mean_variance + b.image_mean_variance
+    mean_z = (a.image_mean - b.image_mean) / math.sqrt(mean_variance) if mean_variance > 0 else 0.0
     return Comparison(z=z, p_values=two_sided_p(z), threshold=threshold, mean_a=a.image_mean,
-                      mean_b=b.image_mean, mean_tolerance=mean_tolerance, detectable=detectable)
+                      mean_b=b.image_mean, mean_tolerance=mean_tolerance, detectable=detectable, mean_z=mean_z)

@@ -42,6 +42,7 @@ def test_merge_equals_statistics_of_all_passes():
     merged = merge(pass_statistics(passes[:3]), pass_statistics(passes[3:]))
     whole = pass_statistics(passes)
     assert np.allclose(merged.mean, whole.mean) and np.allclose(merged.variance, whole.variance)
+    assert np.isclose(merged.image_mean_variance, whole.image_mean_variance)
 
 
 def test_true_null_passes():
@@ -64,6 +65,16 @@ def test_false_alarm_rate_and_z_calibration_under_the_null():
     zs = np.concatenate(zs)
     assert rejections <= 4 * SIGNIFICANCE * trials  # nominal 1%: 4 expected, fail only far above
     assert abs(zs.mean()) < 0.02 and 0.95 < zs.std() < 1.05
+
+
+def test_image_mean_variance_counts_correlated_channels():
+    """R, G and B of a pixel come from one path: the image mean's variance must see that."""
+    rng = np.random.default_rng(7)
+    grey = rng.gamma(4.0, 0.25, size=(64, 16, 16, 1))
+    stats = pass_statistics(np.repeat(grey, 3, axis=-1))
+    assert stats.image_mean_variance == pytest.approx(grey.mean(axis=(1, 2, 3)).var(ddof=1) / 64, rel=1e-9)
+    as_if_independent = stats.variance.sum() / stats.variance.size**2
+    assert stats.image_mean_variance == pytest.approx(3 * as_if_independent, rel=0.4)
 
 
 def test_global_bias_of_three_percent_fails():
