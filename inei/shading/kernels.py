@@ -685,7 +685,9 @@ def _shade_kernel(points, normals, material_ids, back_facing, has_back_facing, e
     block_count = (material_ids.shape[0] + BLOCK_SIZE - 1) // BLOCK_SIZE
     worker_count = max(1, min(worker_count, block_count))
     for worker in prange(worker_count):
-        _shade_worker(worker, worker_count, points, normals, material_ids, back_facing, has_back_facing, eye,
+        # np.int64: the prange index is typed int64 here but uint64 inside the parallel
+        # region; one type keeps _shade_worker to one compiled (and cached) signature.
+        _shade_worker(np.int64(worker), worker_count, points, normals, material_ids, back_facing, has_back_facing, eye,
                       viewer_direction, local_viewer, two_sided, opengl, clamp, separate_specular, global_ambient,
                       l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff,
                       l_attenuation, l_ambient, l_diffuse, l_specular,
@@ -766,7 +768,7 @@ def _shade_aov_kernel(points, normals, material_ids, back_facing, has_back_facin
     block_count = (material_ids.shape[0] + BLOCK_SIZE - 1) // BLOCK_SIZE
     worker_count = max(1, min(worker_count, block_count))
     for worker in prange(worker_count):
-        _shade_aov_worker(worker, worker_count, points, normals, material_ids, back_facing, has_back_facing, eye,
+        _shade_aov_worker(np.int64(worker), worker_count, points, normals, material_ids, back_facing, has_back_facing, eye,
                           viewer_direction, local_viewer, two_sided, opengl, clamp, separate_specular,
                           global_ambient, l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent,
                           l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular,
