@@ -378,6 +378,15 @@ def _exact_hits(face_id, positions, faces, origin, right, up, backward, tan_half
 
 # --- entry point -------------------------------------------------------------------------
 
+def readonly(value, dtype) -> np.ndarray:
+    """A C-contiguous, read-only array of ``dtype`` (copied only when it must be): inputs
+    reach the kernels read-only whatever the caller passed, so each kernel compiles (and
+    caches) one signature."""
+    view = np.ascontiguousarray(value, dtype).view()
+    view.flags.writeable = False
+    return view
+
+
 def rasterize(positions, faces, camera, sample_offsets=((0.5, 0.5),)) -> np.ndarray:
     """The nearest face of every sample, by z-buffer rasterisation.
 
@@ -396,8 +405,8 @@ def rasterize(positions, faces, camera, sample_offsets=((0.5, 0.5),)) -> np.ndar
     (S, H, W) int32
         Face index per sample, −1 where no triangle covers it.
     """
-    positions = np.ascontiguousarray(positions, np.float64).reshape(-1, 3)
-    faces = np.ascontiguousarray(faces, np.int32).reshape(-1, 3)
+    positions = readonly(positions, np.float64).reshape(-1, 3)
+    faces = readonly(faces, np.int32).reshape(-1, 3)
     offsets = np.asarray(sample_offsets, np.float64).reshape(-1, 2)
     width, height = camera.width, camera.height
     face_id = np.full((len(offsets), height, width), -1, np.int32)
@@ -437,12 +446,12 @@ def exact_hits(face_id, positions, faces, camera, sample_offsets=((0.5, 0.5),)):
     ``face_id`` is updated in place where a ray turns out parallel to its face (−1 then).
     Background samples get t = inf, u = v = 0.
     """
-    positions = np.ascontiguousarray(positions, np.float64).reshape(-1, 3)
-    faces = np.ascontiguousarray(faces, np.int32).reshape(-1, 3)
+    positions = readonly(positions, np.float64).reshape(-1, 3)
+    faces = readonly(faces, np.int32).reshape(-1, 3)
     offsets = np.asarray(sample_offsets, np.float64).reshape(-1, 2)
-    right, up, backward = (np.ascontiguousarray(axis, np.float64) for axis in camera.basis())
+    right, up, backward = (readonly(axis, np.float64) for axis in camera.basis())
     t, u, v = (np.empty(face_id.shape, np.float32) for _ in range(3))
-    _exact_hits(face_id, positions, faces, np.asarray(camera.position, np.float64), right, up, backward,
-                camera.tan_half_fov, camera.aspect, np.ascontiguousarray(offsets[:, 0]),
-                np.ascontiguousarray(offsets[:, 1]), t, u, v)
+    _exact_hits(face_id, positions, faces, readonly(camera.position, np.float64), right, up, backward,
+                camera.tan_half_fov, camera.aspect, readonly(offsets[:, 0], np.float64),
+                readonly(offsets[:, 1], np.float64), t, u, v)
     return t, u, v

@@ -28,6 +28,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import raster
+from .raster import readonly
 
 METHODS = ("raster", "embree")
 DEFAULT_METHOD = "raster"
@@ -136,15 +137,14 @@ def _seen_from_behind(positions, faces, face_id, points, index, eye, out):
 
 
 def _index(hits: Hits, index) -> np.ndarray:
-    return hits.covered() if index is None else np.ascontiguousarray(index, np.int64).reshape(-1)
+    return readonly(hits.covered() if index is None else index, np.int64).reshape(-1)
 
 
 def _interpolated(hits: Hits, values, faces, index, dtype) -> np.ndarray:
     index = _index(hits, index)
     out = np.empty((len(index), 3), dtype)
-    _interpolate(np.ascontiguousarray(values, np.float64).reshape(-1, 3),
-                 np.ascontiguousarray(faces, np.int32).reshape(-1, 3), hits.face_id.reshape(-1),
-                 hits.u.reshape(-1), hits.v.reshape(-1), index, out)
+    _interpolate(readonly(values, np.float64).reshape(-1, 3), readonly(faces, np.int32).reshape(-1, 3),
+                 *(readonly(array, array.dtype).reshape(-1) for array in (hits.face_id, hits.u, hits.v)), index, out)
     return out
 
 
@@ -166,10 +166,9 @@ def back_facing(hits: Hits, positions, faces, points, eye, index=None) -> np.nda
     from ``eye``); ``points`` are their :func:`hit_points`."""
     index = _index(hits, index)
     out = np.empty(len(index), np.bool_)
-    _seen_from_behind(np.ascontiguousarray(positions, np.float64).reshape(-1, 3),
-                      np.ascontiguousarray(faces, np.int32).reshape(-1, 3), hits.face_id.reshape(-1),
-                      np.ascontiguousarray(points, np.float32).reshape(-1, 3), index,
-                      np.asarray(eye, np.float64), out)
+    _seen_from_behind(readonly(positions, np.float64).reshape(-1, 3), readonly(faces, np.int32).reshape(-1, 3),
+                      readonly(hits.face_id, np.int32).reshape(-1), readonly(points, np.float32).reshape(-1, 3),
+                      index, readonly(eye, np.float64), out)
     return out
 
 
