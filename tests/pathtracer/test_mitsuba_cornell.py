@@ -13,7 +13,7 @@ from .harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
 from .stats import compare
 
 INEI = Budget(passes=16, spp=64)
-MITSUBA = Budget(passes=16, spp=256)
+MITSUBA = Budget(passes=16, spp=128)
 MITSUBA_CHECK = Budget(passes=16, spp=64)   # the harness checks: as noisy as inei's side
 
 

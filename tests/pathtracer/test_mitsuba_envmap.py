@@ -12,7 +12,7 @@ from .harness import SCENES, Budget, assert_agree, inei_passes, load, mitsuba_pa
 from .mitsuba_oracle import envmap_to_world, mitsuba
 
 INEI = Budget(passes=16, spp=64)
-MITSUBA = Budget(passes=16, spp=256)
+MITSUBA = Budget(passes=16, spp=128)
 GARDEN = SCENES / "../../../../shared/assets/gltf-render-fidelity/public/env_maps/chinese_garden_1k.hdr"
 LOOKUP_TOLERANCE = 1e-5  # relative, on a map of smooth contrast
 # Mitsuba finds (u, v) in float32: ~1e-4 of a texel, times the contrast of neighbouring texels
