@@ -294,6 +294,8 @@ def main(argv=None) -> None:
     parser.add_argument("--quick", action="store_true", help="1 warm repeat and a smaller largest mesh")
     parser.add_argument("--json", type=Path, help="also write the results as JSON here")
     parser.add_argument("--skip", nargs="*", default=[], choices=["scaling", "memory"])
+    parser.add_argument("--threads", type=int, help="threads for both renderers (default: every core); "
+                        "1 makes timings on a busy machine far steadier")
     parser.add_argument("--memory-child", nargs=4, metavar=("RENDERER", "W", "H", "SPP"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.memory_child:
@@ -301,10 +303,15 @@ def main(argv=None) -> None:
         memory_child(renderer, int(width), int(height), int(spp))
         return
     repeats = 1 if args.quick else 3
+    if args.threads:
+        os.environ["NUMBA_NUM_THREADS"] = str(args.threads)   # read when numba is first imported
+        import drjit
+
+        drjit.set_thread_count(args.threads)                  # DrJit's pool: llvm kernels and scalar rendering
     import mitsuba
 
     print(f"inei path tracer benchmark on {platform.processor() or platform.machine()} "
-          f"({os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}), "
+          f"({os.cpu_count()} cores, {args.threads or 'all'} threads, load average {os.getloadavg()[0]:.2f}), "
           f"Python {platform.python_version()}, Mitsuba {mitsuba.__version__}; "
           f"inei render_path {'found' if inei_available() else 'NOT AVAILABLE: Mitsuba only'}", flush=True)
     results = dict(cornell=bench_cornell(repeats))
@@ -313,6 +320,7 @@ def main(argv=None) -> None:
     results["memory"] = dict(resolution=list(MEMORY_RESOLUTION), spp=MEMORY_SPP, rows={}) \
         if "memory" in args.skip else bench_memory()
     results["load_average"] = os.getloadavg()[0]
+    results["threads"] = args.threads
     print_report(results)
     print(f"\nload average at the end: {results['load_average']:.2f} (other work on the machine skews timings)")
     if args.json:
