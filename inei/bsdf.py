@@ -18,9 +18,9 @@ dielectric     smooth glass of index ``ior``: reflects with the exact Fresnel
 Normalisation. Both glossy lobes are normalised so that at normal incidence a white lobe
 (K_spec = 1) reflects exactly all light: ∫ f_r cos θ_i dω_i = K_spec when ω_o = n. For
 Phong this is the classic (n+2)/(2π) (Lafortune & Willems 1994). For Blinn-Phong the
-integral has the closed form above (substitute x = cos(θ_i/2)); the popular (k+8)/(8π)
-(Akenine-Möller et al., Real-Time Rendering) is its large-k approximation and overshoots
-by 7 % at k = 10. Away from normal incidence part of a lobe falls below the horizon, so
+integral has the closed form above (substitute x = cos(θ_i/2)), which behaves as
+(k+6)/(8π) for large k; the popular (k+8)/(8π) (Akenine-Möller et al., Real-Time
+Rendering) is a little larger (7 % at k = 10), so its lobe would reflect more than K_spec. Away from normal incidence part of a lobe falls below the horizon, so
 the albedo only drops: the lobes never create energy (tests/pathtracer/test_white_furnace.py).
 
 Sampling. One component is chosen with probability proportional to the luminance of its
