@@ -7,7 +7,9 @@ Prints the best and median wall time (ms) of
 - primary visibility by rasterisation (z-buffer + exact ray hits) and by Embree
   (one ``run`` call, and chunks over a thread pool), plus Embree's scene build;
 - the G-buffer helpers (hit points, interpolated normals, back-facing);
-- shading the covered samples: the beauty kernel and the kernel with every term (AOVs).
+- shading the covered samples: the beauty kernel and the kernel with every term (AOVs);
+- a whole frame from these parts alone (visibility, G-buffer, shading, and the colours
+  scattered into an image over the background), the integrator's work without its extras.
 
 Run: ``python bench/local_kernels.py [--frames 10] [--triangles 100000] [--resolution 1024] [--lights 8]``.
 Other load on the machine shows up in the medians; the best times are the kernels' own.
@@ -103,6 +105,25 @@ def main(argv=None) -> None:
         gbuffer.points, gbuffer.normals, gbuffer.material_ids, gbuffer.back_facing, camera.position, lights,
         materials, settings), max(3, args.frames // 2))
     report("beauty and every term (AOVs)", best, median)
+
+    print("a frame from these parts")
+    material_ids = np.zeros(len(index), np.int32)
+
+    def frame():
+        hits = visibility.primary_hits(positions, faces, camera)
+        index = hits.covered()
+        points = visibility.hit_points(hits, positions, faces, index)
+        normals = visibility.interpolate_normals(hits, scene.normals, faces, index)
+        back = visibility.back_facing(hits, positions, faces, points, camera.position, index)
+        colours = kernels.shade_points(points, normals, material_ids[:len(index)], back, camera.position,
+                                       kernels.LightTable.from_lights(scene.lights), materials, settings)
+        image = np.empty((camera.height * camera.width, 3), np.float32)
+        image[:] = scene.background
+        image[index] = colours
+        return image.reshape(camera.height, camera.width, 3)
+
+    best, median, _ = timed(frame, args.frames)
+    report("visibility + G-buffer + shading + image", best, median)
 
 
 if __name__ == "__main__":

@@ -35,7 +35,7 @@ GUARD_BAND = 4.0
 # Near plane, as a fraction of the distance from the eye to the farthest vertex.
 NEAR_FRACTION = 1e-7
 # Rows per band: the unit of work shared among the cores.
-BAND_ROWS = 16
+BAND_ROWS = 32
 # Most vertices a triangle clipped by 5 planes can have.
 MAX_CLIPPED_VERTICES = 8
 
@@ -299,24 +299,30 @@ def _rasterize_triangle(t, tri_face, tri_x, tri_y, tri_inverse_w, offset_x, offs
     row_E2 = A2 * (start_x - x0) + B2 * (start_y - y0)
     step_x0, step_x1, step_x2 = A0 * SUBPIXEL, A1 * SUBPIXEL, A2 * SUBPIXEL
     step_y0, step_y1, step_y2 = B0 * SUBPIXEL, B1 * SUBPIXEL, B2 * SUBPIXEL
+    # 1/w is affine in raster space: at the first sample, and its steps along x and y.
     inverse_area = 1.0 / area
+    row_inverse_w = (row_E0 * w0 + row_E1 * w1 + row_E2 * w2) * inverse_area
+    step_x_inverse_w = (step_x0 * w0 + step_x1 * w1 + step_x2 * w2) * inverse_area
+    step_y_inverse_w = (step_y0 * w0 + step_y1 * w1 + step_y2 * w2) * inverse_area
     face = tri_face[t]
     for py in range(py_lo, py_hi + 1):
         E0, E1, E2 = row_E0, row_E1, row_E2
+        inverse_w = row_inverse_w
         row = py - row_lo
         for px in range(px_lo, px_hi + 1):
-            # Branch-free: inside the three edges, and nearer (1/w interpolates linearly).
+            # Branch-free: inside the three edges, and nearer.
             inside = (E0 + bias0 >= 0) & (E1 + bias1 >= 0) & (E2 + bias2 >= 0)
-            inverse_w = (E0 * w0 + E1 * w1 + E2 * w2) * inverse_area
             nearer = inside & (inverse_w > inverse_depth[row, px])
             inverse_depth[row, px] = inverse_w if nearer else inverse_depth[row, px]
             nearest[row, px] = face if nearer else nearest[row, px]
             E0 += step_x0
             E1 += step_x1
             E2 += step_x2
+            inverse_w += step_x_inverse_w
         row_E0 += step_y0
         row_E1 += step_y1
         row_E2 += step_y2
+        row_inverse_w += step_y_inverse_w
 
 
 # --- exact hits ----------------------------------------------------------------------------
@@ -409,9 +415,9 @@ def rasterize(positions, faces, camera, sample_offsets=((0.5, 0.5),)) -> np.ndar
     faces = readonly(faces, np.int32).reshape(-1, 3)
     offsets = np.asarray(sample_offsets, np.float64).reshape(-1, 2)
     width, height = camera.width, camera.height
-    face_id = np.full((len(offsets), height, width), -1, np.int32)
     if len(faces) == 0:
-        return face_id
+        return np.full((len(offsets), height, width), -1, np.int32)
+    face_id = np.empty((len(offsets), height, width), np.int32)  # the bands write every sample
     eye_positions, farthest = _to_eye_space(positions, camera.view_matrix())
     near = NEAR_FRACTION * max(farthest, 1e-300)
     tan_y = camera.tan_half_fov

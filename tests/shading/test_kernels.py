@@ -244,3 +244,12 @@ def test_tables_pack_lights_and_materials():
         kernels.ShadingSettings(local_viewer=False)
     with pytest.raises(ValueError):
         kernels.shade_points(np.zeros((2, 3)), np.ones((2, 3)), [0, 5], None, (0, 0, 1), table, materials)
+
+
+def test_no_points():
+    empty = np.zeros((0, 3), np.float32)
+    lights = kernels.LightTable.from_lights([PointLight()])
+    materials = kernels.MaterialTable.from_materials([Material()])
+    assert kernels.shade_points(empty, empty, None, None, (0, 0, 1), lights, materials).shape == (0, 3)
+    aovs = kernels.shade_points_with_aovs(empty, empty, None, None, (0, 0, 1), lights, materials)
+    assert aovs.beauty.shape == (0, 3) and aovs.ambient.shape == (1, 0, 3) and aovs.spot.shape == (1, 0)
