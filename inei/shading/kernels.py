@@ -14,14 +14,22 @@ Lights and materials are packed once into small tables of contiguous arrays
 (:class:`LightTable`, :class:`MaterialTable`). Points are shaded in blocks of
 ``BLOCK_SIZE``: a prologue gathers each point's normal, V and material into block-local
 structure-of-arrays scratch rows; then, for each light, one branch-free loop over the
-block's points accumulates that light's terms. That inner loop is what the compiler
-vectorises (16 float32 lanes with AVX-512), which is why max(x, 0)^K is computed by
-:func:`positive_power` from exp2/log2 polynomials rather than libm's ``powf`` (LLVM cannot
-vectorise a call to ``powf`` without Intel's SVML, and the llvmlite wheels are built
-without it). Blocks are spread over the cores with ``prange``.
+block's points accumulates that light's colours, weighted by its factors; an epilogue
+applies the material and the clamping. The per-light loop is what the compiler
+vectorises (8 float32 lanes: LLVM prefers 256-bit vectors on this Xeon), which is why
+max(x, 0)^K is :func:`positive_power`, exp2/log2 polynomials, rather than libm's
+``powf``: LLVM vectorises calls to ``powf`` only with Intel's SVML, which needs an
+SVML-patched llvmlite, and the PyPI wheels are not (``numba -s``: "llvmlite Using SVML
+Patched LLVM: False"; installing ``intel-cmplr-lib-rt`` changes nothing). Blocks are
+spread over the cores with ``prange``.
 
-Re-shading with cached visibility is :func:`shade_gbuffer` (or :func:`shade_points`) on a
-:class:`GBuffer`: only the kernel runs, plus the packing of a few tiny tables.
+Measured on the project's 2-core machine, 777k points and 8 point lights: the beauty
+kernel about 12 ms (21 ms of CPU on one core); with every term (AOVs) about 130 ms,
+mostly writing the 240 MB of term buffers. ``NUMBA_CPU_FEATURES=<host features>,-prefer-256-bit``
+gives 16 lanes and about 15% off the beauty kernel.
+
+Re-shading with cached visibility is :func:`shade_gbuffer` on a :class:`GBuffer`: only
+the kernel runs, plus the packing of a few tiny tables.
 """
 from __future__ import annotations
 
@@ -768,10 +776,10 @@ def _shade_aov_kernel(points, normals, material_ids, back_facing, has_back_facin
     block_count = (material_ids.shape[0] + BLOCK_SIZE - 1) // BLOCK_SIZE
     worker_count = max(1, min(worker_count, block_count))
     for worker in prange(worker_count):
-        _shade_aov_worker(np.int64(worker), worker_count, points, normals, material_ids, back_facing, has_back_facing, eye,
-                          viewer_direction, local_viewer, two_sided, opengl, clamp, separate_specular,
-                          global_ambient, l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent,
-                          l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular,
+        _shade_aov_worker(np.int64(worker), worker_count, points, normals, material_ids, back_facing,
+                          has_back_facing, eye, viewer_direction, local_viewer, two_sided, opengl, clamp,
+                          separate_specular, global_ambient, l_kind, l_position, l_to_light, l_spot_direction,
+                          l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular,
                           is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess,
                           beauty, emission, global_term, ambient, diffuse, specular, spot, attenuation)
 

@@ -162,7 +162,8 @@ def test_terms_agree_with_reference_and_add_up(convention, two_sided):
     settings = make_settings(seed, dict(convention=convention, two_sided=two_sided, clamp=True,
                                         separate_specular=convention == "opengl"))
     expected = reference_terms(points, normals, ids, back, eye, lights, materials, settings)
-    light_table, material_table = kernels.LightTable.from_lights(lights), kernels.MaterialTable.from_materials(materials)
+    light_table = kernels.LightTable.from_lights(lights)
+    material_table = kernels.MaterialTable.from_materials(materials)
     aovs = kernels.shade_points_with_aovs(points, normals, ids, back, eye, light_table, material_table, settings)
     keep = ~expected["near_switch"]
     assert keep.mean() > 0.8
