@@ -175,7 +175,7 @@ ENTRIES: tuple[Entry, ...] = (
           "Every light adds its own terms: coloured lights mix where they overlap and each makes a highlight."),
     Entry("constant_ambient", "A constant ambient term leaves unlit areas flat", "環境光が定数の場合",
           "I_amb = K_amb ⊗ L_amb, the same at every point and in every direction",
-          (scene("ambient_vs_sky.toml", "constant ambient (local model)", integrator="local"),
+          (scene("ambient_vs_sky.toml", "constant ambient (local model)", integrator="local", spp=4),
            scene("ambient_vs_sky.toml", "light from the sky (path tracer)")),
           "Where no direct light arrives the constant ambient term gives no shading; light from the whole sky "
           "darkens creases and the ground under the object."),

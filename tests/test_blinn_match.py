@@ -1,4 +1,5 @@
 """The blinn_match render setting: Blinn-Phong's K_shi matched to Phong's where the model resolves to Blinn."""
+import numpy as np
 import pytest
 
 from inei import api
@@ -8,6 +9,8 @@ from inei.materials import Material
 from inei.shading.matching import match_material, matched_shininess
 
 from conftest import EXAMPLES
+
+HIGHLIGHT_LEVEL = 0.5  # every channel above this: a highlight pixel (the spheres are blue)
 
 
 def shininess_by_name(scene):
@@ -93,3 +96,27 @@ def test_a_bad_file_value_is_an_input_error(tmp_path):
     path.write_text(text)
     with pytest.raises(InputError, match="blinn_match"):
         api.load_scene(path)
+
+
+def test_rendering_with_the_rule_shrinks_only_blinns_highlight():
+    size = dict(width=160, height=80, spp=1)
+    same = api.render(EXAMPLES / "phong_vs_blinn.toml", **size).image
+    matched = api.render(EXAMPLES / "phong_vs_blinn.toml", blinn_match="rule", **size).image
+    half = same.shape[1] // 2
+    np.testing.assert_array_equal(matched[:, :half], same[:, :half])  # the Phong sphere
+    highlight = lambda image: int((image[:, half:].min(axis=2) > HIGHLIGHT_LEVEL).sum())  # noqa: E731
+    assert 0 < highlight(matched) < highlight(same)
+
+
+def test_cli_blinn_match(tmp_path):
+    from typer.testing import CliRunner
+
+    from inei.cli import app
+
+    scene = str(EXAMPLES / "phong_vs_blinn.toml")
+    result = CliRunner().invoke(app, ["render", scene, "-o", str(tmp_path / "x.png"), "--blinn-match", "4n"])
+    assert result.exit_code == 2 and "blinn_match: must be one of none, rule, fit" in result.output
+    result = CliRunner().invoke(app, ["render", scene, "-o", str(tmp_path / "x.png"), "--size", "64x32",
+                                      "--blinn-match", "fit"])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "x.png").is_file()
