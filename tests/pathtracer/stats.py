@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from statistics import NormalDist
 
 import numpy as np
 
@@ -162,11 +163,12 @@ class Comparison:
         return "\n".join(lines)
 
 
-def two_sided_p(z: np.ndarray) -> np.ndarray:
-    """Two-sided normal p-values of Z statistics."""
-    from scipy.special import erfc
+_erfc = np.vectorize(math.erfc, otypes=[float])
 
-    return erfc(np.abs(z) / math.sqrt(2.0))
+
+def two_sided_p(z: np.ndarray) -> np.ndarray:
+    """Two-sided normal p-values of Z statistics, erfc(|Z| / √2)."""
+    return _erfc(np.abs(np.asarray(z, dtype=float)) / math.sqrt(2.0))
 
 
 def compare(a: PassStatistics, b: PassStatistics, *, block: int = DEFAULT_BLOCK,
@@ -177,8 +179,6 @@ def compare(a: PassStatistics, b: PassStatistics, *, block: int = DEFAULT_BLOCK,
     Regions without noise (a constant sky seen directly) would make any rounding difference
     infinitely significant, so ``(precision × region mean)²`` is added to each variance.
     """
-    from scipy.special import erfcinv
-
     if a.mean.shape != b.mean.shape:
         raise ValueError(f"image shapes differ: {a.mean.shape} vs {b.mean.shape}")
     mean_a, var_a = region_statistics(a, block)
@@ -188,7 +188,7 @@ def compare(a: PassStatistics, b: PassStatistics, *, block: int = DEFAULT_BLOCK,
     with np.errstate(divide="ignore", invalid="ignore"):
         z = np.where(variance > 0, difference / np.sqrt(variance), np.where(difference == 0, 0.0, np.inf))
     threshold = significance / z.size
-    z_critical = math.sqrt(2.0) * float(erfcinv(threshold))
+    z_critical = NormalDist().inv_cdf(1.0 - threshold / 2.0)
     with np.errstate(divide="ignore", invalid="ignore"):
         detectable = z_critical * np.sqrt(variance) / np.abs(mean_b)
     detectable = float(np.median(detectable[np.isfinite(detectable)])) if np.isfinite(detectable).any() else math.inf
