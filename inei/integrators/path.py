@@ -57,8 +57,8 @@ from ..bsdf import (ABSORBED, DIELECTRIC_TRANSMISSION, DIFFUSE, EMISSION, HAS_ME
                     SPECULAR, TRANSMISSION, ANISOTROPY, eval_bsdf, has_smooth_component, sample_bsdf)
 from ..emitters import SHADOW_RAY_SHRINK, unowned_emitters, infinite_emission, mesh_pdf, sample_emitter, shape_emission, shape_pdf
 from ..geometry.bvh import FASTMATH
-from ..sampling import (add, dot, max3, mul, neg, next_float, power_heuristic, sample_henyey_greenstein, scale,
-                        seed_state, to_world)
+from ..sampling import (add, dot, length, max3, mul, neg, next_float, power_heuristic, sample_henyey_greenstein,
+                        scale, seed_state, sub, to_world)
 from .kernels import (camera_ray, flip_to, intersect_scene, new_scratch, occluded, offset_origin, surface_at, unowned,
                       unowned_tracer)
 from .packed import pack_scene
@@ -221,9 +221,15 @@ def trace_path(tracer, triangles, normals, tri_material, tri_emitter, mats, em, 
             if pdf_light > 0.0 and max3(Li) > 0.0:
                 f, f_diffuse, pdf_bsdf = eval_bsdf(mats, m, ns, ng, wo, wi)
                 if max3(f) > 0.0:
+                    # Aim from the offset origin at the sampled light point itself
                     origin = offset_origin(p, ng, wi, epsilon)
-                    t_max = distance * (1.0 - SHADOW_RAY_SHRINK) if distance < np.inf else np.inf
-                    if not occluded(tracer, em, origin, wi, t_max, stack, words, floats):
+                    shadow_direction, t_max = wi, np.inf
+                    if distance < np.inf:
+                        to_light_point = sub(add(p, scale(wi, distance)), origin)
+                        span = length(to_light_point)
+                        shadow_direction = scale(to_light_point, 1.0 / span)
+                        t_max = span * (1.0 - SHADOW_RAY_SHRINK)
+                    if not occluded(tracer, em, origin, shadow_direction, t_max, stack, words, floats):
                         pdf_choice = selection * pdf_light
                         w = 1.0 if delta_light else power_heuristic(pdf_choice, pdf_bsdf)
                         k = abs(dot(nf, wi)) * w / pdf_choice
