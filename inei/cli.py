@@ -280,6 +280,9 @@ def gallery(
         stderr.print(f"inei: {entry_id}: {problem}", markup=False, highlight=False, soft_wrap=True)
     stderr.print(f"wrote {report.index} ({len(report.rendered)} rendered, {len(report.skipped)} up to date, "
                  f"{len(report.failed)} failed, {report.seconds:.1f} s)", markup=False, highlight=False, soft_wrap=True)
+    if report.interrupted:
+        stderr.print("inei: gallery: interrupted; run it again to finish", markup=False, highlight=False)
+        raise typer.Exit(130)
     if report.failed:
         raise typer.Exit(1)
 

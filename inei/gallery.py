@@ -327,6 +327,9 @@ class GalleryReport:
         Entry id -> the one-line error that stopped it (bad or missing scene files).
     seconds : float
         Wall time of the whole run.
+    interrupted : bool
+        Ctrl-C stopped a progressive render: the run stopped there, and that entry will be
+        rendered again next time (its partial images are shown meanwhile).
     """
 
     outdir: Path
@@ -335,6 +338,7 @@ class GalleryReport:
     skipped: list = field(default_factory=list)
     failed: dict = field(default_factory=dict)
     seconds: float = 0.0
+    interrupted: bool = False
 
 
 def _slug(text: str) -> str:
@@ -503,16 +507,23 @@ def build_gallery(
                     records.append(render_lobe_image(image, outdir, file, scale))
                 else:
                     records.append(render_scene_image(image, examples_dir, outdir, file, scale, spp))
+                    report.interrupted = records[-1].interrupted
                 done += 1
+                if report.interrupted:
+                    break
         except InputError as error:
             report.failed[entry.id] = error.line()
             done += len(entry.images) - len(records)
             manifest.pop(entry.id, None)
         else:
-            report.rendered.append(entry.id)
-            manifest[entry.id] = {"key": keys[entry.id], "scale": scale, "spp": spp,
+            complete = not report.interrupted
+            if complete:
+                report.rendered.append(entry.id)
+            manifest[entry.id] = {"key": keys[entry.id] if complete else None, "scale": scale, "spp": spp,
                                   "images": [record.__dict__ for record in records]}
         _write_json(manifest_path, {"format": MANIFEST_FORMAT, "entries": manifest})
+        if report.interrupted:
+            break
     if progress is not None:
         progress(done, total, "index.html")
 
@@ -589,7 +600,8 @@ def _entry_html(entry: Entry, record: Optional[dict], examples_dir: Path, failur
     elif record is None:
         out.append('<p class="missing">Not rendered yet: run <code>inei gallery</code> for this entry.</p>')
     elif stale:
-        out.append('<p class="missing">Out of date: its scene files changed since these images were rendered.</p>')
+        out.append('<p class="missing">Out of date (its scene files changed, or its render was interrupted): '
+                   'run <code>inei gallery</code> again.</p>')
     if record is not None:
         out.append('<div class="images">')
         for image, spec in zip(record["images"], entry.images):

@@ -290,6 +290,25 @@ def test_a_bad_scene_fails_its_entry_only(tmp_path, examples, fake_render):
     assert build(outdir, examples, scale=0.1).rendered == ["colours"]
 
 
+def test_an_interrupted_render_stops_the_run_and_is_rendered_again(tmp_path, examples, fake_render, monkeypatch):
+    outdir = tmp_path / "out"
+    honest = FakeRenderer.__call__
+
+    def interrupted_on_red(self, scene, **options):
+        result = honest(self, scene, **options)
+        result.interrupted = Path(scene.path).name == "light_red.toml"
+        return result
+
+    monkeypatch.setattr(FakeRenderer, "__call__", interrupted_on_red)
+    report = build(outdir, examples, scale=0.1)
+    assert report.interrupted and report.rendered == ["diffuse"]
+    assert fake_render.scenes() == ["diffuse_only.toml", "light_white.toml", "light_red.toml"]
+    assert "interrupted" in (outdir / gallery.INDEX_NAME).read_text()
+    monkeypatch.setattr(FakeRenderer, "__call__", honest)
+    report = build(outdir, examples, scale=0.1)
+    assert not report.interrupted and report.rendered == ["colours", "matched"] and report.skipped == ["diffuse"]
+
+
 def test_progress_counts_the_images_to_render(tmp_path, examples, fake_render):
     calls = []
     build(tmp_path / "out", examples, scale=0.1, progress=lambda done, total, label: calls.append((done, total)))
