@@ -13,8 +13,9 @@ each resolves the tie its own way.
 
 Measured on this project's 2-core machine (1024×1024, 1 sample per pixel, a UV sphere of
 about 100k triangles filling most of the frame; ``bench/local_kernels.py``): rasterisation
-about 12 ms, Embree about 150 ms in one call and about 95 ms split over two threads
-(Embree's scene build excluded: about 0.1 s more).
+about 19 ms on both cores (28 ms of CPU on one: 17 z-buffer, 11 exact hits); Embree about
+158 ms in one ``run`` call and about 90 ms split over two threads, plus about 50 ms to
+build its scene.
 
 :class:`RayCaster` is also the intersector for arbitrary rays (the path tracer's).
 """
@@ -180,8 +181,8 @@ class RayCaster:
     Embree works in float32. Rays start at t = 0 (offset origins off surfaces yourself).
     One ``EmbreeScene.run`` call is single-threaded, but embreex releases the GIL while it
     traces, so calls with more than ``RAYS_PER_CHUNK`` rays are split into chunks traced on
-    a pool of ``threads`` threads: on 2 cores that measured 1.6–1.7× faster (1M camera
-    rays: about 150 ms → 95 ms).
+    a pool of ``threads`` threads: on 2 cores that measured 1.7× faster (1M camera rays:
+    about 158 ms → 90 ms).
 
     Parameters
     ----------
