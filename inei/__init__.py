@@ -1,4 +1,9 @@
 """inei (陰影, "shading"): the classic illumination model, exactly, and a path tracer."""
+import os as _os
+
+# numba's OpenMP workers otherwise spin while they wait, taking a busy machine's cores from
+# the main thread (measured: raster and frame times halve under load). A caller's setting wins.
+_os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 from .lights import ATTENUATION_PRESETS, DirectionalLight, PointLight, SpotLight
 from .materials import Material, Subsurface
 from . import shading

@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-APT_PACKAGES=(libosmesa6 libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libllvm19 chromium chromium-driver fonts-dejavu-core)
+APT_PACKAGES=(libosmesa6 libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libllvm19 chromium chromium-driver fonts-dejavu-core fonts-ipafont-gothic)
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 if command -v apt-get >/dev/null 2>&1; then

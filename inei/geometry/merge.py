@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -18,8 +19,6 @@ class MergedGeometry:
     normals : (V, 3) float64
         Unit shading normals per vertex (flat objects carry their face normals).
     faces : (F, 3) int32
-    face_normals : (F, 3) float64
-        Unit geometric normals (counter-clockwise winding).
     face_materials : (F,) int32
         Index into ``materials``.
     face_objects : (F,) int32
@@ -30,7 +29,6 @@ class MergedGeometry:
     positions: np.ndarray
     normals: np.ndarray
     faces: np.ndarray
-    face_normals: np.ndarray
     face_materials: np.ndarray
     face_objects: np.ndarray
     materials: list
@@ -39,10 +37,18 @@ class MergedGeometry:
     def triangle_count(self) -> int:
         return len(self.faces)
 
+    @cached_property
+    def face_normals(self) -> np.ndarray:
+        """(F, 3) unit geometric normals (counter-clockwise winding); zero for degenerate faces."""
+        a, b, c = (self.positions[self.faces[:, k]] for k in range(3))
+        cross = np.cross(b - a, c - a)
+        length = np.linalg.norm(cross, axis=1, keepdims=True)
+        return np.divide(cross, length, out=np.zeros_like(cross), where=length > 0)
+
 
 def merge_objects(objects) -> MergedGeometry:
     """Concatenate the meshes of ``objects`` (each with ``.mesh``), sharing equal materials."""
-    positions, normals, faces, face_normals, face_materials, face_objects = [], [], [], [], [], []
+    positions, normals, faces, face_materials, face_objects = [], [], [], [], []
     materials: list[Material] = []
     material_index: dict[int, int] = {}
     vertex_offset = 0
@@ -58,16 +64,15 @@ def merge_objects(objects) -> MergedGeometry:
         positions.append(mesh.positions)
         normals.append(mesh.vertex_normals())
         faces.append(mesh.faces + vertex_offset)
-        face_normals.append(mesh.face_normals)
         face_materials.append(np.asarray(local_to_global, dtype=np.int32)[mesh.face_materials])
         face_objects.append(np.full(len(mesh.faces), object_index, dtype=np.int32))
         vertex_offset += len(mesh.positions)
     if not objects:
         empty3 = np.zeros((0, 3))
-        return MergedGeometry(empty3, empty3, np.zeros((0, 3), np.int32), empty3, np.zeros(0, np.int32),
+        return MergedGeometry(empty3, empty3, np.zeros((0, 3), np.int32), np.zeros(0, np.int32),
                               np.zeros(0, np.int32), [Material()])
     return MergedGeometry(
         positions=np.concatenate(positions), normals=np.concatenate(normals),
-        faces=np.concatenate(faces).astype(np.int32), face_normals=np.concatenate(face_normals),
+        faces=np.concatenate(faces).astype(np.int32),
         face_materials=np.concatenate(face_materials), face_objects=np.concatenate(face_objects),
         materials=materials)

@@ -57,6 +57,13 @@ class Visibility:
         return len(self.sample_index)
 
     @cached_property
+    def slots(self) -> np.ndarray:
+        """(S·H·W,) int64: each sample's row among the covered samples, −1 if uncovered."""
+        slot = np.full(int(np.prod(self.shape)), -1, np.int64)
+        _sample_slots(self.sample_index, slot)
+        return slot
+
+    @cached_property
     def face_ids(self) -> np.ndarray:
         return self.hits.face_id.reshape(-1)[self.sample_index]
 
@@ -76,13 +83,25 @@ def primary_visibility(geometry: MergedGeometry, camera, spp: int) -> Visibility
     return Visibility(hits.shape, hits, sample_index, points)
 
 
-def shading_inputs(geometry: MergedGeometry, samples: Visibility, mode: str, eye) -> kernels.GBuffer:
-    """The evaluations a shading mode needs: per sample (phong, flat) or per corner (gouraud)."""
+def shading_inputs(geometry: MergedGeometry, samples: Visibility, mode: str, eye,
+                   two_sided: bool = True) -> kernels.GBuffer:
+    """The evaluations a shading mode needs: per sample (phong, flat) or per corner (gouraud).
+
+    Which side is seen only matters under two-sided lighting; without it ``back_facing``
+    is left all False (the kernels then never look at it).
+    """
     if mode == "phong":
         hits, index = samples.hits, samples.sample_index
         normals = visibility.interpolate_normals(hits, geometry.normals, geometry.faces, index)
-        back = visibility.back_facing(hits, geometry.positions, geometry.faces, samples.hit_points, eye, index)
-        return kernels.GBuffer(samples.hit_points, normals, geometry.face_materials[samples.face_ids], back)
+        if two_sided:
+            back = visibility.back_facing(hits, geometry.positions, geometry.faces, samples.hit_points, eye, index)
+        else:
+            back = np.zeros(len(index), np.bool_)
+        if len(geometry.materials) == 1:
+            material_ids = np.zeros(len(index), np.int32)
+        else:
+            material_ids = geometry.face_materials[samples.face_ids]
+        return kernels.GBuffer(samples.hit_points, normals, material_ids, back)
     if mode == "flat":
         centroids = geometry.positions[geometry.faces].mean(axis=1)
         to_eye = np.asarray(eye) - centroids
@@ -111,11 +130,16 @@ def gather(values: np.ndarray, geometry: MergedGeometry, samples: Visibility, mo
 
 
 @njit(parallel=True, cache=True)
-def _resolve_kernel(sample_index, values, sample_count, fill, slot, out):
-    """out[p] = (Σ covered samples' values + uncovered count × fill) / S, per pixel p."""
-    pixel_count = out.shape[0]
+def _sample_slots(sample_index, slot):
+    """slot[n] = m for the covered sample n = sample_index[m] (slot starts at −1)."""
     for m in prange(sample_index.shape[0]):
         slot[sample_index[m]] = m
+
+
+@njit(parallel=True, cache=True)
+def _resolve_kernel(slot, values, sample_count, fill, out):
+    """out[p] = (Σ covered samples' values + uncovered count × fill) / S, per pixel p."""
+    pixel_count = out.shape[0]
     for p in prange(pixel_count):
         for c in range(values.shape[1]):
             total = 0.0
@@ -132,8 +156,7 @@ def resolve(values: np.ndarray, samples: Visibility, fill) -> np.ndarray:
     flat = np.ascontiguousarray(values, np.float32).reshape(len(values), int(np.prod(channels, dtype=np.int64)))
     fill = np.broadcast_to(np.asarray(fill, np.float32), (flat.shape[1],)).copy()
     out = np.empty((height * width, flat.shape[1]), np.float32)
-    slot = np.full(sample_count * height * width, -1, np.int64)
-    _resolve_kernel(samples.sample_index, flat, sample_count, fill, slot, out)
+    _resolve_kernel(samples.slots, flat, sample_count, fill, out)
     return out.reshape((height, width) + channels)
 
 
@@ -149,12 +172,15 @@ class LocalRenderer:
         self.scene = scene
         self.geometry = merge_objects(scene.objects)
         self.visibility = primary_visibility(self.geometry, scene.camera, scene.settings.spp)
-        self._inputs: dict[str, kernels.GBuffer] = {}
+        self._inputs: dict[tuple, kernels.GBuffer] = {}
 
-    def inputs(self, mode: str) -> kernels.GBuffer:
-        if mode not in self._inputs:
-            self._inputs[mode] = shading_inputs(self.geometry, self.visibility, mode, self.scene.camera.position)
-        return self._inputs[mode]
+    def inputs(self, mode: str, two_sided: bool = True) -> kernels.GBuffer:
+        """The cached shading inputs of a mode (back faces found only when ``two_sided``)."""
+        key = (mode, two_sided)
+        if key not in self._inputs:
+            self._inputs[key] = shading_inputs(self.geometry, self.visibility, mode, self.scene.camera.position,
+                                               two_sided)
+        return self._inputs[key]
 
     def shading_settings(self, settings) -> kernels.ShadingSettings:
         return kernels.ShadingSettings(
@@ -171,7 +197,7 @@ class LocalRenderer:
         lights = self.scene.lights if lights is None else lights
         materials = self.geometry.materials if materials is None else materials
         mode = settings.shading
-        inputs = self.inputs(mode)
+        inputs = self.inputs(mode, settings.two_sided)
         eye = np.asarray(self.scene.camera.position)
         light_table = kernels.LightTable.from_lights(lights)
         material_table = kernels.MaterialTable.from_materials(materials)
@@ -200,7 +226,7 @@ class LocalRenderer:
     def geometry_aovs(self) -> dict:
         """normal, depth and position buffers (pixel averages over covered samples)."""
         samples, geometry = self.visibility, self.geometry
-        inputs = self.inputs("phong")
+        inputs = self.inputs("phong", two_sided=False)
         normals = inputs.normals / np.maximum(np.linalg.norm(inputs.normals, axis=1, keepdims=True), 1e-30)
         coverage = resolve(np.ones(samples.covered_count), samples, 0.0)
         backward = self.scene.camera.basis()[2]
