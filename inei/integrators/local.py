@@ -64,6 +64,11 @@ class Visibility:
         return slot
 
     @cached_property
+    def uncovered(self) -> np.ndarray:
+        """Flat indices of the samples that hit nothing."""
+        return np.flatnonzero(self.hits.face_id.reshape(-1) < 0)
+
+    @cached_property
     def face_ids(self) -> np.ndarray:
         return self.hits.face_id.reshape(-1)[self.sample_index]
 
@@ -149,6 +154,17 @@ def _resolve_kernel(slot, values, sample_count, fill, out):
             out[p, c] = total / sample_count
 
 
+@njit(parallel=True, cache=True)
+def _scatter_kernel(sample_index, uncovered, values, fill, out):
+    """One sample per pixel: out[sample_index[m]] = values[m], out[uncovered] = fill."""
+    for m in prange(sample_index.shape[0]):
+        for c in range(values.shape[1]):
+            out[sample_index[m], c] = values[m, c]
+    for k in prange(uncovered.shape[0]):
+        for c in range(values.shape[1]):
+            out[uncovered[k], c] = fill[c]
+
+
 def resolve(values: np.ndarray, samples: Visibility, fill) -> np.ndarray:
     """Average covered-sample values into pixels; uncovered samples count as ``fill``."""
     sample_count, height, width = samples.shape
@@ -156,7 +172,10 @@ def resolve(values: np.ndarray, samples: Visibility, fill) -> np.ndarray:
     flat = np.ascontiguousarray(values, np.float32).reshape(len(values), int(np.prod(channels, dtype=np.int64)))
     fill = np.broadcast_to(np.asarray(fill, np.float32), (flat.shape[1],)).copy()
     out = np.empty((height * width, flat.shape[1]), np.float32)
-    _resolve_kernel(samples.slots, flat, sample_count, fill, out)
+    if sample_count == 1:
+        _scatter_kernel(samples.sample_index, samples.uncovered, flat, fill, out)
+    else:
+        _resolve_kernel(samples.slots, flat, sample_count, fill, out)
     return out.reshape((height, width) + channels)
 
 
