@@ -7,6 +7,7 @@ from functools import cached_property
 import numpy as np
 
 from ..materials import Material
+from .mesh import face_normals
 
 
 @dataclass
@@ -40,10 +41,7 @@ class MergedGeometry:
     @cached_property
     def face_normals(self) -> np.ndarray:
         """(F, 3) unit geometric normals (counter-clockwise winding); zero for degenerate faces."""
-        a, b, c = (self.positions[self.faces[:, k]] for k in range(3))
-        cross = np.cross(b - a, c - a)
-        length = np.linalg.norm(cross, axis=1, keepdims=True)
-        return np.divide(cross, length, out=np.zeros_like(cross), where=length > 0)
+        return face_normals(self.positions, self.faces)
 
 
 def merge_objects(objects) -> MergedGeometry:

@@ -9,6 +9,14 @@ import numpy as np
 from ..materials import Material
 
 
+def face_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(F, 3) unit geometric normals of counter-clockwise ``faces``; zero for degenerate faces."""
+    a, b, c = (positions[faces[:, k]] for k in range(3))
+    cross = np.cross(b - a, c - a)
+    length = np.linalg.norm(cross, axis=1, keepdims=True)
+    return np.divide(cross, length, out=np.zeros_like(cross), where=length > 0)
+
+
 @dataclass
 class TriangleMesh:
     """An indexed triangle mesh.
@@ -51,10 +59,7 @@ class TriangleMesh:
     @property
     def face_normals(self) -> np.ndarray:
         """(F, 3) unit geometric normals; zero for degenerate faces."""
-        a, b, c = (self.positions[self.faces[:, k]] for k in range(3))
-        cross = np.cross(b - a, c - a)
-        length = np.linalg.norm(cross, axis=1, keepdims=True)
-        return np.divide(cross, length, out=np.zeros_like(cross), where=length > 0)
+        return face_normals(self.positions, self.faces)
 
     @property
     def face_areas(self) -> np.ndarray:

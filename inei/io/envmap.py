@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError
+from .files import read_input_bytes
 
 RADIANCE_SIGNATURES = (b"#?RADIANCE", b"#?RGBE")
 RGBE_FORMAT = b"32-bit_rle_rgbe"
@@ -103,12 +104,7 @@ def read_radiance_hdr(path: str | os.PathLike) -> np.ndarray:
         ``(path, "image", problem)`` for a missing, truncated or malformed file.
     """
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(path, "image", "no such file") from None
-    except OSError as error:
-        raise InputError(path, "image", f"cannot read: {error}") from None
+    data = read_input_bytes(path, "image")
     if not data.startswith(RADIANCE_SIGNATURES):
         raise InputError(path, "image", "not a Radiance HDR file (no #?RADIANCE signature)")
     # Header: lines up to the first empty one

@@ -45,6 +45,7 @@ from pathlib import Path
 from typing import Optional
 
 from ..errors import InputError
+from .files import read_input_bytes
 from ..materials import RGB, Material
 from ._text import decode_text, logical_lines, parse_float, parse_floats, strip_comment
 
@@ -307,10 +308,5 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
 def read_mtl(path: str | PathLike) -> dict[str, MtlRecord]:
     """Read an MTL file (see :func:`parse_mtl`); texture names resolve beside it."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(path, "mtllib", "file not found") from None
-    except OSError as error:
-        raise InputError(path, "mtllib", f"cannot read: {error.strerror}") from None
+    data = read_input_bytes(path, "mtllib")
     return parse_mtl(decode_text(data, path), path, path.parent)

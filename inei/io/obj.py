@@ -48,6 +48,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .files import read_input_bytes
 from ..geometry.mesh import TriangleMesh
 from ..geometry.polygons import triangulate_polygons
 from ..materials import Material
@@ -365,12 +366,7 @@ def read_obj(path: str | PathLike, strict_materials: bool = False, search_paths=
     ObjFile
     """
     file = Path(path)
-    try:
-        data = file.read_bytes()
-    except FileNotFoundError:
-        raise InputError(file, "mesh", "file not found") from None
-    except OSError as error:
-        raise InputError(file, "mesh", f"cannot read: {error.strerror}") from None
+    data = read_input_bytes(file, "mesh")
 
     reader = _Reader(file)
     for number, line in logical_lines(decode_text(data, file)):

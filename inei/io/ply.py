@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .files import read_input_bytes
 from ..geometry.mesh import TriangleMesh
 from ..geometry.polygons import triangulate_polygons
 
@@ -295,12 +296,7 @@ def _ascii_element(numbers: np.ndarray, cursor: int, element: Element, file) -> 
 
 def _read_header(path: str | PathLike) -> tuple[Path, bytes, str | None, list, int]:
     file = Path(path)
-    try:
-        data = file.read_bytes()
-    except FileNotFoundError:
-        raise InputError(file, "mesh", "file not found") from None
-    except OSError as error:
-        raise InputError(file, "mesh", f"cannot read: {error.strerror}") from None
+    data = read_input_bytes(file, "mesh")
     return (file, data) + _header(data, file)
 
 
