@@ -343,6 +343,8 @@ def closest_hit(bvh, ox, oy, oz, dx, dy, dz, t_min, t_max, stack):
     :data:`TRAVERSAL_STACK_SIZE` int32.
     """
     bounds, child, count, triangles = bvh.node_bounds, bvh.node_child, bvh.node_count, bvh.triangles
+    if triangles.shape[0] == 0:
+        return np.inf, NO_HIT, 0.0, 0.0
     inv_x, inv_y, inv_z = _safe_inverse(dx), _safe_inverse(dy), _safe_inverse(dz)
     best_t, best_tri, best_u, best_v = t_max, NO_HIT, 0.0, 0.0
     if _box_entry(bounds, 0, ox, oy, oz, inv_x, inv_y, inv_z, best_t) == np.inf:
@@ -393,6 +395,8 @@ def closest_hit(bvh, ox, oy, oz, dx, dy, dz, t_min, t_max, stack):
 def any_hit(bvh, ox, oy, oz, dx, dy, dz, t_min, t_max, stack):
     """Whether any triangle is hit with t in (t_min, t_max) (shadow rays)."""
     bounds, child, count, triangles = bvh.node_bounds, bvh.node_child, bvh.node_count, bvh.triangles
+    if triangles.shape[0] == 0:
+        return False
     inv_x, inv_y, inv_z = _safe_inverse(dx), _safe_inverse(dy), _safe_inverse(dz)
     if _box_entry(bounds, 0, ox, oy, oz, inv_x, inv_y, inv_z, t_max) == np.inf:
         return False
