@@ -29,6 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from .. import _numba_cache  # noqa: F401  (cache stamps cover the whole package: import before any @njit)
+
 # Fast-math without "nnan"/"ninf": the slab test relies on IEEE infinities (1/0).
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
@@ -274,7 +276,8 @@ class BVH:
         origins = np.ascontiguousarray(origins, dtype=np.float64).reshape(-1, 3)
         directions = np.ascontiguousarray(directions, dtype=np.float64).reshape(-1, 3)
         t, prim, u, v = _intersect_batch(self.arrays, origins, directions, float(t_max))
-        face = np.where(prim >= 0, self.primitive_index[np.maximum(prim, 0)], NO_HIT) if len(prim) else prim
+        face = np.full(len(prim), NO_HIT, np.int64)
+        face[prim >= 0] = self.primitive_index[prim[prim >= 0]]
         return t, face, u, v
 
     def occluded(self, origins, directions, t_max=np.inf) -> np.ndarray:

@@ -264,13 +264,12 @@ specular = 0
     image = render_whitted(s, spp=4).image
     local = render_local(s.with_settings(integrator="local", spp=4)).image
     # Straight under the ball the floor only gets the ambient term K_amb L_amb = 0.1 × 0.25
-    from inei.camera import Camera  # noqa: F401
-    shadow = s.camera.project(np.array([[0.0, 0.0, 0.55]]))[0]
+    shadow = s.camera.project(np.array([[0.0, 0.0, 0.52]]))[0]  # floor just in front of the ball, in its shadow
     x, y = int(shadow[0]), int(shadow[1])
     assert image[y, x, 0] == pytest.approx(0.025, abs=1e-6)
     assert local[y, x, 0] > 0.3
     # Where nothing is in the way, Whitted is the local model
-    far = s.camera.project(np.array([[2.0, 0.0, 1.5]]))[0]
+    far = s.camera.project(np.array([[1.0, 0.0, 1.8]]))[0]
     assert image[int(far[1]), int(far[0])] == pytest.approx(local[int(far[1]), int(far[0])], rel=0.05)
 
 
@@ -314,7 +313,7 @@ def test_ambient_occlusion(tmp_path):
     s = scene(tmp_path, width=48, height=36).with_settings(ao_distance=0.5, background=(0.3, 0.3, 0.3))
     image = render_ao(s, spp=64).image
     assert np.all(image <= 1.0) and np.all(image >= 0.0)
-    open_floor = s.camera.project(np.array([[2.2, 0.0, 1.8]]))[0]
+    open_floor = s.camera.project(np.array([[1.2, 0.0, 1.0]]))[0]  # 1.5 from the ball, inside the frame
     assert image[int(open_floor[1]), int(open_floor[0]), 0] == 1.0
     contact = s.camera.project(np.array([[0.0, 0.0, 0.45]]))[0]
     assert image[int(contact[1]), int(contact[0]), 0] < 0.7

@@ -1,0 +1,65 @@
+"""Numba's on-disk cache, invalidated by any change to inei's sources.
+
+Numba caches a compiled function under a stamp of *its own* source file, yet the machine
+code it stores also holds every function it called and inlined from other files. After
+editing :mod:`inei.bsdf`, the cached path-tracer kernel in :mod:`inei.integrators.path`
+would still run the old BSDF. This module registers a cache locator (first in numba's
+list) for functions defined inside the ``inei`` package whose stamp is a digest of all of
+the package's ``.py`` files, so any edit anywhere recompiles every inei kernel once.
+
+Importing this module is enough; it must happen before the first ``@njit(cache=True)``
+of the package is decorated (inei/__init__.py and inei/geometry/bvh.py import it).
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+from functools import lru_cache
+from pathlib import Path
+
+from numba.core import caching
+
+PACKAGE_ROOT = Path(__file__).resolve().parent
+
+
+@lru_cache(maxsize=1)
+def package_digest() -> str:
+    """SHA-256 of the package's numba modules (paths and contents), computed once per process.
+
+    A numba module is a .py file that mentions ``numba``; editing the CLI or the docs
+    therefore keeps the compiled kernels.
+    """
+    digest = hashlib.sha256()
+    for path in sorted(PACKAGE_ROOT.rglob("*.py")):
+        source = path.read_bytes()
+        if b"numba" in source:
+            digest.update(str(path.relative_to(PACKAGE_ROOT)).encode())
+            digest.update(source)
+    return digest.hexdigest()
+
+
+class PackageStampedLocator(caching.InTreeCacheLocator):
+    """numba's in-tree ``__pycache__`` locator, with the whole package's digest as the stamp."""
+
+    def get_source_stamp(self):
+        return (super().get_source_stamp(), package_digest())
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        try:
+            inside = Path(py_file).resolve().is_relative_to(PACKAGE_ROOT)
+        except (OSError, ValueError):
+            inside = False
+        if not inside or os.environ.get("NUMBA_CACHE_DIR"):
+            return None      # not ours, or the user chose a cache folder: numba's own locators
+        return super().from_function(py_func, py_file)
+
+
+def install() -> None:
+    """Put :class:`PackageStampedLocator` first in numba's locator list (idempotent)."""
+    locators = caching.CacheImpl._locator_classes
+    if PackageStampedLocator not in locators:
+        locators.insert(0, PackageStampedLocator)
+
+
+install()
