@@ -37,6 +37,10 @@ class RenderSettings:
     ao_distance: float = 1.0
     blinn_match: str = "none"  # Blinn-Phong's K_shi as written, 4×, or fitted to Phong's (inei.shading.matching)
 
+    def __post_init__(self):
+        for colour in ("global_ambient", "background"):  # a grey number or an RGB triple
+            object.__setattr__(self, colour, _rgb(getattr(self, colour)))
+
     @property
     def png_encoding(self) -> str:
         """'clamp' for the local model (OpenGL-like framebuffer values), 'srgb' for the others."""
