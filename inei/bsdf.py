@@ -274,6 +274,15 @@ def sample_bsdf(mats, m, n, ng, wo, u_component, u1, u2):
     zero = (0.0, 0.0, 0.0)
     p_diffuse, p_glossy = mats[m, P_DIFFUSE], mats[m, P_GLOSSY]
     p_mirror, p_dielectric = mats[m, P_MIRROR], mats[m, P_DIELECTRIC]
+    if p_diffuse == 1.0:
+        # Lambert alone: cosine sampling makes the weight f cos θ_i / pdf exactly K_diff
+        nf, ngf = facing(n, ng, wo)
+        wi = to_world(square_to_cosine_hemisphere(u1, u2), nf)
+        cos_i = dot(nf, wi)
+        if cos_i <= MIN_COSINE or dot(nf, wo) <= MIN_COSINE or dot(wi, ngf) <= 0.0:
+            return wi, zero, zero, 0.0, False, ABSORBED, 1.0
+        weight = (mats[m, DIFFUSE], mats[m, DIFFUSE + 1], mats[m, DIFFUSE + 2])
+        return wi, weight, weight, cos_i * INV_PI, False, DIFFUSE_REFLECTION, 1.0
     if u_component < p_diffuse + p_glossy:
         # Diffuse or glossy: sample one lobe, weight by the combined density of both
         nf, ngf = facing(n, ng, wo)

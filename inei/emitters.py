@@ -49,58 +49,54 @@ from numba import njit
 
 from .errors import InputError
 from .geometry.bvh import FASTMATH
-from .sampling import (INV_PI, TWO_PI, add, cross, dot, length, neg, normalize, scale, square_to_cosine_hemisphere, square_to_triangle, square_to_uniform_cone,
+from .sampling import (INV_PI, LUMINANCE_WEIGHTS, TWO_PI, add, dot, length, neg, normalize, scale,
+                       square_to_cosine_hemisphere, square_to_triangle, square_to_uniform_cone,
                        square_to_uniform_disk_concentric, sub, to_world, uniform_cone_pdf)
 
 UNIT_BRIDGE_FACTOR = math.pi
 """A local light of diffuse colour L_diff has intensity (irradiance) π L_diff in the path tracer."""
 
-# --- emitter kinds and the columns of EmitterArrays.params ----------------------------------
+# --- emitter kinds and the columns of the emitter table -------------------------------------
 RECT, DISK, SPHERE, MESH, POINT, SPOT, DIRECTIONAL, UNIFORM_SKY, GRADIENT_SKY, SUN, ENVMAP = range(11)
 KIND_NAMES = ("rect", "disk", "sphere", "mesh", "point", "spot", "directional", "sky", "gradient_sky", "sun",
               "envmap")
 SHAPE_KINDS = (RECT, DISK, SPHERE)
 INFINITE_KINDS = (UNIFORM_SKY, GRADIENT_SKY, SUN, ENVMAP)
 DELTA_KINDS = (POINT, SPOT, DIRECTIONAL)
-EMITTER_FIELDS = 16
 
+KIND = 0                        # every row: the kind, then its parameters, then RADIANCE
+RADIANCE = 17                   # L (area lights, skies, sun), π L_diff (local lights), intensity (envmap)
+EMITTER_FIELDS = 20
 # rect: centre, normal, half extents along the two edges, area, two-sided flag
-CENTRE, NORMAL, HALF_U, HALF_V, AREA, TWO_SIDED = 0, 3, 6, 9, 12, 13
-RADIUS = 6                      # disk (after CENTRE, NORMAL); sphere uses RADIUS too
-MESH_OFFSET, MESH_COUNT, MESH_AREA = 0, 1, 2
-POSITION, ATTENUATION, SPOT_DIRECTION, SPOT_EXPONENT, COS_CUTOFF = 0, 3, 6, 9, 10
-TRAVEL_DIRECTION = 0            # directional
-UP, ZENITH, HORIZON, GROUND = 0, 3, 6, 9
-TO_SUN, COS_HALF_ANGLE = 0, 3
-COS_ROTATION, SIN_ROTATION, ENV_WIDTH, ENV_HEIGHT, ENV_TOTAL_WEIGHT = 0, 1, 2, 3, 4
+CENTRE, NORMAL, HALF_U, HALF_V, AREA, TWO_SIDED = 1, 4, 7, 10, 13, 14
+RADIUS = 7                      # disk (after CENTRE, NORMAL); sphere uses RADIUS too
+MESH_OFFSET, MESH_COUNT, MESH_AREA = 1, 2, 3
+POSITION, ATTENUATION, SPOT_DIRECTION, SPOT_EXPONENT, COS_CUTOFF = 1, 4, 7, 10, 11
+TRAVEL_DIRECTION = 1            # directional
+UP, ZENITH, HORIZON, GROUND = 1, 4, 7, 10
+TO_SUN, COS_HALF_ANGLE = 1, 4
+COS_ROTATION, SIN_ROTATION, ENV_WIDTH, ENV_HEIGHT, ENV_TOTAL_WEIGHT = 1, 2, 3, 4, 5
+MESH_TRIANGLE, MESH_CDF = 0, 1  # columns of EmitterArrays.mesh
 
 SHADOW_RAY_SHRINK = 1e-4        # shadow rays stop this fraction short of the light
 DIRECTIONAL_DISTANCE = np.inf
 
-EmitterArrays = namedtuple("EmitterArrays", [
-    "kind", "params", "radiance", "mesh_triangles", "mesh_cdf", "shapes", "infinite",
-    "env_grid", "env_row_cdf", "env_col_cdf", "env_weights"])
-EmitterArrays.__doc__ = """Every emitter of a scene, packed for numba.
+EmitterArrays = namedtuple("EmitterArrays", ["table", "mesh", "lists", "env_grid", "env_dist"])
+EmitterArrays.__doc__ = """Every emitter of a scene, packed for numba in few arrays (kernels pass them on cheaply).
 
-kind : (E,) int64
-params : (E, EMITTER_FIELDS) float64
-    Geometry per kind (see the column constants).
-radiance : (E, 3) float64
-    L (area lights, uniform sky, sun), π L_diff (local lights), intensity (envmap).
-mesh_triangles : (K,) int64
-    BVH triangle indices of all emissive meshes, one run per mesh emitter.
-mesh_cdf : (K,) float64
-    Cumulative area fraction within each run (ends at 1).
-shapes : (S,) int64
-    Emitters with an analytic shape (intersected by rays).
-infinite : (I,) int64
-    Emitters seen by rays that escape.
+table : (E, EMITTER_FIELDS) float64
+    Per emitter: its kind, its geometry (see the column constants) and RADIANCE.
+mesh : (K, 2) float64
+    All emissive meshes' triangles, one run per mesh emitter: the BVH triangle index and
+    the cumulative area fraction within the run (ending at 1).
+lists : int64
+    [S, I, the S emitters with an analytic shape (intersected by rays), the I infinite
+    emitters (seen by rays that escape)].
 env_grid : (H, W + 1, 3) float32
     Environment map texels, first column repeated at the end (periodic in u).
-env_row_cdf : (H − 1,) float64, env_col_cdf : (H − 1, W) float64
-    Cumulative distributions of the patches between texel centres.
-env_weights : (H − 1, W) float64
-    Unnormalised patch weights (mean corner luminance × sin θ).
+env_dist : (H − 1, W + 1) float64
+    The patches between texel centres: column 0 the cumulative distribution of the rows,
+    columns 1 … W the cumulative distribution within each row.
 """
 
 
@@ -340,26 +336,32 @@ def build_emitter(spec, base_dir, file, field_name: str):
 # --- packing --------------------------------------------------------------------------------
 
 def _envmap_tables(image: np.ndarray):
-    """Mitsuba-style padded grid and the patch distribution of an (H, W, 3) image."""
+    """Mitsuba-style padded grid and the patch distribution of an (H, W, 3) image.
+
+    A patch lies between four texel centres; its weight is the mean luminance of its
+    corners times sin θ at its centre, so that sampling ∝ weight is ∝ L sin θ and every
+    patch where the bilinear radiance is not zero can be sampled.
+    """
     height, width = image.shape[:2]
     grid = np.concatenate([image, image[:, :1]], axis=1).astype(np.float32)
-    lum = grid.astype(np.float64) @ np.array((0.212671, 0.715160, 0.072169))
+    lum = grid.astype(np.float64) @ np.array(LUMINANCE_WEIGHTS)
     corner_mean = 0.25 * (lum[:-1, :-1] + lum[:-1, 1:] + lum[1:, :-1] + lum[1:, 1:])
     theta_centre = math.pi * (np.arange(height - 1) + 0.5) / (height - 1)
     weights = corner_mean * np.sin(theta_centre)[:, None]
     row_weight = weights.sum(axis=1)
     total = float(row_weight.sum())
+    dist = np.empty((height - 1, width + 1))
     if total <= 0:
-        row_cdf = np.linspace(1.0 / (height - 1), 1.0, height - 1)
-        col_cdf = np.tile(np.linspace(1.0 / width, 1.0, width), (height - 1, 1))
-        return grid, row_cdf, col_cdf, weights, 0.0
-    row_cdf = np.cumsum(row_weight) / total
+        dist[:, 0] = np.linspace(1.0 / (height - 1), 1.0, height - 1)
+        dist[:, 1:] = np.linspace(1.0 / width, 1.0, width)
+        return grid, dist, 0.0
+    dist[:, 0] = np.cumsum(row_weight) / total
     safe = np.where(row_weight > 0, row_weight, 1.0)
-    col_cdf = np.cumsum(weights, axis=1) / safe[:, None]
-    col_cdf[row_weight <= 0] = np.linspace(1.0 / width, 1.0, width)
-    row_cdf[-1] = 1.0
-    col_cdf[:, -1] = 1.0
-    return grid, row_cdf, col_cdf, weights, total
+    dist[:, 1:] = np.cumsum(weights, axis=1) / safe[:, None]
+    dist[row_weight <= 0, 1:] = np.linspace(1.0 / width, 1.0, width)
+    dist[-1, 0] = 1.0
+    dist[:, -1] = 1.0
+    return grid, dist, total
 
 
 def pack_emitters(emitters, local_lights=(), mesh_emitters=()) -> EmitterArrays:
@@ -377,18 +379,18 @@ def pack_emitters(emitters, local_lights=(), mesh_emitters=()) -> EmitterArrays:
     """
     from .lights import DirectionalLight, PointLight, SpotLight
 
-    kinds, params, radiances = [], [], []
-    mesh_triangles, mesh_cdf = [], []
+    rows = []
+    mesh_rows = []
     env = None
 
     def add_emitter(kind, values: dict, radiance):
         row = np.zeros(EMITTER_FIELDS)
+        row[KIND] = kind
         for column, value in values.items():
             value = np.atleast_1d(np.asarray(value, float))
             row[column:column + len(value)] = value
-        kinds.append(kind)
-        params.append(row)
-        radiances.append(np.broadcast_to(np.asarray(radiance, float), (3,)))
+        row[RADIANCE:RADIANCE + 3] = np.broadcast_to(np.asarray(radiance, float), (3,))
+        rows.append(row)
 
     for emitter in emitters:
         if isinstance(emitter, RectLight):
@@ -417,7 +419,7 @@ def pack_emitters(emitters, local_lights=(), mesh_emitters=()) -> EmitterArrays:
             rotation = math.radians(emitter.rotation)
             height, width = emitter.image.shape[:2]
             add_emitter(ENVMAP, {COS_ROTATION: math.cos(rotation), SIN_ROTATION: math.sin(rotation),
-                                 ENV_WIDTH: width, ENV_HEIGHT: height, ENV_TOTAL_WEIGHT: env[4]},
+                                 ENV_WIDTH: width, ENV_HEIGHT: height, ENV_TOTAL_WEIGHT: env[2]},
                         emitter.intensity)
         else:
             raise TypeError(f"not an emitter: {emitter!r}")
@@ -438,24 +440,21 @@ def pack_emitters(emitters, local_lights=(), mesh_emitters=()) -> EmitterArrays:
         areas = np.asarray(areas, float)
         total = float(areas.sum())
         add_emitter(MESH, {MESH_OFFSET: offset, MESH_COUNT: len(areas), MESH_AREA: total}, radiance)
-        mesh_triangles.append(np.asarray(triangles, np.int64))
         cdf = np.cumsum(areas) / total
         cdf[-1] = 1.0
-        mesh_cdf.append(cdf)
+        mesh_rows.append(np.stack([np.asarray(triangles, float), cdf], axis=1))
         offset += len(areas)
-    kind = np.asarray(kinds, np.int64)
+    table = np.asarray(rows, float).reshape(-1, EMITTER_FIELDS)
+    kinds = table[:, KIND].astype(int)
+    shapes = np.flatnonzero(np.isin(kinds, SHAPE_KINDS))
+    infinite = np.flatnonzero(np.isin(kinds, INFINITE_KINDS))
     if env is None:
-        env = (np.zeros((2, 3, 3), np.float32), np.ones(1), np.ones((1, 2)), np.zeros((1, 2)), 0.0)
+        env = (np.zeros((2, 3, 3), np.float32), np.ones((1, 3)), 0.0)
     return EmitterArrays(
-        kind=kind,
-        params=np.asarray(params, float).reshape(-1, EMITTER_FIELDS),
-        radiance=np.asarray(radiances, float).reshape(-1, 3),
-        mesh_triangles=np.concatenate(mesh_triangles) if mesh_triangles else np.zeros(0, np.int64),
-        mesh_cdf=np.concatenate(mesh_cdf) if mesh_cdf else np.zeros(0),
-        shapes=np.flatnonzero(np.isin(kind, SHAPE_KINDS)).astype(np.int64),
-        infinite=np.flatnonzero(np.isin(kind, INFINITE_KINDS)).astype(np.int64),
-        env_grid=np.ascontiguousarray(env[0]), env_row_cdf=np.ascontiguousarray(env[1]),
-        env_col_cdf=np.ascontiguousarray(env[2]), env_weights=np.ascontiguousarray(env[3]))
+        table=np.ascontiguousarray(table),
+        mesh=np.ascontiguousarray(np.concatenate(mesh_rows) if mesh_rows else np.zeros((0, 2))),
+        lists=np.concatenate([[len(shapes), len(infinite)], shapes, infinite]).astype(np.int64),
+        env_grid=np.ascontiguousarray(env[0]), env_dist=np.ascontiguousarray(env[1]))
 
 
 # --- numba: helpers ---------------------------------------------------------------------------
@@ -463,32 +462,70 @@ def pack_emitters(emitters, local_lights=(), mesh_emitters=()) -> EmitterArrays:
 @njit(cache=True, inline="always")
 def unowned_emitters(em, unowned):
     """``em`` rebuilt from views that are not reference-counted (``unowned`` makes one)."""
-    return EmitterArrays(unowned(em.kind), unowned(em.params), unowned(em.radiance), unowned(em.mesh_triangles),
-                         unowned(em.mesh_cdf), unowned(em.shapes), unowned(em.infinite), unowned(em.env_grid),
-                         unowned(em.env_row_cdf), unowned(em.env_col_cdf), unowned(em.env_weights))
+    return EmitterArrays(unowned(em.table), unowned(em.mesh), unowned(em.lists), unowned(em.env_grid),
+                         unowned(em.env_dist))
+
+
+@njit(cache=True, inline="always")
+def emitter_count(em):
+    return em.table.shape[0]
+
+
+@njit(cache=True, inline="always")
+def kind_of(table, e):
+    return int(table[e, KIND])
+
+
+@njit(cache=True, inline="always")
+def shape_count(em):
+    """How many emitters have an analytic shape; the k-th is ``shape_at(em, k)``."""
+    return em.lists[0]
+
+
+@njit(cache=True, inline="always")
+def shape_at(em, k):
+    return em.lists[2 + k]
+
+
+@njit(cache=True, inline="always")
+def infinite_count(em):
+    """How many infinite emitters there are; the k-th is ``infinite_at(em, k)``."""
+    return em.lists[1]
+
+
+@njit(cache=True, inline="always")
+def infinite_at(em, k):
+    return em.lists[2 + em.lists[0] + k]
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
-def _vec(params, e, column):
-    return (params[e, column], params[e, column + 1], params[e, column + 2])
+def _vec(table, e, column):
+    return (table[e, column], table[e, column + 1], table[e, column + 2])
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
-def _rgb_of(radiance, e):
-    return (radiance[e, 0], radiance[e, 1], radiance[e, 2])
+def _radiance(table, e):
+    return (table[e, RADIANCE], table[e, RADIANCE + 1], table[e, RADIANCE + 2])
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def _search_cdf(cdf, start, count, u):
-    """Smallest index i in [start, start + count) with u < cdf[i] (binary search)."""
+def _search_cdf(cdf, column, start, count, u):
+    """Smallest row i in [start, start + count) with u < cdf[i, column] (binary search)."""
     lo, hi = start, start + count - 1
     while lo < hi:
         mid = (lo + hi) // 2
-        if u < cdf[mid]:
+        if u < cdf[mid, column]:
             hi = mid
         else:
             lo = mid + 1
     return lo
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _rescale(u, cdf, column, row, first_row):
+    """Reuse the uniform number that picked ``row``: its position inside the row's CDF step, in [0, 1]."""
+    lo = cdf[row - 1, column] if row > first_row else 0.0
+    return min(max((u - lo) / max(cdf[row, column] - lo, 1e-300), 0.0), 1.0)
 
 
 @njit(fastmath=FASTMATH, cache=True)
@@ -510,63 +547,92 @@ def _intersect_sphere(centre, radius, o, d, t_min):
     return np.inf
 
 
+# --- numba: analytic shapes -------------------------------------------------------------------
+
 @njit(fastmath=FASTMATH, cache=True)
-def intersect_shape(em, e, o, d, t_min, t_max):
+def intersect_shape(table, e, o, d, t_min, t_max):
     """Distance along the ray to analytic emitter ``e`` (rect, disk, sphere) in (t_min, t_max), else inf."""
-    kind = em.kind[e]
-    p = em.params
+    kind = kind_of(table, e)
     if kind == SPHERE:
-        t = _intersect_sphere(_vec(p, e, CENTRE), p[e, RADIUS], o, d, t_min)
+        t = _intersect_sphere(_vec(table, e, CENTRE), table[e, RADIUS], o, d, t_min)
         return t if t < t_max else np.inf
-    n = _vec(p, e, NORMAL)
+    n = _vec(table, e, NORMAL)
     denominator = dot(d, n)
     if denominator == 0.0:
         return np.inf
-    c = _vec(p, e, CENTRE)
+    c = _vec(table, e, CENTRE)
     t = dot(sub(c, o), n) / denominator
     if not (t_min < t < t_max):
         return np.inf
     q = sub(add(o, scale(d, t)), c)
     if kind == RECT:
-        hu = _vec(p, e, HALF_U)
-        hv = _vec(p, e, HALF_V)
+        hu = _vec(table, e, HALF_U)
+        hv = _vec(table, e, HALF_V)
         if abs(dot(q, hu)) <= dot(hu, hu) and abs(dot(q, hv)) <= dot(hv, hv):
             return t
         return np.inf
-    if dot(q, q) <= p[e, RADIUS] * p[e, RADIUS]:
+    if dot(q, q) <= table[e, RADIUS] * table[e, RADIUS]:
         return t
     return np.inf
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def shape_normal(em, e, x):
+def shape_normal(table, e, x):
     """Outward (front) normal of analytic emitter ``e`` at its point ``x``."""
-    if em.kind[e] == SPHERE:
-        return normalize(sub(x, _vec(em.params, e, CENTRE)))
-    return _vec(em.params, e, NORMAL)
+    if kind_of(table, e) == SPHERE:
+        return normalize(sub(x, _vec(table, e, CENTRE)))
+    return _vec(table, e, NORMAL)
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def shape_emission(em, e, x, d):
+def shape_emission(table, e, x, d):
     """Radiance leaving analytic emitter ``e`` at ``x`` back along the ray direction ``d``."""
-    cos_light = -dot(d, shape_normal(em, e, x))
-    if cos_light > 0.0 or (em.kind[e] == RECT and em.params[e, TWO_SIDED] > 0.5 and cos_light < 0.0):
-        return _rgb_of(em.radiance, e)
+    cos_light = -dot(d, shape_normal(table, e, x))
+    if cos_light > 0.0 or (kind_of(table, e) == RECT and table[e, TWO_SIDED] > 0.5 and cos_light < 0.0):
+        return _radiance(table, e)
     return (0.0, 0.0, 0.0)
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def shape_pdf(table, e, ref, x, d):
+    """Solid-angle density of :func:`sample_emitter` for analytic emitter ``e`` having hit ``x``
+    from ``ref`` along ``d`` (not counting the emitter choice)."""
+    if kind_of(table, e) == SPHERE:
+        to_centre = sub(_vec(table, e, CENTRE), ref)
+        dc2 = dot(to_centre, to_centre)
+        r = table[e, RADIUS]
+        if dc2 > r * r:
+            return uniform_cone_pdf(math.sqrt(max(0.0, 1.0 - r * r / dc2)))
+        return 0.0
+    to_x = sub(x, ref)
+    cos_light = abs(dot(d, _vec(table, e, NORMAL)))
+    if cos_light == 0.0:
+        return 0.0
+    return dot(to_x, to_x) / (cos_light * table[e, AREA])
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def mesh_pdf(table, e, ref, x, d, n_light):
+    """Solid-angle density of sampling mesh emitter ``e`` at ``x``: d² / (A_total |cos θ_l|)."""
+    to_x = sub(x, ref)
+    cos_light = abs(dot(d, n_light))
+    if cos_light == 0.0:
+        return 0.0
+    return dot(to_x, to_x) / (cos_light * table[e, MESH_AREA])
 
 
 # --- numba: infinite emitters ----------------------------------------------------------------
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
-def _env_local(em, e, d):
+def _env_local(table, e, d):
     """World direction to the map's own frame (undo the rotation about +y)."""
-    c, s = em.params[e, COS_ROTATION], em.params[e, SIN_ROTATION]
+    c, s = table[e, COS_ROTATION], table[e, SIN_ROTATION]
     return (c * d[0] - s * d[2], d[1], s * d[0] + c * d[2])
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
-def _env_world(em, e, d):
-    c, s = em.params[e, COS_ROTATION], em.params[e, SIN_ROTATION]
+def _env_world(table, e, d):
+    c, s = table[e, COS_ROTATION], table[e, SIN_ROTATION]
     return (c * d[0] + s * d[2], d[1], -s * d[0] + c * d[2])
 
 
@@ -579,10 +645,10 @@ def _env_uv(local):
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def _env_patch(em, e, u, v):
+def _env_patch(table, e, u, v):
     """(column x, row y, fractional parts) of (u, v) on the texel-centre grid."""
-    width = int(em.params[e, ENV_WIDTH])
-    height = int(em.params[e, ENV_HEIGHT])
+    width = int(table[e, ENV_WIDTH])
+    height = int(table[e, ENV_HEIGHT])
     x = u * width - 0.5
     x -= math.floor(x / width) * width
     y = v * (height - 1)
@@ -592,12 +658,12 @@ def _env_patch(em, e, u, v):
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def envmap_radiance(em, e, d):
+def envmap_radiance(table, env_grid, e, d):
     """Bilinearly interpolated radiance of the environment map toward world direction ``d``."""
-    u, v = _env_uv(_env_local(em, e, d))
-    ix, iy, fx, fy = _env_patch(em, e, u, v)
-    g = em.env_grid
-    k = em.radiance[e, 0]
+    u, v = _env_uv(_env_local(table, e, d))
+    ix, iy, fx, fy = _env_patch(table, e, u, v)
+    g = env_grid
+    k = table[e, RADIANCE]
     w00, w10, w01, w11 = (1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy
     out0 = k * (w00 * g[iy, ix, 0] + w10 * g[iy, ix + 1, 0] + w01 * g[iy + 1, ix, 0] + w11 * g[iy + 1, ix + 1, 0])
     out1 = k * (w00 * g[iy, ix, 1] + w10 * g[iy, ix + 1, 1] + w01 * g[iy + 1, ix, 1] + w11 * g[iy + 1, ix + 1, 1])
@@ -606,76 +672,85 @@ def envmap_radiance(em, e, d):
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def envmap_pdf(em, e, d):
+def envmap_pdf(table, env_dist, e, d):
     """Solid-angle density of :func:`sample_envmap` toward world direction ``d``.
 
-    p(ω) = p(u, v) / (2π² sin θ), p(u, v) = patch weight × W (H − 1) / total weight.
+    p(ω) = p(u, v) / (2π² sin θ) with p(u, v) = P(row) P(column | row) W (H − 1): the
+    probability of the patch over its area 1 / (W (H − 1)) in the unit square.
     """
-    total = em.params[e, ENV_TOTAL_WEIGHT]
-    if total <= 0.0:
+    if table[e, ENV_TOTAL_WEIGHT] <= 0.0:
         return 0.0
-    local = _env_local(em, e, d)
+    local = _env_local(table, e, d)
     u, v = _env_uv(local)
-    ix, iy, fx, fy = _env_patch(em, e, u, v)
-    width = em.params[e, ENV_WIDTH]
-    height = em.params[e, ENV_HEIGHT]
+    ix, iy, fx, fy = _env_patch(table, e, u, v)
     sin_theta = math.sqrt(max(0.0, 1.0 - local[1] * local[1]))
     if sin_theta <= 0.0:
         return 0.0
-    pdf_uv = em.env_weights[iy, ix] * width * (height - 1.0) / total
+    p_row = env_dist[iy, 0] - (env_dist[iy - 1, 0] if iy > 0 else 0.0)
+    p_column = env_dist[iy, 1 + ix] - (env_dist[iy, ix] if ix > 0 else 0.0)
+    pdf_uv = p_row * p_column * table[e, ENV_WIDTH] * (table[e, ENV_HEIGHT] - 1.0)
     return pdf_uv / (2.0 * math.pi * math.pi * sin_theta)
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def sample_envmap(em, e, u1, u2):
+def sample_envmap(table, env_dist, e, u1, u2):
     """Direction toward the map ∝ luminance × sin θ: a patch by the row then column CDF, uniform inside it."""
-    width = int(em.params[e, ENV_WIDTH])
-    height = int(em.params[e, ENV_HEIGHT])
-    rows = height - 1
-    iy = _search_cdf(em.env_row_cdf, 0, rows, u1)
-    row_lo = em.env_row_cdf[iy - 1] if iy > 0 else 0.0
-    fy = (u1 - row_lo) / max(em.env_row_cdf[iy] - row_lo, 1e-300)
-    col = em.env_col_cdf[iy]
-    ix = _search_cdf(col, 0, width, u2)
-    col_lo = col[ix - 1] if ix > 0 else 0.0
-    fx = (u2 - col_lo) / max(col[ix] - col_lo, 1e-300)
-    u = (ix + 0.5 + min(max(fx, 0.0), 1.0)) / width
+    width = int(table[e, ENV_WIDTH])
+    rows = int(table[e, ENV_HEIGHT]) - 1
+    iy = _search_cdf(env_dist, 0, 0, rows, u1)
+    fy = _rescale(u1, env_dist, 0, iy, 0)
+    # the column CDF of row iy lies in env_dist[iy, 1:]: search it as a one-row table
+    lo, hi = 0, width - 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if u2 < env_dist[iy, 1 + mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    ix = lo
+    column_lo = env_dist[iy, ix] if ix > 0 else 0.0
+    fx = min(max((u2 - column_lo) / max(env_dist[iy, 1 + ix] - column_lo, 1e-300), 0.0), 1.0)
+    u = (ix + 0.5 + fx) / width
     u -= math.floor(u)
-    v = (iy + min(max(fy, 0.0), 1.0)) / rows
+    v = (iy + fy) / rows
     theta = math.pi * v
     phi = TWO_PI * u
     sin_theta = math.sin(theta)
     local = (sin_theta * math.sin(phi), math.cos(theta), -sin_theta * math.cos(phi))
-    return _env_world(em, e, local)
+    return _env_world(table, e, local)
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def gradient_sky_radiance(em, e, d):
-    p = em.params
-    s = dot(d, _vec(p, e, UP))
+def gradient_sky_radiance(table, e, d):
+    s = dot(d, _vec(table, e, UP))
     if s < 0.0:
-        return _vec(p, e, GROUND)
-    zenith = _vec(p, e, ZENITH)
-    horizon = _vec(p, e, HORIZON)
+        return _vec(table, e, GROUND)
+    zenith = _vec(table, e, ZENITH)
+    horizon = _vec(table, e, HORIZON)
     return add(horizon, scale(sub(zenith, horizon), s))
 
 
 @njit(fastmath=FASTMATH, cache=True)
+def _sky_emission(table, env_grid, env_dist, e, d, n):
+    kind = kind_of(table, e)
+    if kind == UNIFORM_SKY:
+        return _radiance(table, e), max(dot(d, n), 0.0) * INV_PI
+    if kind == GRADIENT_SKY:
+        return gradient_sky_radiance(table, e, d), max(dot(d, n), 0.0) * INV_PI
+    if kind == SUN:
+        cos_max = table[e, COS_HALF_ANGLE]
+        if dot(d, _vec(table, e, TO_SUN)) >= cos_max:
+            return _radiance(table, e), uniform_cone_pdf(cos_max)
+        return (0.0, 0.0, 0.0), 0.0
+    return envmap_radiance(table, env_grid, e, d), envmap_pdf(table, env_dist, e, d)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def infinite_emission(em, e, d, n):
     """Radiance of infinite emitter ``e`` toward direction ``d`` and the density with which
     :func:`sample_emitter` (for a point with normal ``n``) picks ``d``, not counting the
     emitter choice."""
-    kind = em.kind[e]
-    if kind == UNIFORM_SKY:
-        return _rgb_of(em.radiance, e), max(dot(d, n), 0.0) * INV_PI
-    if kind == GRADIENT_SKY:
-        return gradient_sky_radiance(em, e, d), max(dot(d, n), 0.0) * INV_PI
-    if kind == SUN:
-        cos_max = em.params[e, COS_HALF_ANGLE]
-        if dot(d, _vec(em.params, e, TO_SUN)) >= cos_max:
-            return _rgb_of(em.radiance, e), uniform_cone_pdf(cos_max)
-        return (0.0, 0.0, 0.0), 0.0
-    return envmap_radiance(em, e, d), envmap_pdf(em, e, d)
+    return _sky_emission(em.table, em.env_grid, em.env_dist, e, d, n)
 
 
 # --- numba: sampling ------------------------------------------------------------------------
@@ -697,8 +772,106 @@ def _area_sample(y, n_light, ref, two_sided):
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def sample_emitter(em, triangles, e, ref, n, u1, u2):
+def _sample_shape(table, e, ref, u1, u2):
+    """Rect and disk: a uniform point on the area; sphere: a uniform direction in its cone."""
+    zero = (0.0, 0.0, 0.0)
+    kind = kind_of(table, e)
+    if kind == SPHERE:
+        c = _vec(table, e, CENTRE)
+        r = table[e, RADIUS]
+        to_centre = sub(c, ref)
+        dc2 = dot(to_centre, to_centre)
+        if dc2 <= r * r:
+            # Inside the sphere: no light sampling (BSDF sampling finds the sphere, with MIS weight 1)
+            return (0.0, 0.0, 1.0), 0.0, zero, 0.0
+        cos_max = math.sqrt(max(0.0, 1.0 - r * r / dc2))
+        axis = scale(to_centre, 1.0 / math.sqrt(dc2))
+        wi = to_world(square_to_uniform_cone(u1, u2, cos_max), axis)
+        t = _intersect_sphere(c, r, ref, wi, 0.0)
+        if t == np.inf:  # grazing: numerically just outside
+            t = math.sqrt(max(dc2 - r * r, 0.0))
+        return wi, t, _radiance(table, e), uniform_cone_pdf(cos_max)
+    n_light = _vec(table, e, NORMAL)
+    if kind == RECT:
+        y = add(_vec(table, e, CENTRE), add(scale(_vec(table, e, HALF_U), 2.0 * u1 - 1.0),
+                                            scale(_vec(table, e, HALF_V), 2.0 * u2 - 1.0)))
+        two_sided = table[e, TWO_SIDED] > 0.5
+    else:
+        dx, dy = square_to_uniform_disk_concentric(u1, u2)
+        r = table[e, RADIUS]
+        y = add(_vec(table, e, CENTRE), to_world((dx * r, dy * r, 0.0), n_light))
+        two_sided = False
+    wi, dist, factor, visible = _area_sample(y, n_light, ref, two_sided)
+    if not visible:
+        return wi, dist, zero, 0.0
+    return wi, dist, _radiance(table, e), factor / table[e, AREA]
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def _sample_mesh(table, mesh, triangles, triangle_normals, e, ref, u1, u2):
+    """A triangle ∝ area (the run's CDF), then a uniform point on it."""
+    offset, count = int(table[e, MESH_OFFSET]), int(table[e, MESH_COUNT])
+    k = _search_cdf(mesh, MESH_CDF, offset, count, u1)
+    u1 = _rescale(u1, mesh, MESH_CDF, k, offset)
+    tri = int(mesh[k, MESH_TRIANGLE])
+    b1, b2 = square_to_triangle(u1, u2)
+    y = (triangles[tri, 0, 0] + b1 * triangles[tri, 1, 0] + b2 * triangles[tri, 2, 0],
+         triangles[tri, 0, 1] + b1 * triangles[tri, 1, 1] + b2 * triangles[tri, 2, 1],
+         triangles[tri, 0, 2] + b1 * triangles[tri, 1, 2] + b2 * triangles[tri, 2, 2])
+    n_light = (float(triangle_normals[tri, 0]), float(triangle_normals[tri, 1]), float(triangle_normals[tri, 2]))
+    wi, dist, factor, visible = _area_sample(y, n_light, ref, False)
+    if not visible:
+        return wi, dist, (0.0, 0.0, 0.0), 0.0
+    return wi, dist, _radiance(table, e), factor / table[e, MESH_AREA]
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def _sample_delta(table, e, ref):
+    """Point and spot: I d(r) C_spot toward the light; directional: E along −direction."""
+    zero = (0.0, 0.0, 0.0)
+    kind = kind_of(table, e)
+    if kind == DIRECTIONAL:
+        return neg(_vec(table, e, TRAVEL_DIRECTION)), DIRECTIONAL_DISTANCE, _radiance(table, e)
+    to_light = sub(_vec(table, e, POSITION), ref)
+    dist = length(to_light)
+    if dist == 0.0:
+        return (0.0, 0.0, 1.0), 0.0, zero
+    wi = scale(to_light, 1.0 / dist)
+    # d = 1 / (s_c + s_l r + s_q r²)
+    denominator = table[e, ATTENUATION] + table[e, ATTENUATION + 1] * dist + table[e, ATTENUATION + 2] * dist * dist
+    attenuation = 1.0 / max(denominator, 1e-12)
+    if kind == SPOT:
+        # C_spot = max(−L·L_dir, 0)^s_exp inside the cutoff cone
+        cos_to_axis = -dot(wi, _vec(table, e, SPOT_DIRECTION))
+        cos_cutoff = table[e, COS_CUTOFF]
+        if cos_cutoff > -1.0 and cos_to_axis < cos_cutoff:
+            return wi, dist, zero
+        attenuation *= max(cos_to_axis, 0.0) ** table[e, SPOT_EXPONENT]
+    return wi, dist, scale(_radiance(table, e), attenuation)
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def _sample_sky(table, env_grid, env_dist, e, n, u1, u2):
+    """Skies: cosine about the normal; sun: uniform in its cone; envmap: ∝ L sin θ."""
+    kind = kind_of(table, e)
+    if kind == SUN:
+        cos_max = table[e, COS_HALF_ANGLE]
+        wi = to_world(square_to_uniform_cone(u1, u2, cos_max), _vec(table, e, TO_SUN))
+        return wi, _radiance(table, e), uniform_cone_pdf(cos_max)
+    if kind == ENVMAP:
+        wi = sample_envmap(table, env_dist, e, u1, u2)
+    else:
+        wi = to_world(square_to_cosine_hemisphere(u1, u2), n)
+    L, pdf = _sky_emission(table, env_grid, env_dist, e, wi, n)
+    return wi, L, pdf
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def sample_emitter(em, triangles, triangle_normals, e, ref, n, u1, u2):
     """Sample a direction from point ``ref`` (shading normal ``n``) toward emitter ``e``.
+
+    ``triangles`` and ``triangle_normals`` are the scene's (T, 3, 3) v0/e1/e2 and (T, 3)
+    unit geometric normals, for emissive meshes.
 
     Returns
     -------
@@ -707,120 +880,23 @@ def sample_emitter(em, triangles, e, ref, n, u1, u2):
     distance : float
         To the sampled light point (inf for directional, sun, sky, envmap).
     Li : 3-tuple
-        Incident radiance (or, for delta lights, intensity × d(r) C_spot / r⁰ — i.e. the
-        irradiance-like quantity such that the contribution is f Li cos θ).
+        Incident radiance; for delta lights the intensity × d(r) C_spot (point, spot) or
+        the irradiance (directional), so that the contribution is f_r Li cos θ / pdf.
     pdf : float
         Solid-angle density (1 for delta lights), not counting the emitter choice.
     delta : bool
         A delta light (point, spot, directional).
     """
-    kind = em.kind[e]
-    p = em.params
-    zero = (0.0, 0.0, 0.0)
-    if kind == RECT:
-        c = _vec(p, e, CENTRE)
-        y = add(c, add(scale(_vec(p, e, HALF_U), 2.0 * u1 - 1.0), scale(_vec(p, e, HALF_V), 2.0 * u2 - 1.0)))
-        wi, dist, factor, visible = _area_sample(y, _vec(p, e, NORMAL), ref, p[e, TWO_SIDED] > 0.5)
-        if not visible:
-            return wi, dist, zero, 0.0, False
-        return wi, dist, _rgb_of(em.radiance, e), factor / p[e, AREA], False
-    if kind == DISK:
-        dx, dy = square_to_uniform_disk_concentric(u1, u2)
-        r = p[e, RADIUS]
-        y = add(_vec(p, e, CENTRE), to_world((dx * r, dy * r, 0.0), _vec(p, e, NORMAL)))
-        wi, dist, factor, visible = _area_sample(y, _vec(p, e, NORMAL), ref, False)
-        if not visible:
-            return wi, dist, zero, 0.0, False
-        return wi, dist, _rgb_of(em.radiance, e), factor / p[e, AREA], False
-    if kind == SPHERE:
-        c = _vec(p, e, CENTRE)
-        r = p[e, RADIUS]
-        to_centre = sub(c, ref)
-        dc2 = dot(to_centre, to_centre)
-        if dc2 > r * r:
-            # Uniform in the cone of directions the sphere subtends
-            cos_max = math.sqrt(max(0.0, 1.0 - r * r / dc2))
-            axis = scale(to_centre, 1.0 / math.sqrt(dc2))
-            wi = to_world(square_to_uniform_cone(u1, u2, cos_max), axis)
-            t = _intersect_sphere(c, r, ref, wi, 0.0)
-            if t == np.inf:  # grazing: numerically just outside
-                t = math.sqrt(max(dc2 - r * r, 0.0))
-            return wi, t, _rgb_of(em.radiance, e), uniform_cone_pdf(cos_max), False
-        # Inside the sphere: no light sampling (BSDF sampling finds the sphere, with MIS weight 1)
-        return (0.0, 0.0, 1.0), 0.0, zero, 0.0, False
+    table = em.table
+    kind = kind_of(table, e)
+    if kind == RECT or kind == DISK or kind == SPHERE:
+        wi, dist, Li, pdf = _sample_shape(table, e, ref, u1, u2)
+        return wi, dist, Li, pdf, False
     if kind == MESH:
-        offset, count = int(p[e, MESH_OFFSET]), int(p[e, MESH_COUNT])
-        k = _search_cdf(em.mesh_cdf, offset, count, u1)
-        lo = em.mesh_cdf[k - 1] if k > offset else 0.0
-        u1 = min(max((u1 - lo) / max(em.mesh_cdf[k] - lo, 1e-300), 0.0), 1.0)
-        tri = em.mesh_triangles[k]
-        b1, b2 = square_to_triangle(u1, u2)
-        v0 = (float(triangles[tri, 0, 0]), float(triangles[tri, 0, 1]), float(triangles[tri, 0, 2]))
-        e1 = (float(triangles[tri, 1, 0]), float(triangles[tri, 1, 1]), float(triangles[tri, 1, 2]))
-        e2 = (float(triangles[tri, 2, 0]), float(triangles[tri, 2, 1]), float(triangles[tri, 2, 2]))
-        y = add(v0, add(scale(e1, b1), scale(e2, b2)))
-        n_light = normalize(cross(e1, e2))
-        wi, dist, factor, visible = _area_sample(y, n_light, ref, False)
-        if not visible:
-            return wi, dist, zero, 0.0, False
-        return wi, dist, _rgb_of(em.radiance, e), factor / p[e, MESH_AREA], False
-    if kind == POINT or kind == SPOT:
-        to_light = sub(_vec(p, e, POSITION), ref)
-        dist = length(to_light)
-        if dist == 0.0:
-            return (0.0, 0.0, 1.0), 0.0, zero, 0.0, True
-        wi = scale(to_light, 1.0 / dist)
-        # d = 1 / (s_c + s_l r + s_q r²)
-        denominator = p[e, ATTENUATION] + p[e, ATTENUATION + 1] * dist + p[e, ATTENUATION + 2] * dist * dist
-        attenuation = 1.0 / max(denominator, 1e-12)
-        if kind == SPOT:
-            # C_spot = max(−L·L_dir, 0)^s_exp inside the cutoff cone
-            cos_to_axis = -dot(wi, _vec(p, e, SPOT_DIRECTION))
-            cos_cutoff = p[e, COS_CUTOFF]
-            if cos_cutoff > -1.0 and cos_to_axis < cos_cutoff:
-                return wi, dist, zero, 0.0, True
-            attenuation *= max(cos_to_axis, 0.0) ** p[e, SPOT_EXPONENT]
-        return wi, dist, scale(_rgb_of(em.radiance, e), attenuation), 1.0, True
-    if kind == DIRECTIONAL:
-        return neg(_vec(p, e, TRAVEL_DIRECTION)), DIRECTIONAL_DISTANCE, _rgb_of(em.radiance, e), 1.0, True
-    if kind == UNIFORM_SKY or kind == GRADIENT_SKY:
-        wi = to_world(square_to_cosine_hemisphere(u1, u2), n)
-        L, pdf = infinite_emission(em, e, wi, n)
-        return wi, np.inf, L, pdf, False
-    if kind == SUN:
-        cos_max = p[e, COS_HALF_ANGLE]
-        wi = to_world(square_to_uniform_cone(u1, u2, cos_max), _vec(p, e, TO_SUN))
-        return wi, np.inf, _rgb_of(em.radiance, e), uniform_cone_pdf(cos_max), False
-    # ENVMAP
-    wi = sample_envmap(em, e, u1, u2)
-    L, pdf = infinite_emission(em, e, wi, n)
-    return wi, np.inf, L, pdf, False
-
-
-@njit(fastmath=FASTMATH, cache=True)
-def shape_pdf(em, e, ref, x, d):
-    """Solid-angle density of :func:`sample_emitter` for analytic emitter ``e`` having hit ``x``
-    from ``ref`` along ``d`` (not counting the emitter choice)."""
-    p = em.params
-    if em.kind[e] == SPHERE:
-        to_centre = sub(_vec(p, e, CENTRE), ref)
-        dc2 = dot(to_centre, to_centre)
-        r = p[e, RADIUS]
-        if dc2 > r * r:
-            return uniform_cone_pdf(math.sqrt(max(0.0, 1.0 - r * r / dc2)))
-        return 0.0
-    to_x = sub(x, ref)
-    cos_light = abs(dot(d, _vec(p, e, NORMAL)))
-    if cos_light == 0.0:
-        return 0.0
-    return dot(to_x, to_x) / (cos_light * p[e, AREA])
-
-
-@njit(fastmath=FASTMATH, cache=True)
-def mesh_pdf(em, e, ref, x, d, n_light):
-    """Solid-angle density of sampling mesh emitter ``e`` at ``x``: d² / (A_total |cos θ_l|)."""
-    to_x = sub(x, ref)
-    cos_light = abs(dot(d, n_light))
-    if cos_light == 0.0:
-        return 0.0
-    return dot(to_x, to_x) / (cos_light * em.params[e, MESH_AREA])
+        wi, dist, Li, pdf = _sample_mesh(table, em.mesh, triangles, triangle_normals, e, ref, u1, u2)
+        return wi, dist, Li, pdf, False
+    if kind == POINT or kind == SPOT or kind == DIRECTIONAL:
+        wi, dist, Li = _sample_delta(table, e, ref)
+        return wi, dist, Li, 1.0, True
+    wi, Li, pdf = _sample_sky(table, em.env_grid, em.env_dist, e, n, u1, u2)
+    return wi, np.inf, Li, pdf, False

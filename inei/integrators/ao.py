@@ -29,14 +29,15 @@ AOV_NAMES = ("normal",)
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def trace_ao(tracer, triangles, normals, em, o, d, state, distance, background, epsilon, stack, words, floats):
+def trace_ao(tracer, triangles, geometric_normals, normals, em, o, d, state, distance, background, epsilon, stack,
+             words, floats):
     """One AO sample along a camera ray: ``(value, normal)`` 3-tuples."""
     t, tri, u, v, shape = intersect_scene(tracer, em, o, d, np.inf, stack, words, floats)
     if tri < 0:
         if shape < 0:
             return background, (0.0, 0.0, 0.0)
         return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-    p, ng, ns = surface_at(triangles, normals, tri, u, v)
+    p, ng, ns = surface_at(triangles, geometric_normals, normals, tri, u, v)
     nf = flip_to(ns, neg(d))
     # One cosine-distributed occlusion ray within the AO distance
     w = to_world(square_to_cosine_hemisphere(next_float(state), next_float(state)), nf)
@@ -47,12 +48,13 @@ def trace_ao(tracer, triangles, normals, em, o, d, state, distance, background, 
 
 
 @njit(fastmath=FASTMATH, cache=True, parallel=True)
-def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height, tracer, triangles, normals, em,
-                  distance, background, epsilon, accumulator, terms, want_terms):
+def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height, tracer, triangles,
+                  geometric_normals, normals, em, distance, background, epsilon, accumulator, terms, want_terms):
     for k in prange(tiles.shape[0]):
         tile_tracer = unowned_tracer(tracer)
         tile_em = unowned_emitters(em, unowned)
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
+        tile_geometric = unowned(geometric_normals)
         state = np.zeros(1, np.uint64)
         stack, words, floats = new_scratch()
         x0, y0, x1, y1 = tiles[k, 0], tiles[k, 1], tiles[k, 2], tiles[k, 3]
@@ -64,7 +66,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                 for s in range(sample_start, sample_start + sample_count):
                     seed_state(state, seed, pixel, s)
                     o, d = camera_ray(camera, x, y, next_float(state), next_float(state), width, height)
-                    value, normal = trace_ao(tile_tracer, tile_triangles, tile_normals, tile_em, o, d, state,
+                    value, normal = trace_ao(tile_tracer, tile_triangles, tile_geometric, tile_normals, tile_em, o, d, state,
                                              distance, background, epsilon, stack, words, floats)
                     total = add(total, value)
                     normal_sum = add(normal_sum, normal)
@@ -86,7 +88,7 @@ def render_ao(scene, *, spp: Optional[int] = None, time_budget: Optional[float] 
 
     def kernel(tiles, start, count, accumulator, terms):
         _render_tiles(tiles, start, count, seed, packed.camera, width, height, packed.tracer, packed.triangles,
-                      packed.surfaces.normals, packed.emitters, float(settings.ao_distance), background,
+                      packed.surfaces.geometric_normals, packed.surfaces.normals, packed.emitters, float(settings.ao_distance), background,
                       packed.scene_scale, accumulator, terms, aovs)
 
     renderer = Progressive(kernel, width, height, 3 if aovs else 0)

@@ -13,10 +13,10 @@ import numpy as np
 from numba import carray, njit, types
 from numba.extending import intrinsic, overload
 
-from ..emitters import intersect_shape
+from ..emitters import intersect_shape, shape_at, shape_count
 from ..geometry.bvh import FASTMATH, NO_HIT, TRAVERSAL_STACK_SIZE, any_hit, closest_hit
 from ..geometry.embree import embree_any_hit, embree_closest_hit, new_ray_record
-from ..sampling import add, cross, dot, neg, normalize, scale
+from ..sampling import add, dot, neg, normalize, scale
 
 NO_SHAPE = -1
 
@@ -138,9 +138,9 @@ def intersect_scene(tracer, em, o, d, t_max, stack, words, floats):
     """
     t, tri, u, v = closest_triangle(tracer, o, d, t_max, stack, words, floats)
     shape = NO_SHAPE
-    for k in range(em.shapes.shape[0]):
-        e = em.shapes[k]
-        t_shape = intersect_shape(em, e, o, d, 0.0, min(t, t_max))
+    for k in range(shape_count(em)):
+        e = shape_at(em, k)
+        t_shape = intersect_shape(em.table, e, o, d, 0.0, min(t, t_max))
         if t_shape < t:
             t, tri, shape = t_shape, NO_HIT, e
     return t, tri, u, v, shape
@@ -149,23 +149,23 @@ def intersect_scene(tracer, em, o, d, t_max, stack, words, floats):
 @njit(fastmath=FASTMATH, cache=True, inline="always")
 def occluded(tracer, em, o, d, t_max, stack, words, floats):
     """Whether anything lies on o + t d for t in (0, t_max)."""
-    for k in range(em.shapes.shape[0]):
-        if intersect_shape(em, em.shapes[k], o, d, 0.0, t_max) < np.inf:
+    for k in range(shape_count(em)):
+        if intersect_shape(em.table, shape_at(em, k), o, d, 0.0, t_max) < np.inf:
             return True
     return any_triangle(tracer, o, d, t_max, stack, words, floats)
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def surface_at(tris, normals, tri, u, v):
+def surface_at(tris, geometric_normals, normals, tri, u, v):
     """Hit point, geometric normal (by the winding) and shading normal of a triangle hit.
 
-    ``tris`` is the (T, 3, 3) v0/e1/e2 array, ``normals`` the (T, 3, 3) corner normals.
+    ``tris`` is the (T, 3, 3) v0/e1/e2 array, ``geometric_normals`` the (T, 3) unit normals
+    e1 × e2 / |e1 × e2|, ``normals`` the (T, 3, 3) corner normals.
     """
-    v0 = (float(tris[tri, 0, 0]), float(tris[tri, 0, 1]), float(tris[tri, 0, 2]))
-    e1 = (float(tris[tri, 1, 0]), float(tris[tri, 1, 1]), float(tris[tri, 1, 2]))
-    e2 = (float(tris[tri, 2, 0]), float(tris[tri, 2, 1]), float(tris[tri, 2, 2]))
-    p = add(v0, add(scale(e1, u), scale(e2, v)))
-    ng = normalize(cross(e1, e2))
+    p = (tris[tri, 0, 0] + u * tris[tri, 1, 0] + v * tris[tri, 2, 0],
+         tris[tri, 0, 1] + u * tris[tri, 1, 1] + v * tris[tri, 2, 1],
+         tris[tri, 0, 2] + u * tris[tri, 1, 2] + v * tris[tri, 2, 2])
+    ng = (float(geometric_normals[tri, 0]), float(geometric_normals[tri, 1]), float(geometric_normals[tri, 2]))
     w = 1.0 - u - v
     ns = normalize((w * normals[tri, 0, 0] + u * normals[tri, 1, 0] + v * normals[tri, 2, 0],
                     w * normals[tri, 0, 1] + u * normals[tri, 1, 1] + v * normals[tri, 2, 1],

@@ -30,8 +30,8 @@ from ..geometry.topology import subsurface_problem
 RAY_OFFSET_SCALE = 1e-5     # ray origins leave surfaces by this × (1 + max |coordinate|)
 RAY_BACKENDS = ("embree", "numba")
 
-SurfaceArrays = namedtuple("SurfaceArrays", ["material", "emitter", "normals"])
-SurfaceArrays.__doc__ = """Per triangle, in BVH leaf order.
+SurfaceArrays = namedtuple("SurfaceArrays", ["material", "emitter", "normals", "geometric_normals"])
+SurfaceArrays.__doc__ = """Per triangle, in the tracer's triangle order.
 
 material : (T,) int32
     Row of the material table.
@@ -39,6 +39,8 @@ emitter : (T,) int32
     Mesh emitter of an emissive triangle, −1 otherwise.
 normals : (T, 3, 3) float32
     Unit shading normals at the three corners.
+geometric_normals : (T, 3) float32
+    Unit normals e1 × e2 / |e1 × e2| (the winding's front side).
 """
 
 
@@ -158,9 +160,18 @@ def pack_scene(scene, backend: Optional[str] = None) -> PackedScene:
     positions = geometry.positions
     extent = float(np.abs(positions).max()) if len(positions) else 1.0
     extent = max(extent, float(np.abs(scene.camera.position).max()))
-    return PackedScene(tracer=bvh.kernel_tracer(), triangles=bvh.arrays.triangles, surfaces=SurfaceArrays(face_material, tri_emitter, np.ascontiguousarray(normals)),
+    surfaces = SurfaceArrays(face_material, tri_emitter, np.ascontiguousarray(normals),
+                             geometric_normals(bvh.arrays.triangles))
+    return PackedScene(tracer=bvh.kernel_tracer(), triangles=bvh.arrays.triangles, surfaces=surfaces,
                        materials=materials, emitters=emitters, camera=camera_array(scene.camera),
                        scene_scale=RAY_OFFSET_SCALE * (1.0 + extent), triangle_count=len(order))
+
+
+def geometric_normals(triangles: np.ndarray) -> np.ndarray:
+    """(T, 3) float32 unit normals e1 × e2 / |e1 × e2| of v0/e1/e2 triangles (zero for degenerate ones)."""
+    cross = np.cross(triangles[:, 1].astype(np.float64), triangles[:, 2].astype(np.float64))
+    length = np.linalg.norm(cross, axis=1, keepdims=True)
+    return np.ascontiguousarray(np.divide(cross, length, out=np.zeros_like(cross), where=length > 0), np.float32)
 
 
 def _triangle_areas(triangles: np.ndarray) -> np.ndarray:

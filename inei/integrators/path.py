@@ -55,7 +55,8 @@ from numba import njit, prange
 
 from ..bsdf import (ABSORBED, DIELECTRIC_TRANSMISSION, DIFFUSE, EMISSION, HAS_MEDIUM, MIRROR, SIGMA_S, SIGMA_T,
                     SPECULAR, TRANSMISSION, ANISOTROPY, eval_bsdf, has_smooth_component, sample_bsdf)
-from ..emitters import SHADOW_RAY_SHRINK, unowned_emitters, infinite_emission, mesh_pdf, sample_emitter, shape_emission, shape_pdf
+from ..emitters import (SHADOW_RAY_SHRINK, emitter_count, infinite_at, infinite_count, infinite_emission, mesh_pdf,
+                        sample_emitter, shape_emission, shape_pdf, unowned_emitters)
 from ..geometry.bvh import FASTMATH
 from ..sampling import (add, dot, length, max3, mul, neg, next_float, power_heuristic, sample_henyey_greenstein,
                         scale, seed_state, sub, to_world)
@@ -101,12 +102,12 @@ def _first_hit_albedo(mats, m):
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def trace_path(tracer, triangles, normals, tri_material, tri_emitter, mats, em, o, d, state, stack, words, floats,
-               max_depth, background, epsilon):
+def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_emitter, mats, em, o, d, state, stack,
+               words, floats, max_depth, background, epsilon):
     """Radiance arriving at ``o`` from direction −``d`` along one sampled path.
 
     ``tracer`` answers triangle queries (:mod:`inei.integrators.kernels`); ``triangles``,
-    ``normals``, ``tri_material`` and ``tri_emitter`` are the per-triangle arrays of
+    ``geometric_normals``, ``normals``, ``tri_material`` and ``tri_emitter`` are the per-triangle arrays of
     :class:`~inei.integrators.packed.SurfaceArrays`; ``state`` the random stream;
     ``stack``, ``words``, ``floats`` scratch space of the ray queries.
 
@@ -127,8 +128,8 @@ def trace_path(tracer, triangles, normals, tri_material, tri_emitter, mats, em, 
     specular_chain = True
     medium = -1
     depth = 0
-    emitter_count = em.kind.shape[0]
-    selection = 1.0 / emitter_count if emitter_count > 0 else 0.0
+    emitters = emitter_count(em)
+    selection = 1.0 / emitters if emitters > 0 else 0.0
     while True:
         t, tri, u, v, shape = intersect_scene(tracer, em, o, d, np.inf, stack, words, floats)
 
@@ -168,9 +169,9 @@ def trace_path(tracer, triangles, normals, tri_material, tri_emitter, mats, em, 
 
         # Escaped: the infinite emitters, or the background
         if t == np.inf:
-            if em.infinite.shape[0] > 0:
-                for k in range(em.infinite.shape[0]):
-                    e = em.infinite[k]
+            if infinite_count(em) > 0:
+                for k in range(infinite_count(em)):
+                    e = infinite_at(em, k)
                     Le, pdf_light = infinite_emission(em, e, d, prev_n)
                     w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * pdf_light)
                     c = scale(mul(throughput, Le), w)
@@ -185,14 +186,14 @@ def trace_path(tracer, triangles, normals, tri_material, tri_emitter, mats, em, 
         # An analytic area light: its emission, then the path ends (it does not reflect)
         if shape >= 0:
             x = add(o, scale(d, t))
-            Le = shape_emission(em, shape, x, d)
-            w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * shape_pdf(em, shape, prev_p, x, d))
+            Le = shape_emission(em.table, shape, x, d)
+            w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * shape_pdf(em.table, shape, prev_p, x, d))
             c = scale(mul(throughput, Le), w)
             L = add(L, c)
             emitted, direct, diffuse = _record(c, depth, share, emitted, direct, diffuse)
             break
 
-        p, ng, ns = surface_at(triangles, normals, tri, u, v)
+        p, ng, ns = surface_at(triangles, geometric_normals, normals, tri, u, v)
         m = tri_material[tri]
         wo = neg(d)
         nf = flip_to(ns, wo)
@@ -204,7 +205,7 @@ def trace_path(tracer, triangles, normals, tri_material, tri_emitter, mats, em, 
         e_tri = tri_emitter[tri]
         if e_tri >= 0 and dot(d, ng) < 0.0:
             Le = (mats[m, EMISSION], mats[m, EMISSION + 1], mats[m, EMISSION + 2])
-            w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * mesh_pdf(em, e_tri, prev_p, p, d, ng))
+            w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * mesh_pdf(em.table, e_tri, prev_p, p, d, ng))
             c = scale(mul(throughput, Le), w)
             L = add(L, c)
             emitted, direct, diffuse = _record(c, depth, share, emitted, direct, diffuse)
@@ -213,11 +214,11 @@ def trace_path(tracer, triangles, normals, tri_material, tri_emitter, mats, em, 
             break
 
         # Next-event estimation: one emitter, one shadow ray
-        if emitter_count > 0 and has_smooth_component(mats, m):
-            e = min(int(next_float(state) * emitter_count), emitter_count - 1)
+        if emitters > 0 and has_smooth_component(mats, m):
+            e = min(int(next_float(state) * emitters), emitters - 1)
             u1 = next_float(state)
             u2 = next_float(state)
-            wi, distance, Li, pdf_light, delta_light = sample_emitter(em, triangles, e, p, nf, u1, u2)
+            wi, distance, Li, pdf_light, delta_light = sample_emitter(em, triangles, geometric_normals, e, p, nf, u1, u2)
             if pdf_light > 0.0 and max3(Li) > 0.0:
                 f, f_diffuse, pdf_bsdf = eval_bsdf(mats, m, ns, ng, wo, wi)
                 if max3(f) > 0.0:
@@ -273,14 +274,15 @@ def _finite(c):
 
 
 @njit(fastmath=FASTMATH, cache=True, parallel=True)
-def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height, tracer, triangles, normals,
-                  tri_material, tri_emitter, mats, em, max_depth, background, epsilon, accumulator, terms,
-                  want_terms):
+def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height, tracer, triangles,
+                  geometric_normals, normals, tri_material, tri_emitter, mats, em, max_depth, background, epsilon,
+                  accumulator, terms, want_terms):
     for k in prange(tiles.shape[0]):
         # Views without reference counts for the hot loop (see kernels.unowned)
         tile_tracer = unowned_tracer(tracer)
         tile_em = unowned_emitters(em, unowned)
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
+        tile_geometric = unowned(geometric_normals)
         tile_material, tile_emitter, tile_mats = unowned(tri_material), unowned(tri_emitter), unowned(mats)
         state = np.zeros(1, np.uint64)
         stack, words, floats = new_scratch()
@@ -297,7 +299,8 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                     jitter_y = next_float(state)
                     o, d = camera_ray(camera, x, y, jitter_x, jitter_y, width, height)
                     L, emitted, direct, diffuse, albedo, normal = trace_path(
-                        tile_tracer, tile_triangles, tile_normals, tile_material, tile_emitter, tile_mats, tile_em,
+                        tile_tracer, tile_triangles, tile_geometric, tile_normals, tile_material, tile_emitter,
+                        tile_mats, tile_em,
                         o, d, state, stack, words, floats, max_depth, background, epsilon)
                     if not (_finite(L) and _finite(emitted) and _finite(direct) and _finite(diffuse)):
                         continue   # a numerically failed sample counts as black
@@ -356,7 +359,7 @@ def render_path(scene, *, spp: Optional[int] = None, time_budget: Optional[float
 
     def kernel(tiles, start, count, accumulator, terms):
         _render_tiles(tiles, start, count, seed, packed.camera, width, height, packed.tracer, packed.triangles,
-                      packed.surfaces.normals, packed.surfaces.material, packed.surfaces.emitter, packed.materials, packed.emitters, int(settings.max_depth), background,
+                      packed.surfaces.geometric_normals, packed.surfaces.normals, packed.surfaces.material, packed.surfaces.emitter, packed.materials, packed.emitters, int(settings.max_depth), background,
                       packed.scene_scale, accumulator, terms, aovs)
 
     renderer = Progressive(kernel, width, height, AOV_CHANNELS if aovs else 0)

@@ -137,9 +137,9 @@ def local_shading(tracer, em, mats, lights, m, p, ng, n, to_eye, global_ambient,
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def trace_whitted(tracer, triangles, normals, tri_material, mats, em, lights, o, d, max_depth, background,
-                  global_ambient, two_sided, epsilon, stack, words, floats, pending_o, pending_d, pending_w,
-                  pending_depth, branch):
+def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, mats, em, lights, o, d, max_depth,
+                  background, global_ambient, two_sided, epsilon, stack, words, floats, pending_o, pending_d,
+                  pending_w, pending_depth, branch):
     """I along one camera ray: ``(image, local, reflection, refraction, normal)`` 3-tuples."""
     zero = (0.0, 0.0, 0.0)
     image, first_local, first_reflection, first_refraction, first_normal = zero, zero, zero, zero, zero
@@ -169,7 +169,7 @@ def trace_whitted(tracer, triangles, normals, tri_material, mats, em, lights, o,
             else:
                 first_refraction = add(first_refraction, c)
             continue
-        p, ng, ns = surface_at(triangles, normals, tri, u, v)
+        p, ng, ns = surface_at(triangles, geometric_normals, normals, tri, u, v)
         m = tri_material[tri]
         to_eye = neg(d)
         n = ns
@@ -230,13 +230,14 @@ def trace_whitted(tracer, triangles, normals, tri_material, mats, em, lights, o,
 
 
 @njit(fastmath=FASTMATH, cache=True, parallel=True)
-def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height, tracer, triangles, normals,
-                  tri_material, mats, em, lights, max_depth, background, global_ambient, two_sided, epsilon,
+def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height, tracer, triangles,
+                  geometric_normals, normals, tri_material, mats, em, lights, max_depth, background, global_ambient, two_sided, epsilon,
                   accumulator, terms, want_terms):
     for k in prange(tiles.shape[0]):
         tile_tracer = unowned_tracer(tracer)
         tile_em = unowned_emitters(em, unowned)
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
+        tile_geometric = unowned(geometric_normals)
         tile_material, tile_mats, tile_lights = unowned(tri_material), unowned(mats), unowned(lights)
         state = np.zeros(1, np.uint64)
         stack, words, floats = new_scratch()
@@ -254,10 +255,10 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                 for s in range(sample_start, sample_start + sample_count):
                     seed_state(state, seed, pixel, s)
                     o, d = camera_ray(camera, x, y, next_float(state), next_float(state), width, height)
-                    result = trace_whitted(tile_tracer, tile_triangles, tile_normals, tile_material, tile_mats,
-                                           tile_em, tile_lights, o, d, max_depth, background, global_ambient,
-                                           two_sided, epsilon, stack, words, floats, pending_o, pending_d,
-                                           pending_w, pending_depth, branch)
+                    result = trace_whitted(tile_tracer, tile_triangles, tile_geometric, tile_normals, tile_material,
+                                           tile_mats, tile_em, tile_lights, o, d, max_depth, background,
+                                           global_ambient, two_sided, epsilon, stack, words, floats, pending_o,
+                                           pending_d, pending_w, pending_depth, branch)
                     for j in range(5):
                         for c in range(3):
                             sums[3 * j + c] += result[j][c]
@@ -283,7 +284,7 @@ def render_whitted(scene, *, spp: Optional[int] = None, time_budget: Optional[fl
 
     def kernel(tiles, start, count, accumulator, terms):
         _render_tiles(tiles, start, count, seed, packed.camera, width, height, packed.tracer, packed.triangles,
-                      packed.surfaces.normals, packed.surfaces.material, packed.materials, packed.emitters, lights,
+                      packed.surfaces.geometric_normals, packed.surfaces.normals, packed.surfaces.material, packed.materials, packed.emitters, lights,
                       int(settings.max_depth), background, global_ambient, bool(settings.two_sided),
                       packed.scene_scale, accumulator, terms, aovs)
 

@@ -17,7 +17,8 @@ import numpy as np
 from numba import njit
 
 from inei.bsdf import eval_bsdf, sample_bsdf
-from inei.emitters import infinite_emission, intersect_shape, mesh_pdf, sample_emitter, shape_pdf
+from inei.emitters import (DISK, MESH, RECT, SPHERE, infinite_emission, intersect_shape, kind_of, mesh_pdf,
+                           sample_emitter, shape_pdf)
 from inei.sampling import dot, normalize
 
 SIGNIFICANCE = 0.01
@@ -61,16 +62,22 @@ def eval_bsdf_batch(mats, m, n, ng, wo, wi):
     return f, pdf
 
 
-@njit(cache=True)
 def sample_emitter_batch(em, triangles, e, ref, n, u):
     """(N, 3) directions toward emitter ``e`` (NaN where the sample failed), (N, 3) L_i, (N,) pdf, (N,) distance."""
+    from inei.integrators.packed import geometric_normals
+
+    return _sample_emitter_batch(em, triangles, geometric_normals(triangles), e, ref, n, u)
+
+
+@njit(cache=True)
+def _sample_emitter_batch(em, triangles, triangle_normals, e, ref, n, u):
     count = u.shape[0]
     out = np.full((count, 3), np.nan)
     radiance = np.zeros((count, 3))
     pdf = np.zeros(count)
     distance = np.zeros(count)
     for i in range(count):
-        wi, dist, Li, p, delta = sample_emitter(em, triangles, e, ref, n, u[i, 0], u[i, 1])
+        wi, dist, Li, p, delta = sample_emitter(em, triangles, triangle_normals, e, ref, n, u[i, 0], u[i, 1])
         pdf[i] = p
         distance[i] = dist
         radiance[i, 0], radiance[i, 1], radiance[i, 2] = Li
@@ -88,15 +95,15 @@ def emitter_pdf_batch(em, triangles, triangle_emitters, e, ref, n, directions):
     """
     count = directions.shape[0]
     pdf = np.zeros(count)
-    kind = em.kind[e]
+    kind = kind_of(em.table, e)
     for i in range(count):
         d = (directions[i, 0], directions[i, 1], directions[i, 2])
-        if kind == 0 or kind == 1 or kind == 2:
-            t = intersect_shape(em, e, ref, d, 0.0, np.inf)
+        if kind == RECT or kind == DISK or kind == SPHERE:
+            t = intersect_shape(em.table, e, ref, d, 0.0, np.inf)
             if t < np.inf:
                 x = (ref[0] + t * d[0], ref[1] + t * d[1], ref[2] + t * d[2])
-                pdf[i] = shape_pdf(em, e, ref, x, d)
-        elif kind == 3:
+                pdf[i] = shape_pdf(em.table, e, ref, x, d)
+        elif kind == MESH:
             # Nearest emissive triangle of this mesh along d (brute force)
             best = np.inf
             best_normal = (0.0, 0.0, 1.0)
@@ -121,7 +128,7 @@ def emitter_pdf_batch(em, triangles, triangle_emitters, e, ref, n, directions):
                                              e1[0] * e2[1] - e1[1] * e2[0]))
             if best < np.inf and -dot(d, best_normal) > 0.0:
                 x = (ref[0] + best * d[0], ref[1] + best * d[1], ref[2] + best * d[2])
-                pdf[i] = mesh_pdf(em, e, ref, x, d, best_normal)
+                pdf[i] = mesh_pdf(em.table, e, ref, x, d, best_normal)
         else:
             radiance, p = infinite_emission(em, e, d, n)
             pdf[i] = p

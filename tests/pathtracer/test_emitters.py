@@ -106,9 +106,9 @@ def test_gradient_sky_blends_zenith_and_horizon():
     sky = GradientSky(zenith=(0.2, 0.4, 1.0), horizon=(1.0, 0.9, 0.8), ground=(0.1, 0.1, 0.1), up=(0, 1, 0))
     em = pack_emitters([sky])
     for d in [(0, 1, 0), (1, 0, 0), (0, -1, 0), tuple(np.array([1, 1, 0]) / math.sqrt(2))]:
-        np.testing.assert_allclose(gradient_sky_radiance(em, 0, d), sky.radiance_at(np.asarray(d)), rtol=1e-12)
-    np.testing.assert_allclose(gradient_sky_radiance(em, 0, (0.0, 1.0, 0.0)), sky.zenith)
-    np.testing.assert_allclose(gradient_sky_radiance(em, 0, (1.0, 0.0, 0.0)), sky.horizon)
+        np.testing.assert_allclose(gradient_sky_radiance(em.table, 0, d), sky.radiance_at(np.asarray(d)), rtol=1e-12)
+    np.testing.assert_allclose(gradient_sky_radiance(em.table, 0, (0.0, 1.0, 0.0)), sky.zenith)
+    np.testing.assert_allclose(gradient_sky_radiance(em.table, 0, (1.0, 0.0, 0.0)), sky.horizon)
 
 
 # --- the unit bridge -------------------------------------------------------------------------
@@ -156,10 +156,10 @@ def test_envmap_uses_mitsubas_frame():
     em = pack_emitters([EnvironmentMap("synthetic", intensity=2.0, image=image)])
     phi = 2 * math.pi * 2.5 / width
     d = (math.sin(phi), 0.0, -math.cos(phi))              # ... d = (sin φ, cos θ, −sin θ cos φ)
-    np.testing.assert_allclose(envmap_radiance(em, 0, d), (2.0, 4.0, 6.0), rtol=1e-6)
+    np.testing.assert_allclose(envmap_radiance(em.table, em.env_grid, 0, d), (2.0, 4.0, 6.0), rtol=1e-6)
     # half a texel away the bilinear weight is one half
     phi = 2 * math.pi * 3.0 / width
-    np.testing.assert_allclose(envmap_radiance(em, 0, (math.sin(phi), 0.0, -math.cos(phi))), (1.0, 2.0, 3.0),
+    np.testing.assert_allclose(envmap_radiance(em.table, em.env_grid, 0, (math.sin(phi), 0.0, -math.cos(phi))), (1.0, 2.0, 3.0),
                                rtol=1e-6)
 
 
@@ -172,7 +172,7 @@ def test_envmap_rotation_turns_the_map_about_up():
     d = np.array([math.sin(phi), 0.0, -math.cos(phi)])
     turn = math.radians(90.0)
     rotated = (math.cos(turn) * d[0] + math.sin(turn) * d[2], 0.0, -math.sin(turn) * d[0] + math.cos(turn) * d[2])
-    assert envmap_radiance(turned, 0, rotated)[0] == pytest.approx(envmap_radiance(plain, 0, tuple(d))[0])
+    assert envmap_radiance(turned.table, turned.env_grid, 0, rotated)[0] == pytest.approx(envmap_radiance(plain.table, plain.env_grid, 0, tuple(d))[0])
 
 
 def test_envmap_importance_sampling_is_unbiased():
@@ -184,7 +184,7 @@ def test_envmap_importance_sampling_is_unbiased():
     phi = (np.arange(1200) + 0.5) / 1200 * 2 * math.pi
     T, P = np.meshgrid(theta, phi, indexing="ij")
     directions = np.stack([np.sin(T) * np.sin(P), np.cos(T), -np.sin(T) * np.cos(P)], axis=-1).reshape(-1, 3)
-    radiance = np.array([envmap_radiance(em, 0, tuple(d)) for d in directions[::97]])
+    radiance = np.array([envmap_radiance(em.table, em.env_grid, 0, tuple(d)) for d in directions[::97]])
     weights = (np.cos(T) * np.sin(T)).reshape(-1)[::97]
     exact = (radiance * weights[:, None]).mean(axis=0) * (math.pi / 2) * 2 * math.pi
     np.testing.assert_allclose(estimate, exact, rtol=0.03)
