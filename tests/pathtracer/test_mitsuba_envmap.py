@@ -26,11 +26,10 @@ def random_directions(count, seed=0):
 
 
 def inei_lookup(path, rotation, directions):
-    emitters = pytest.importorskip("inei.emitters", reason="inei's emitters are not there yet")
-    EnvironmentMap, envmap_radiance, pack_emitters = (emitters.EnvironmentMap, emitters.envmap_radiance,
-                                                      emitters.pack_emitters)
+    from inei.emitters import EnvironmentMap, envmap_radiance, pack_emitters
+
     packed = pack_emitters([EnvironmentMap(str(path), 1.0, rotation)])
-    return np.array([envmap_radiance(packed, 0, tuple(d)) for d in directions])
+    return np.array([envmap_radiance(packed.table, packed.env_grid, 0, tuple(d)) for d in directions])
 
 
 def mitsuba_lookup(path, rotation, directions):
