@@ -32,6 +32,8 @@ SPLITMIX_GAMMA = np.uint64(0x9E3779B97F4A7C15)
 SPLITMIX_MUL_1 = np.uint64(0xBF58476D1CE4E5B9)
 SPLITMIX_MUL_2 = np.uint64(0x94D049BB133111EB)
 UINT32_TO_UNIT = 1.0 / 4294967296.0          # 2^-32
+SAMPLER_STATE = 3                              # uint64 words: PCG state, pixel key, sample index
+DIMENSION_STRIDE = np.uint64(0x9E3779B97F4A7C15)
 ONE_MINUS_EPSILON = 1.0 - 2.0 ** -53           # largest float64 below 1
 
 # Mitsuba's / Rec. 709 luminance weights of linear RGB
@@ -139,11 +141,15 @@ def splitmix64(x):
 
 @njit(cache=True)
 def seed_state(state, seed, pixel, sample):
-    """Start ``state`` (uint64[1]) on the stream of (seed, pixel index, sample index)."""
-    h = splitmix64(np.uint64(seed))
-    h = splitmix64(h ^ np.uint64(pixel))
-    h = splitmix64(h ^ np.uint64(sample))
-    state[0] = h
+    """Start ``state`` on the stream of (seed, pixel index, sample index).
+
+    ``state`` is uint64[SAMPLER_STATE]: the PCG32 state, the pixel's key for the
+    quasi-random dimensions (:func:`qmc_2d`) and the sample index.
+    """
+    key = splitmix64(splitmix64(np.uint64(seed)) ^ np.uint64(pixel))
+    state[0] = splitmix64(key ^ np.uint64(sample))
+    state[1] = key
+    state[2] = np.uint64(sample)
 
 
 @njit(cache=True, inline="always")
@@ -265,3 +271,104 @@ def power_heuristic(pdf_a, pdf_b):
     if a2 + b2 == 0.0:
         return 0.0
     return a2 / (a2 + b2)
+
+
+# --- quasi-Monte Carlo: Owen-scrambled Sobol' points ------------------------------------------
+# Burley 2020, "Practical Hash-based Owen Scrambling" (JCGT 9(4)): the first two Sobol'
+# dimensions, a nested uniform (Owen) scramble of each coordinate, and the same scramble of
+# the sample index to decorrelate one pair of dimensions from another ("padding"). Any
+# prefix of 2^k samples of a pixel is stratified in every pair, so progressive rendering
+# keeps the benefit. Arithmetic is on 32-bit words held in uint64.
+MASK32 = np.uint64(0xFFFFFFFF)
+LAINE_KARRAS = (np.uint64(0x6C50B47C), np.uint64(0xB82F1E52), np.uint64(0xC7AFE638), np.uint64(0x8D22F6E6))
+HASH_MUL_1 = np.uint64(0x7FEB352D)       # Wellons' lowbias32
+HASH_MUL_2 = np.uint64(0x846CA68B)
+
+
+def _sobol_dimension_1() -> np.ndarray:
+    """Direction numbers of Sobol' dimension 1 (polynomial x + 1): v_k = v_{k−1} ⊕ (v_{k−1} >> 1)."""
+    v = [0x80000000]
+    for _ in range(31):
+        v.append(v[-1] ^ (v[-1] >> 1))
+    return np.array(v, dtype=np.uint64)
+
+
+SOBOL_DIMENSION_1 = _sobol_dimension_1()
+
+
+@njit(cache=True, inline="always")
+def reverse_bits32(x):
+    x = ((x >> np.uint64(1)) & np.uint64(0x55555555)) | ((x & np.uint64(0x55555555)) << np.uint64(1))
+    x = ((x >> np.uint64(2)) & np.uint64(0x33333333)) | ((x & np.uint64(0x33333333)) << np.uint64(2))
+    x = ((x >> np.uint64(4)) & np.uint64(0x0F0F0F0F)) | ((x & np.uint64(0x0F0F0F0F)) << np.uint64(4))
+    x = ((x >> np.uint64(8)) & np.uint64(0x00FF00FF)) | ((x & np.uint64(0x00FF00FF)) << np.uint64(8))
+    return ((x >> np.uint64(16)) | (x << np.uint64(16))) & MASK32
+
+
+@njit(cache=True, inline="always")
+def laine_karras(x, seed):
+    """Burley's hash permutation: each output bit depends only on the input bits below it."""
+    x = (x + seed) & MASK32
+    x ^= (x * LAINE_KARRAS[0]) & MASK32
+    x ^= (x * LAINE_KARRAS[1]) & MASK32
+    x ^= (x * LAINE_KARRAS[2]) & MASK32
+    x ^= (x * LAINE_KARRAS[3]) & MASK32
+    return x
+
+
+@njit(cache=True, inline="always")
+def nested_uniform_scramble(x, seed):
+    """Owen scrambling of a 32-bit fraction (bit reversal turns prefix dependence into suffix dependence)."""
+    return reverse_bits32(laine_karras(reverse_bits32(x), seed))
+
+
+@njit(cache=True, inline="always")
+def hash32(x):
+    x &= MASK32
+    x ^= x >> np.uint64(16)
+    x = (x * HASH_MUL_1) & MASK32
+    x ^= x >> np.uint64(15)
+    x = (x * HASH_MUL_2) & MASK32
+    return x ^ (x >> np.uint64(16))
+
+
+@njit(cache=True)
+def sobol_owen_2d(index, seed):
+    """Point ``index`` of a per-``seed`` Owen-scrambled, index-shuffled 2D Sobol' sequence in [0, 1)²."""
+    index = np.uint64(index) & MASK32
+    seed = np.uint64(seed)
+    shuffled = nested_uniform_scramble(index, hash32(seed))
+    # Sobol' dimension 0 is the bit reversal of the index; its Owen scramble simplifies to this
+    x = reverse_bits32(laine_karras(shuffled, hash32(seed ^ np.uint64(0x68BC21EB))))
+    y = np.uint64(0)
+    j = shuffled
+    k = 0
+    while j != np.uint64(0):
+        if j & np.uint64(1):
+            y ^= SOBOL_DIMENSION_1[k]
+        j >>= np.uint64(1)
+        k += 1
+    y = nested_uniform_scramble(y, hash32(seed ^ np.uint64(0x02E5BE93)))
+    return (min(float(x) * UINT32_TO_UNIT, ONE_MINUS_EPSILON), min(float(y) * UINT32_TO_UNIT, ONE_MINUS_EPSILON))
+
+
+@njit(cache=True)
+def sobol_owen_1d(index, seed):
+    """Point ``index`` of a per-``seed`` Owen-scrambled, index-shuffled van der Corput sequence in [0, 1)."""
+    index = np.uint64(index) & MASK32
+    seed = np.uint64(seed)
+    shuffled = nested_uniform_scramble(index, hash32(seed))
+    x = reverse_bits32(laine_karras(shuffled, hash32(seed ^ np.uint64(0x68BC21EB))))
+    return min(float(x) * UINT32_TO_UNIT, ONE_MINUS_EPSILON)
+
+
+@njit(cache=True, inline="always")
+def qmc_2d(state, dimension):
+    """Quasi-random pair number ``dimension`` of the current sample (see :func:`seed_state`)."""
+    return sobol_owen_2d(state[2], (state[1] ^ (np.uint64(dimension) * DIMENSION_STRIDE)) >> np.uint64(16))
+
+
+@njit(cache=True, inline="always")
+def qmc_1d(state, dimension):
+    """Quasi-random number ``dimension`` of the current sample."""
+    return sobol_owen_1d(state[2], (state[1] ^ (np.uint64(dimension) * DIMENSION_STRIDE)) >> np.uint64(16))

@@ -18,7 +18,7 @@ from numba import njit, prange
 
 from ..emitters import unowned_emitters
 from ..geometry.bvh import FASTMATH
-from ..sampling import add, neg, next_float, seed_state, square_to_cosine_hemisphere, to_world
+from ..sampling import SAMPLER_STATE, add, neg, qmc_2d, seed_state, square_to_cosine_hemisphere, to_world
 from .kernels import (camera_ray, flip_to, intersect_scene, new_scratch, occluded, offset_origin, surface_at, unowned,
                       unowned_tracer)
 from .packed import pack_scene
@@ -40,7 +40,8 @@ def trace_ao(tracer, triangles, geometric_normals, normals, em, o, d, state, dis
     p, ng, ns = surface_at(triangles, geometric_normals, normals, tri, u, v)
     nf = flip_to(ns, neg(d))
     # One cosine-distributed occlusion ray within the AO distance
-    w = to_world(square_to_cosine_hemisphere(next_float(state), next_float(state)), nf)
+    u1, u2 = qmc_2d(state, 1)
+    w = to_world(square_to_cosine_hemisphere(u1, u2), nf)
     origin = offset_origin(p, flip_to(ng, nf), w, epsilon)
     if occluded(tracer, em, origin, w, distance, stack, words, floats):
         return (0.0, 0.0, 0.0), nf
@@ -55,7 +56,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
         tile_em = unowned_emitters(em, unowned)
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
         tile_geometric = unowned(geometric_normals)
-        state = np.zeros(1, np.uint64)
+        state = np.zeros(SAMPLER_STATE, np.uint64)
         stack, words, floats = new_scratch()
         x0, y0, x1, y1 = tiles[k, 0], tiles[k, 1], tiles[k, 2], tiles[k, 3]
         for y in range(y0, y1):
@@ -65,7 +66,8 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                 normal_sum = (0.0, 0.0, 0.0)
                 for s in range(sample_start, sample_start + sample_count):
                     seed_state(state, seed, pixel, s)
-                    o, d = camera_ray(camera, x, y, next_float(state), next_float(state), width, height)
+                    jitter_x, jitter_y = qmc_2d(state, 0)
+                    o, d = camera_ray(camera, x, y, jitter_x, jitter_y, width, height)
                     value, normal = trace_ao(tile_tracer, tile_triangles, tile_geometric, tile_normals, tile_em, o, d, state,
                                              distance, background, epsilon, stack, words, floats)
                     total = add(total, value)

@@ -58,8 +58,8 @@ from ..bsdf import (ABSORBED, DIELECTRIC_TRANSMISSION, DIFFUSE, EMISSION, HAS_ME
 from ..emitters import (SHADOW_RAY_SHRINK, emitter_count, infinite_at, infinite_count, infinite_emission, mesh_pdf,
                         sample_emitter, shape_emission, shape_pdf, unowned_emitters)
 from ..geometry.bvh import FASTMATH
-from ..sampling import (add, dot, length, max3, mul, neg, next_float, power_heuristic, sample_henyey_greenstein,
-                        scale, seed_state, sub, to_world)
+from ..sampling import (SAMPLER_STATE, add, dot, length, max3, mul, neg, next_float, power_heuristic, qmc_1d, qmc_2d,
+                        sample_henyey_greenstein, scale, seed_state, sub, to_world)
 from .kernels import (camera_ray, flip_to, intersect_scene, new_scratch, occluded, offset_origin, surface_at, unowned,
                       unowned_tracer)
 from .packed import pack_scene
@@ -67,9 +67,26 @@ from .progressive import Progressive, resolve_budget
 from .result import IntegratorResult
 
 RR_DEPTH = 5                   # Russian roulette from this many bounces on (Mitsuba's rr_depth)
+QMC_BOUNCES = 2                # the first bounces draw Owen-scrambled Sobol' numbers, later ones PCG32
+DIMENSIONS_PER_BOUNCE = 4      # emitter choice, light point (2D), component choice, direction (2D)
 RR_MAX_SURVIVAL = 0.95
 AOV_NAMES = ("emission", "direct", "indirect", "diffuse", "specular", "albedo", "normal")
 AOV_CHANNELS = 3 * len(AOV_NAMES)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _uniform_1d(state, depth, slot):
+    """The ``slot``-th uniform number of bounce ``depth``: quasi-random early, pseudo-random later."""
+    if depth < QMC_BOUNCES:
+        return qmc_1d(state, 1 + DIMENSIONS_PER_BOUNCE * depth + slot)
+    return next_float(state)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _uniform_2d(state, depth, slot):
+    if depth < QMC_BOUNCES:
+        return qmc_2d(state, 1 + DIMENSIONS_PER_BOUNCE * depth + slot)
+    return next_float(state), next_float(state)
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
@@ -215,9 +232,8 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
 
         # Next-event estimation: one emitter, one shadow ray
         if emitters > 0 and has_smooth_component(mats, m):
-            e = min(int(next_float(state) * emitters), emitters - 1)
-            u1 = next_float(state)
-            u2 = next_float(state)
+            e = min(int(_uniform_1d(state, depth, 0) * emitters), emitters - 1)
+            u1, u2 = _uniform_2d(state, depth, 1)
             wi, distance, Li, pdf_light, delta_light = sample_emitter(em, triangles, geometric_normals, e, p, nf, u1, u2)
             if pdf_light > 0.0 and max3(Li) > 0.0:
                 f, f_diffuse, pdf_bsdf = eval_bsdf(mats, m, ns, ng, wo, wi)
@@ -240,9 +256,8 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
                         emitted, direct, diffuse = _record(c, depth + 1, nee_share, emitted, direct, diffuse)
 
         # BSDF sampling: the next direction
-        uc = next_float(state)
-        u1 = next_float(state)
-        u2 = next_float(state)
+        uc = _uniform_1d(state, depth, 2)
+        u1, u2 = _uniform_2d(state, depth, 3)
         wi, weight, weight_diffuse, pdf, delta, kind, eta = sample_bsdf(mats, m, ns, ng, wo, uc, u1, u2)
         if kind == ABSORBED or max3(weight) <= 0.0:
             break
@@ -284,7 +299,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
         tile_geometric = unowned(geometric_normals)
         tile_material, tile_emitter, tile_mats = unowned(tri_material), unowned(tri_emitter), unowned(mats)
-        state = np.zeros(1, np.uint64)
+        state = np.zeros(SAMPLER_STATE, np.uint64)
         stack, words, floats = new_scratch()
         x0, y0, x1, y1 = tiles[k, 0], tiles[k, 1], tiles[k, 2], tiles[k, 3]
         for y in range(y0, y1):
@@ -295,8 +310,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                 s_albedo, s_normal = total, total
                 for s in range(sample_start, sample_start + sample_count):
                     seed_state(state, seed, pixel, s)
-                    jitter_x = next_float(state)
-                    jitter_y = next_float(state)
+                    jitter_x, jitter_y = qmc_2d(state, 0)
                     o, d = camera_ray(camera, x, y, jitter_x, jitter_y, width, height)
                     L, emitted, direct, diffuse, albedo, normal = trace_path(
                         tile_tracer, tile_triangles, tile_geometric, tile_normals, tile_material, tile_emitter,

@@ -36,7 +36,7 @@ from ..bsdf import (AMBIENT, BACK, DIFFUSE, EMISSION, IOR, MIRROR, PHONG, SHININ
 from ..emitters import unowned_emitters
 from ..geometry.bvh import FASTMATH
 from ..lights import DirectionalLight, PointLight, SpotLight
-from ..sampling import add, dot, max3, mul, neg, next_float, normalize, reflect, scale, seed_state, sub
+from ..sampling import SAMPLER_STATE, add, dot, max3, mul, neg, normalize, qmc_2d, reflect, scale, seed_state, sub
 from .kernels import camera_ray, intersect_scene, new_scratch, occluded, offset_origin, surface_at, unowned, unowned_tracer
 from .packed import pack_scene
 from .progressive import Progressive, resolve_budget
@@ -239,7 +239,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
         tile_geometric = unowned(geometric_normals)
         tile_material, tile_mats, tile_lights = unowned(tri_material), unowned(mats), unowned(lights)
-        state = np.zeros(1, np.uint64)
+        state = np.zeros(SAMPLER_STATE, np.uint64)
         stack, words, floats = new_scratch()
         pending_o = np.empty((MAX_STACK, 3))
         pending_d = np.empty((MAX_STACK, 3))
@@ -254,7 +254,8 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                 sums[:] = 0.0
                 for s in range(sample_start, sample_start + sample_count):
                     seed_state(state, seed, pixel, s)
-                    o, d = camera_ray(camera, x, y, next_float(state), next_float(state), width, height)
+                    jitter_x, jitter_y = qmc_2d(state, 0)
+                    o, d = camera_ray(camera, x, y, jitter_x, jitter_y, width, height)
                     result = trace_whitted(tile_tracer, tile_triangles, tile_geometric, tile_normals, tile_material,
                                            tile_mats, tile_em, tile_lights, o, d, max_depth, background,
                                            global_ambient, two_sided, epsilon, stack, words, floats, pending_o,

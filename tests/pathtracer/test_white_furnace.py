@@ -82,8 +82,11 @@ material = "object"
     "ior = 1.3\nsubsurface = {albedo = 1.0, mean_free_path = 0.2, anisotropy = 0.4}",  # lossless medium
 ])
 def test_lossless_materials_vanish(tmp_path, material):
-    image = render_path(furnace(tmp_path, material), spp=32).image
-    assert image.mean() == pytest.approx(SKY, rel=0.01)
+    # Random walks are long and Russian roulette makes their weights heavy-tailed: average
+    # two seeds of 64 samples per pixel
+    scene = furnace(tmp_path, material)
+    mean = np.mean([render_path(scene, spp=64, seed=seed).image.mean() for seed in (1, 2)])
+    assert mean == pytest.approx(SKY, rel=0.01)
 
 
 def test_absorbing_materials_darken(tmp_path):
