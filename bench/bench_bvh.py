@@ -1,9 +1,18 @@
-"""Ray queries per second: inei's numba BVH against Embree (embreex), side by side.
+"""Ray queries per second: inei's numba BVH against Embree, side by side.
 
 Scenes: the Cornell box (McGuire's OBJ, 36 triangles) and the Stanford bunny subdivided to
-about 1M triangles. Rays: primary camera rays and random "bounce" rays leaving points on
-the surfaces, as a path tracer sends them. Both libraries get the same float rays in one
-batch; Embree is called through ``EmbreeScene.run(origins, directions, output=1)``.
+about 1M triangles. Rays: primary camera rays (in raster order) and random "bounce" rays
+leaving points on the surfaces, as a path tracer sends them. Three ray casters get the
+same rays:
+
+* numba BVH: :class:`inei.geometry.bvh.BVH`, a parallel numba loop over the rays;
+* Embree from numba: rtcIntersect1 / rtcOccluded1 called one ray at a time from the same
+  parallel numba loop (:mod:`inei.geometry.embree`), as the path tracer's megakernel does;
+* embreex: ``EmbreeScene.run(origins, directions, output=1)`` (its batch API, which the
+  megakernel cannot use).
+
+Rates are rays per wall second with every core, and per CPU second (fair to a single-
+threaded caller).
 
     python bench/bench_bvh.py [--rays 1000000] [--repeats 3]
 """
@@ -69,12 +78,53 @@ def bounce_rays(positions, faces, count, rng):
 
 
 def best_of(repeats, function):
-    times = []
+    """(best wall seconds, best CPU seconds, result) of ``repeats`` calls."""
+    walls, cpus = [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         result = function()
-        times.append(time.perf_counter() - start)
-    return min(times), result
+        walls.append(time.perf_counter() - start)
+        cpus.append(time.process_time() - cpu)
+    return min(walls), min(cpus), result
+
+
+def embree_from_numba(positions, faces):
+    """Closest-hit and any-hit batch functions calling Embree's C API ray by ray from numba."""
+    import numba
+    from numba import njit, prange
+
+    from inei.geometry import embree
+    from inei.integrators.kernels import EmbreeTracer, any_triangle, closest_triangle, new_scratch
+
+    scene = embree.EmbreeScene.build(positions, faces)
+    intersect, occlude = embree.query_functions()
+    tracer = EmbreeTracer(scene.handle, intersect, occlude)
+
+    @njit(parallel=True)
+    def closest(tracer, origins, directions):
+        n = origins.shape[0]
+        face = np.empty(n, np.int64)
+        for chunk in prange((n + 1023) // 1024):
+            stack, words, floats = new_scratch()
+            for i in range(chunk * 1024, min(n, chunk * 1024 + 1024)):
+                o = (origins[i, 0], origins[i, 1], origins[i, 2])
+                d = (directions[i, 0], directions[i, 1], directions[i, 2])
+                face[i] = closest_triangle(tracer, o, d, np.inf, stack, words, floats)[1]
+        return face
+
+    @njit(parallel=True)
+    def occluded(tracer, origins, directions):
+        n = origins.shape[0]
+        hit = np.empty(n, np.bool_)
+        for chunk in prange((n + 1023) // 1024):
+            stack, words, floats = new_scratch()
+            for i in range(chunk * 1024, min(n, chunk * 1024 + 1024)):
+                o = (origins[i, 0], origins[i, 1], origins[i, 2])
+                d = (directions[i, 0], directions[i, 1], directions[i, 2])
+                hit[i] = any_triangle(tracer, o, d, np.inf, stack, words, floats)
+        return hit
+
+    return (lambda o, d: closest(tracer, o, d)), (lambda o, d: occluded(tracer, o, d)), scene
 
 
 def bench_scene(name, positions, faces, count, repeats, rng):
@@ -84,31 +134,42 @@ def bench_scene(name, positions, faces, count, repeats, rng):
     from inei.geometry.bvh import BVH
 
     print(f"\n{name}: {len(faces):,} triangles, {count:,} rays")
-    build_numba, bvh = best_of(1, lambda: BVH.build(positions, faces))
-    build_numba, bvh = best_of(repeats, lambda: BVH.build(positions, faces))
+    BVH.build(positions, faces)  # compile
+    build_numba, _, bvh = best_of(repeats, lambda: BVH.build(positions, faces))
 
     def embree_build():
         scene = rtcore_scene.EmbreeScene()
         mesh_construction.TriangleMesh(scene, positions[faces].astype(np.float32))
         return scene
 
-    build_embree, embree = best_of(repeats, embree_build)
-    print(f"  build: numba BVH {build_numba * 1e3:8.1f} ms ({bvh.node_count:,} nodes), Embree {build_embree * 1e3:8.1f} ms")
+    build_embree, _, embree = best_of(repeats, embree_build)
+    closest_c, occluded_c, keep_alive = embree_from_numba(positions, faces)
+    print(f"  build: numba BVH {build_numba * 1e3:8.1f} ms ({bvh.node_count:,} nodes), "
+          f"Embree (embreex) {build_embree * 1e3:8.1f} ms")
     for kind, (origins, directions) in (("camera", camera_rays(positions, count)),
                                         ("bounce", bounce_rays(positions, faces, count, rng))):
         n = len(origins)
         o32, d32 = origins.astype(np.float32), directions.astype(np.float32)
         bvh.intersect(origins[:10], directions[:10])  # compile outside the timing
         bvh.occluded(origins[:10], directions[:10])
+        closest_c(origins[:10], directions[:10])
+        occluded_c(origins[:10], directions[:10])
         embree.run(o32[:10], d32[:10], output=1)
-        t_numba, (t, face, _, _) = best_of(repeats, lambda: bvh.intersect(origins, directions))
-        t_embree, result = best_of(repeats, lambda: embree.run(o32, d32, output=1))
-        t_occ, _ = best_of(repeats, lambda: bvh.occluded(origins, directions, np.inf))
-        t_embree_occ, _ = best_of(repeats, lambda: embree.run(o32, d32))
-        agree = np.mean((face >= 0) == (result["primID"] >= 0))
-        print(f"  {kind} rays ({n:,}, {agree * 100:.3f}% agree on hit/miss):")
-        print(f"    closest hit: numba {n / t_numba / 1e6:6.2f} Mrays/s, Embree {n / t_embree / 1e6:6.2f} Mrays/s")
-        print(f"    any hit:     numba {n / t_occ / 1e6:6.2f} Mrays/s, Embree {n / t_embree_occ / 1e6:6.2f} Mrays/s")
+        rows = {
+            "numba BVH": (best_of(repeats, lambda: bvh.intersect(origins, directions)),
+                          best_of(repeats, lambda: bvh.occluded(origins, directions, np.inf))),
+            "Embree from numba": (best_of(repeats, lambda: closest_c(origins, directions)),
+                                  best_of(repeats, lambda: occluded_c(origins, directions))),
+            "embreex run": (best_of(repeats, lambda: embree.run(o32, d32, output=1)),
+                            best_of(repeats, lambda: embree.run(o32, d32))),
+        }
+        face_numba = rows["numba BVH"][0][2][1]
+        face_embree = rows["embreex run"][0][2]["primID"]
+        agree = np.mean((face_numba >= 0) == (face_embree >= 0))
+        print(f"  {kind} rays ({n:,}, {agree * 100:.3f}% agree on hit/miss), Mrays per wall s | per CPU s:")
+        for label, (closest, anyhit) in rows.items():
+            print(f"    {label:18s} closest {n / closest[0] / 1e6:6.2f} | {n / closest[1] / 1e6:6.2f}"
+                  f"   any {n / anyhit[0] / 1e6:6.2f} | {n / anyhit[1] / 1e6:6.2f}")
 
 
 def main():

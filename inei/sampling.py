@@ -296,6 +296,23 @@ def _sobol_dimension_1() -> np.ndarray:
 SOBOL_DIMENSION_1 = _sobol_dimension_1()
 
 
+def _sobol_byte_tables() -> np.ndarray:
+    """(4, 256) uint64: the XOR of dimension 1's direction numbers selected by each byte of an index."""
+    tables = np.zeros((4, 256), dtype=np.uint64)
+    for byte in range(4):
+        for value in range(256):
+            acc = 0
+            for bit in range(8):
+                if value >> bit & 1:
+                    acc ^= int(SOBOL_DIMENSION_1[8 * byte + bit])
+            tables[byte, value] = acc
+    return tables
+
+
+SOBOL_DIMENSION_1_BYTES = _sobol_byte_tables()
+BYTE = np.uint64(0xFF)
+
+
 @njit(cache=True, inline="always")
 def reverse_bits32(x):
     x = ((x >> np.uint64(1)) & np.uint64(0x55555555)) | ((x & np.uint64(0x55555555)) << np.uint64(1))
@@ -332,7 +349,7 @@ def hash32(x):
     return x ^ (x >> np.uint64(16))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sobol_owen_2d(index, seed):
     """Point ``index`` of a per-``seed`` Owen-scrambled, index-shuffled 2D Sobol' sequence in [0, 1)²."""
     index = np.uint64(index) & MASK32
@@ -340,19 +357,15 @@ def sobol_owen_2d(index, seed):
     shuffled = nested_uniform_scramble(index, hash32(seed))
     # Sobol' dimension 0 is the bit reversal of the index; its Owen scramble simplifies to this
     x = reverse_bits32(laine_karras(shuffled, hash32(seed ^ np.uint64(0x68BC21EB))))
-    y = np.uint64(0)
-    j = shuffled
-    k = 0
-    while j != np.uint64(0):
-        if j & np.uint64(1):
-            y ^= SOBOL_DIMENSION_1[k]
-        j >>= np.uint64(1)
-        k += 1
+    # Sobol' dimension 1: the direction numbers of the index's set bits, XORed a byte at a time
+    tables = SOBOL_DIMENSION_1_BYTES
+    y = (tables[0, shuffled & BYTE] ^ tables[1, (shuffled >> np.uint64(8)) & BYTE]
+         ^ tables[2, (shuffled >> np.uint64(16)) & BYTE] ^ tables[3, (shuffled >> np.uint64(24)) & BYTE])
     y = nested_uniform_scramble(y, hash32(seed ^ np.uint64(0x02E5BE93)))
     return (min(float(x) * UINT32_TO_UNIT, ONE_MINUS_EPSILON), min(float(y) * UINT32_TO_UNIT, ONE_MINUS_EPSILON))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sobol_owen_1d(index, seed):
     """Point ``index`` of a per-``seed`` Owen-scrambled, index-shuffled van der Corput sequence in [0, 1)."""
     index = np.uint64(index) & MASK32

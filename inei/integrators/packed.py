@@ -55,9 +55,15 @@ def default_backend() -> str:
 
 
 class TriangleTracer:
-    """Triangles in attribute order with whichever structure answers ray queries."""
+    """Triangles in attribute order with whichever structure answers ray queries.
 
-    def __init__(self, positions, faces, backend: str):
+    Also holds what depends on the geometry alone, so that re-rendering with other
+    materials, lights or settings repacks only those: per-triangle corner normals,
+    geometric normals, areas, materials and objects in the tracer's order.
+    """
+
+    def __init__(self, geometry, backend: str):
+        positions, faces = geometry.positions, geometry.faces
         if backend == "numba":
             bvh = BVH.build(positions, faces)
             self.arrays, self.order, self.embree_scene = bvh.arrays, bvh.primitive_index, None
@@ -72,6 +78,14 @@ class TriangleTracer:
         else:
             raise ValueError(f"backend must be one of {RAY_BACKENDS}, got {backend!r}")
         self.backend = backend
+        order = self.order
+        self.face_material = geometry.face_materials[order].astype(np.int32)
+        self.face_object = geometry.face_objects[order]
+        self.corner_normals = (np.ascontiguousarray(geometry.normals[geometry.faces[order]], np.float32)
+                               if len(order) else np.zeros((0, 3, 3), np.float32))
+        self.geometric_normals = geometric_normals(self.arrays.triangles)
+        self.areas = _triangle_areas(self.arrays.triangles)
+        self.extent = float(np.abs(positions).max()) if len(positions) else 1.0
 
     def kernel_tracer(self):
         """The tracer tuple the kernels take (:class:`~inei.integrators.kernels.EmbreeTracer` or ``BVHTracer``)."""
@@ -125,7 +139,7 @@ def _packed_geometry(scene, backend: str):
         if problem:
             raise InputError(str(scene.path) if scene.path else None, f"objects[{index}]", problem)
     geometry = merge_objects(scene.objects)
-    bvh = TriangleTracer(geometry.positions, geometry.faces, backend)
+    bvh = TriangleTracer(geometry, backend)
     refs = [weakref.ref(o.mesh.positions) for o in scene.objects]
     _GEOMETRY_CACHE.clear()  # keep one scene's geometry: big meshes are big
     _GEOMETRY_CACHE[key] = (refs, geometry, bvh)
@@ -137,8 +151,7 @@ def pack_scene(scene, backend: Optional[str] = None) -> PackedScene:
     geometry, bvh = _packed_geometry(scene, backend or default_backend())
     order = bvh.order
     materials = pack_materials(geometry.materials, scene.settings.specular)
-    face_material = geometry.face_materials[order].astype(np.int32)
-    normals = geometry.normals[geometry.faces[order]].astype(np.float32) if len(order) else np.zeros((0, 3, 3), np.float32)
+    face_material = bvh.face_material
 
     # Emissive (object, material) pairs become mesh emitters
     emissive_rows = np.flatnonzero(np.any(materials[:len(geometry.materials), EMISSION:EMISSION + 3] > 0, axis=1))
@@ -146,8 +159,7 @@ def pack_scene(scene, backend: Optional[str] = None) -> PackedScene:
     tri_emitter = np.full(len(order), -1, np.int32)
     mesh_emitters = []
     if len(emissive_rows):
-        areas_all = _triangle_areas(bvh.arrays.triangles)
-        objects = geometry.face_objects[order]
+        areas_all, objects = bvh.areas, bvh.face_object
         for row in emissive_rows:
             for obj in np.unique(objects[face_material == row]):
                 triangles = np.flatnonzero((face_material == row) & (objects == obj) & (areas_all > 0))
@@ -157,11 +169,8 @@ def pack_scene(scene, backend: Optional[str] = None) -> PackedScene:
                 mesh_emitters.append((triangles, areas_all[triangles], materials[row, EMISSION:EMISSION + 3]))
     emitters = pack_emitters(scene.emitters, scene.lights, mesh_emitters)
 
-    positions = geometry.positions
-    extent = float(np.abs(positions).max()) if len(positions) else 1.0
-    extent = max(extent, float(np.abs(scene.camera.position).max()))
-    surfaces = SurfaceArrays(face_material, tri_emitter, np.ascontiguousarray(normals),
-                             geometric_normals(bvh.arrays.triangles))
+    extent = max(bvh.extent, float(np.abs(scene.camera.position).max()))
+    surfaces = SurfaceArrays(face_material, tri_emitter, bvh.corner_normals, bvh.geometric_normals)
     return PackedScene(tracer=bvh.kernel_tracer(), triangles=bvh.arrays.triangles, surfaces=surfaces,
                        materials=materials, emitters=emitters, camera=camera_array(scene.camera),
                        scene_scale=RAY_OFFSET_SCALE * (1.0 + extent), triangle_count=len(order))

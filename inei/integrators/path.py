@@ -67,7 +67,7 @@ from .progressive import Progressive, resolve_budget
 from .result import IntegratorResult
 
 RR_DEPTH = 5                   # Russian roulette from this many bounces on (Mitsuba's rr_depth)
-QMC_BOUNCES = 2                # the first bounces draw Owen-scrambled Sobol' numbers, later ones PCG32
+QMC_BOUNCES = 1                # the first bounce draws Owen-scrambled Sobol' numbers, later ones PCG32
 DIMENSIONS_PER_BOUNCE = 4      # emitter choice, light point (2D), component choice, direction (2D)
 RR_MAX_SURVIVAL = 0.95
 AOV_NAMES = ("emission", "direct", "indirect", "diffuse", "specular", "albedo", "normal")
