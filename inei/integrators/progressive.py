@@ -8,8 +8,9 @@ samples so that Ctrl-C is noticed quickly. Every sample draws its random numbers
 its own stream (seed, pixel, sample index), so an image depends only on the seed and the
 samples per pixel, not on passes, tiles or threads.
 
-Memory: one float64 (H, W, 3) accumulator plus float32 (H, W, C) term buffers when asked;
-3840×2160 needs 0.2 GB for the image and 0.7 GB more with the path tracer's term buffers.
+Memory: one float64 (H, W, 3) accumulator plus float32 (H, W, C) term buffers when asked,
+turned into means in place at the end; 3840×2160 needs 0.2 GB for the accumulator, 0.1 GB
+for the float32 image and 0.7 GB more with the path tracer's 21 term channels.
 """
 from __future__ import annotations
 
@@ -106,26 +107,33 @@ class Progressive:
         """Samples every pixel has received."""
         return int(self.tile_samples.min()) if len(self.tile_samples) else 0
 
-    def _per_pixel_samples(self) -> np.ndarray:
-        counts = np.zeros((self.height, self.width), np.float64)
+    def _normalise(self) -> None:
+        """Divide the sums by each tile's sample count, in place (once): no second image in memory."""
+        if getattr(self, "_normalised", False):
+            return
         for (x0, y0, x1, y1), n in zip(self.tiles, self.tile_samples):
-            counts[y0:y1, x0:x1] = n
-        return counts
+            scale = 1.0 / n if n > 0 else 0.0
+            self.accumulator[y0:y1, x0:x1] *= scale
+            if self.terms.shape[:2] == self.accumulator.shape[:2]:
+                self.terms[y0:y1, x0:x1] *= np.float32(scale)
+        self._normalised = True
 
     def image(self) -> np.ndarray:
-        """The mean of the samples so far, (H, W, 3) float32 (tiles without samples are 0)."""
-        counts = self._per_pixel_samples()
-        with np.errstate(invalid="ignore", divide="ignore"):
-            image = np.where(counts[..., None] > 0, self.accumulator / counts[..., None], 0.0)
-        return image.astype(np.float32)
+        """The mean of the samples so far, (H, W, 3) float32 (tiles without samples are 0).
+
+        Ends the render: the sums are turned into means in place.
+        """
+        self._normalise()
+        return self.accumulator.astype(np.float32)
 
     def term(self, first: int, channels: int) -> np.ndarray:
-        """Mean of term channels ``first`` … ``first + channels − 1`` (H, W[, channels]) float32."""
-        counts = self._per_pixel_samples().astype(np.float32)
+        """Mean of term channels ``first`` … ``first + channels − 1``, (H, W[, channels]) float32.
+
+        A view into the term buffer (the buffers of one render share its memory).
+        """
+        self._normalise()
         block = self.terms[..., first:first + channels]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            mean = np.where(counts[..., None] > 0, block / counts[..., None], 0.0).astype(np.float32)
-        return mean[..., 0] if channels == 1 else mean
+        return block[..., 0] if channels == 1 else block
 
 
 def resolve_budget(settings_spp: int, spp: Optional[int], time_budget: Optional[float]) -> tuple[Optional[int], Optional[float]]:
