@@ -30,10 +30,12 @@ on; 0 renders black. A scattering event in a medium counts as a bounce, as in Mi
 Subsurface scattering. A material with ``subsurface`` is a smooth dielectric boundary of
 index ``ior`` around a homogeneous medium with σ_t = 1 / mean free path and
 σ_s = albedo σ_t (per RGB channel) and Henyey–Greenstein phase function of anisotropy g.
-Inside, free-flight distances are sampled with a channel c chosen uniformly and
-t ∼ σ_t,c exp(−σ_t,c t) ("spectral MIS": the weight uses the channel-averaged density
-p(t) = ⅓ Σ_c σ_t,c exp(−σ_t,c t)), so that the throughput changes by σ_s T(t) / p(t) at a
-scattering event and by T(d) / P(t > d) when the boundary at distance d is reached.
+Inside, free-flight distances are sampled with a channel c chosen with probability w_c
+proportional to the path's throughput in c, and t ∼ σ_t,c exp(−σ_t,c t) ("spectral MIS",
+the one-sample MIS over channels of Wilkie et al. 2014: the weight uses the mixture density
+p(t) = Σ_c w_c σ_t,c exp(−σ_t,c t)), so that the throughput changes by σ_s T(t) / p(t) at a
+scattering event and by T(d) / P(t > d), P = Σ_c w_c T_c(d), when the boundary at distance
+d is reached. Weighting by throughput keeps the weights bounded in strongly coloured media.
 There is no next-event estimation inside a medium (the dielectric boundary would block
 every shadow ray, as in Mitsuba's ``volpath``).
 
@@ -87,6 +89,15 @@ def _uniform_2d(state, depth, slot):
     if depth < QMC_BOUNCES:
         return qmc_2d(state, 1 + DIMENSIONS_PER_BOUNCE * depth + slot)
     return next_float(state), next_float(state)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _channel_weights(throughput):
+    """Probabilities of the RGB channels for distance sampling: ∝ throughput (uniform if it is 0)."""
+    total = throughput[0] + throughput[1] + throughput[2]
+    if total <= 0.0:
+        return (1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0)
+    return (throughput[0] / total, throughput[1] / total, throughput[2] / total)
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
@@ -154,15 +165,17 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
         if medium >= 0:
             if t == np.inf:
                 break   # leaked out of a closed mesh (numerically): give up the path
-            channel = min(int(next_float(state) * 3.0), 2)
+            # A channel c with probability w_c ∝ throughput_c, then t ∼ σ_t,c exp(−σ_t,c t)
+            weights = _channel_weights(throughput)
+            u_channel = next_float(state)
+            channel = 0 if u_channel < weights[0] else (1 if u_channel < weights[0] + weights[1] else 2)
             sigma_t = (mats[medium, SIGMA_T], mats[medium, SIGMA_T + 1], mats[medium, SIGMA_T + 2])
             t_scatter = -math.log(1.0 - next_float(state)) / sigma_t[channel]
             if t_scatter < t:
-                # Scattering event: throughput ⊗= σ_s T(t) / p(t), p(t) = ⅓ Σ σ_t T(t)
+                # Scattering event: throughput ⊗= σ_s T(t) / p(t), p(t) = Σ_c w_c σ_t,c T_c(t)
                 transmittance = (math.exp(-sigma_t[0] * t_scatter), math.exp(-sigma_t[1] * t_scatter),
                                  math.exp(-sigma_t[2] * t_scatter))
-                pdf = (sigma_t[0] * transmittance[0] + sigma_t[1] * transmittance[1]
-                       + sigma_t[2] * transmittance[2]) / 3.0
+                pdf = dot(weights, mul(sigma_t, transmittance))
                 sigma_s = (mats[medium, SIGMA_S], mats[medium, SIGMA_S + 1], mats[medium, SIGMA_S + 2])
                 throughput = scale(mul(throughput, mul(sigma_s, transmittance)), 1.0 / pdf)
                 if depth + 1 >= max_depth:
@@ -179,10 +192,9 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
                         break
                     throughput = scale(throughput, 1.0 / q)
                 continue
-            # Reached the boundary: throughput ⊗= T(d) / P(t > d), P = ⅓ Σ T(d)
+            # Reached the boundary: throughput ⊗= T(d) / P(t > d), P = Σ_c w_c T_c(d)
             transmittance = (math.exp(-sigma_t[0] * t), math.exp(-sigma_t[1] * t), math.exp(-sigma_t[2] * t))
-            probability = (transmittance[0] + transmittance[1] + transmittance[2]) / 3.0
-            throughput = scale(mul(throughput, transmittance), 1.0 / probability)
+            throughput = scale(mul(throughput, transmittance), 1.0 / dot(weights, transmittance))
 
         # Escaped: the infinite emitters, or the background
         if t == np.inf:
