@@ -236,6 +236,12 @@ def build_scene(spec: schema.SceneSpec, path: Optional[Path] = None) -> Scene:
 
             emitters.append(build_emitter(light, base_dir, file, f"lights[{index}]"))
     objects = [build_object(i, o, materials, base_dir, file) for i, o in enumerate(spec.objects)]
+    from ..geometry.topology import subsurface_problem
+
+    for index, scene_object in enumerate(objects):
+        problem = subsurface_problem(scene_object.mesh)   # a random walk needs a closed boundary
+        if problem:
+            raise InputError(file, f"objects[{index}]", problem)
     return Scene(camera=camera, settings=settings, lights=lights, emitters=emitters, objects=objects,
                  materials=materials, path=Path(path) if path is not None else None,
                  title=spec.title or "", description=spec.description or "")

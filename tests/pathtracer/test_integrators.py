@@ -353,10 +353,10 @@ size = [1, 1]
 translate = [0, 1, 0]
 material = "wax"
 """
-    s = scene(tmp_path, objects=open_plane)
     with pytest.raises(InputError) as error:
-        render_path(s, spp=1)
+        scene(tmp_path, objects=open_plane)                  # refused when the file is loaded
     assert "closed" in error.value.problem and error.value.field == "objects[2]"
+    assert error.value.file.endswith("scene.toml")
 
 
 def test_examples_render(tmp_path):
