@@ -200,7 +200,7 @@ def facing(n, ng, wo):
     return n, ng
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def eval_bsdf(mats, m, n, ng, wo, wi):
     """The non-delta part of f_r(ω_o, ω_i) and the density with which :func:`sample_bsdf` picks ω_i.
 
@@ -243,7 +243,7 @@ def eval_bsdf(mats, m, n, ng, wo, wi):
     return f, f_diffuse, pdf
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def sample_bsdf(mats, m, n, ng, wo, u_component, u1, u2):
     """Sample ω_i for ω_o.
 

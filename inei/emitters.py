@@ -508,7 +508,7 @@ def _radiance(table, e):
     return (table[e, RADIANCE], table[e, RADIANCE + 1], table[e, RADIANCE + 2])
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def _search_cdf(cdf, column, start, count, u):
     """Smallest row i in [start, start + count) with u < cdf[i, column] (binary search)."""
     lo, hi = start, start + count - 1
@@ -611,7 +611,7 @@ def shape_pdf(table, e, ref, x, d):
     return dot(to_x, to_x) / (cos_light * table[e, AREA])
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def mesh_pdf(table, e, ref, x, d, n_light):
     """Solid-angle density of sampling mesh emitter ``e`` at ``x``: d² / (A_total |cos θ_l|)."""
     to_x = sub(x, ref)
@@ -755,7 +755,7 @@ def infinite_emission(em, e, d, n):
 
 # --- numba: sampling ------------------------------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def _area_sample(y, n_light, ref, two_sided):
     """(ω_i, distance, solid-angle factor d²/|cos θ_l|, front-facing) for a point sampled on a surface."""
     to_light = sub(y, ref)
@@ -807,7 +807,7 @@ def _sample_shape(table, e, ref, u1, u2):
     return wi, dist, _radiance(table, e), factor / table[e, AREA]
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def _sample_mesh(table, mesh, triangles, triangle_normals, e, ref, u1, u2):
     """A triangle ∝ area (the run's CDF), then a uniform point on it."""
     offset, count = int(table[e, MESH_OFFSET]), int(table[e, MESH_COUNT])

@@ -166,19 +166,29 @@ def next_float(state):
 # --- warps: directions ----------------------------------------------------------------------
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
+def sincos_quarter_turn(x):
+    """(cos x, sin x) for |x| ≤ π/4 by Taylor polynomials (error below 1e-11, no libm call)."""
+    x2 = x * x
+    sin = x * (1.0 + x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (
+        1.0 / 362880.0 + x2 * (-1.0 / 39916800.0 + x2 * (1.0 / 6227020800.0)))))))
+    cos = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24.0 + x2 * (-1.0 / 720.0 + x2 * (1.0 / 40320.0 + x2 * (
+        -1.0 / 3628800.0 + x2 * (1.0 / 479001600.0 + x2 * (-1.0 / 87178291200.0)))))))
+    return cos, sin
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def square_to_uniform_disk_concentric(u1, u2):
     """Shirley–Chiu concentric map of the square onto the unit disk."""
     a = 2.0 * u1 - 1.0
     b = 2.0 * u2 - 1.0
     if a == 0.0 and b == 0.0:
         return 0.0, 0.0
+    # φ = π/4 · b/a, or π/2 − π/4 · a/b, whose cosine and sine are those of θ = π/4 · a/b swapped
     if a * a > b * b:
-        r = a
-        phi = (math.pi / 4.0) * (b / a)
-    else:
-        r = b
-        phi = math.pi / 2.0 - (math.pi / 4.0) * (a / b)
-    return r * math.cos(phi), r * math.sin(phi)
+        cos_phi, sin_phi = sincos_quarter_turn((math.pi / 4.0) * (b / a))
+        return a * cos_phi, a * sin_phi
+    cos_theta, sin_theta = sincos_quarter_turn((math.pi / 4.0) * (a / b))
+    return b * sin_theta, b * cos_theta
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")

@@ -54,6 +54,12 @@ def unowned(array):
     return carray(_address_as_pointer(array.ctypes.data, array.dtype), array.shape)
 
 
+@njit(cache=True)
+def keep_alive(*arrays):
+    """Use ``arrays`` here, so that numba frees them no earlier (their :func:`unowned` views live until then)."""
+    return None
+
+
 def unowned_tracer(tracer):
     """``tracer`` with unowned views of its arrays (see :func:`unowned`)."""
 
@@ -155,7 +161,7 @@ def occluded(tracer, em, o, d, t_max, stack, words, floats):
     return any_triangle(tracer, o, d, t_max, stack, words, floats)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def surface_at(tris, geometric_normals, normals, tri, u, v):
     """Hit point, geometric normal (by the winding) and shading normal of a triangle hit.
 

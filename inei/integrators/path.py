@@ -62,8 +62,8 @@ from ..emitters import (SHADOW_RAY_SHRINK, emitter_count, infinite_at, infinite_
 from ..geometry.bvh import FASTMATH
 from ..sampling import (SAMPLER_STATE, add, dot, length, max3, mul, neg, next_float, power_heuristic, qmc_1d, qmc_2d,
                         sample_henyey_greenstein, scale, seed_state, sub, to_world)
-from .kernels import (camera_ray, flip_to, intersect_scene, new_scratch, occluded, offset_origin, surface_at, unowned,
-                      unowned_tracer)
+from .kernels import (camera_ray, flip_to, intersect_scene, keep_alive, new_scratch, occluded, offset_origin,
+                      surface_at, unowned, unowned_tracer)
 from .packed import pack_scene
 from .progressive import Progressive, resolve_budget
 from .result import IntegratorResult
@@ -305,14 +305,16 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                   geometric_normals, normals, tri_material, tri_emitter, mats, em, max_depth, background, epsilon,
                   accumulator, terms, want_terms):
     for k in prange(tiles.shape[0]):
-        # Views without reference counts for the hot loop (see kernels.unowned)
+        # Views without reference counts for the hot loop (see kernels.unowned), scratch included
         tile_tracer = unowned_tracer(tracer)
         tile_em = unowned_emitters(em, unowned)
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
         tile_geometric = unowned(geometric_normals)
         tile_material, tile_emitter, tile_mats = unowned(tri_material), unowned(tri_emitter), unowned(mats)
-        state = np.zeros(SAMPLER_STATE, np.uint64)
-        stack, words, floats = new_scratch()
+        owned_state = np.zeros(SAMPLER_STATE, np.uint64)
+        owned_stack, owned_words, owned_floats = new_scratch()
+        state, stack = unowned(owned_state), unowned(owned_stack)
+        words, floats = unowned(owned_words), unowned(owned_floats)
         x0, y0, x1, y1 = tiles[k, 0], tiles[k, 1], tiles[k, 2], tiles[k, 3]
         for y in range(y0, y1):
             for x in range(x0, x1):
@@ -348,6 +350,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                         terms[y, x, 12 + c] += total[c] - s_emitted[c] - s_diffuse[c]
                         terms[y, x, 15 + c] += s_albedo[c]
                         terms[y, x, 18 + c] += s_normal[c]
+        keep_alive(owned_state, owned_stack, owned_words, owned_floats)
 
 
 def render_path(scene, *, spp: Optional[int] = None, time_budget: Optional[float] = None,
