@@ -10,7 +10,10 @@
    first render in the process (inei: Numba compilation and the BVH; Mitsuba: scene setup and
    JIT, though DrJit also caches kernels on disk across processes), *warm* the best of the
    renders after it. Error: RMSE against a Mitsuba ``llvm_ad_rgb`` reference at
-   ``REFERENCE_SPP`` spp, cached in bench/.cache/.
+   ``REFERENCE_SPP`` spp, cached in bench/.cache/. Mitsuba runs with its default
+   ``independent`` sampler (the issue's and ``mi.cornell_box()``'s setting) and with its
+   low-discrepancy ``ldsampler`` and ``multijitter``; inei also runs at fewer spp, so that the
+   time each renderer needs to reach a given error is measured, not extrapolated.
 2. Samples per second as the scene grows from the box to about 1M triangles (a UV sphere in the box).
 3. Peak memory (VmHWM) of a 3840×2160 render with a few spp, each in a fresh process, beside
    a process that loads the scene and renders nothing.
@@ -55,6 +58,10 @@ MEMORY_SPP = 2
 SPHERE_CENTRE = (0.0, 0.35, 0.45)
 SPHERE_RADIUS = 0.35
 VARIANTS = ("llvm_ad_rgb", "scalar_rgb")
+# Mitsuba's default sampler in both variants (as in mi.cornell_box()), then its low-discrepancy ones
+MITSUBA_CONFIGURATIONS = (("llvm_ad_rgb", "independent"), ("scalar_rgb", "independent"),
+                          ("llvm_ad_rgb", "ldsampler"), ("llvm_ad_rgb", "multijitter"))
+EQUAL_ERROR_SPP = (4, 8, 16, 32)   # inei's extra runs for the time to reach each Mitsuba row's error
 
 
 # --- scenes ------------------------------------------------------------------------------------
@@ -161,19 +168,45 @@ def bench_cornell(repeats: int) -> dict:
     scene = cornell_scene()
     reference = reference_image(scene)
     rows = {}
-    for variant in VARIANTS:
-        load_seconds, mitsuba_scene = timed(oracle.load, scene, variant=variant, spp=SPP)
+    for variant, sampler in MITSUBA_CONFIGURATIONS:
+        load_seconds, mitsuba_scene = timed(oracle.load, scene, variant=variant, spp=SPP, sampler=sampler)
         timing, image = time_renders(lambda seed: mitsuba_scene.render(SPP, seed), repeats)
-        rows[f"mitsuba {variant}"] = dict(load=load_seconds, **timing, rmse=rmse(image, reference),
-                                          mean=float(image.mean()))
+        rows[mitsuba_label(variant, sampler)] = dict(load=load_seconds, **timing, rmse=rmse(image, reference),
+                                                     mean=float(image.mean()), spp=SPP)
+    sweep = []
     if inei_available():
         timing, image = time_renders(lambda seed: inei_render(scene, SPP, seed), repeats)
-        rows["inei render_path"] = dict(load=0.0, **timing, rmse=rmse(image, reference), mean=float(image.mean()))
+        rows["inei render_path"] = dict(load=0.0, **timing, rmse=rmse(image, reference), mean=float(image.mean()),
+                                        spp=SPP)
+        for spp in EQUAL_ERROR_SPP:
+            timing, image = time_renders(lambda seed: inei_render(scene, spp, seed), repeats)
+            sweep.append(dict(spp=spp, **timing, rmse=rmse(image, reference)))
     builtin = builtin_cornell(repeats)
     return dict(resolution=RESOLUTION, spp=SPP, max_depth=MAX_DEPTH,
                 mitsuba_max_depth=oracle.mitsuba_max_depth(MAX_DEPTH), reference_spp=REFERENCE_SPP,
                 reference_mean=float(reference.mean()), triangles=triangle_count(scene), rows=rows,
-                builtin=builtin)
+                inei_spp_sweep=sweep, builtin=builtin)
+
+
+def mitsuba_label(variant: str, sampler: str) -> str:
+    return f"mitsuba {variant}" + ("" if sampler == "independent" else f" {sampler}")
+
+
+def equal_error_rows(cornell: dict) -> list[dict]:
+    """For each Mitsuba row: inei's cheapest measured spp whose RMSE is at most that row's, and the wall ratio."""
+    runs = cornell["inei_spp_sweep"] + ([dict(cornell["rows"]["inei render_path"])]
+                                        if "inei render_path" in cornell["rows"] else [])
+    result = []
+    for name, row in cornell["rows"].items():
+        if not name.startswith("mitsuba"):
+            continue
+        good = [r for r in runs if r["rmse"] <= row["rmse"]]
+        if not good:
+            result.append(dict(name=name, rmse=row["rmse"], warm=row["warm"], inei=None))
+            continue
+        best = min(good, key=lambda r: r["warm"])
+        result.append(dict(name=name, rmse=row["rmse"], warm=row["warm"], inei=best, ratio=best["warm"] / row["warm"]))
+    return result
 
 
 def builtin_cornell(repeats: int) -> dict:
@@ -253,9 +286,9 @@ def print_report(results: dict) -> None:
     print(f"\nCornell box {cornell['resolution']}², {cornell['spp']} spp, inei max_depth {cornell['max_depth']} "
           f"(Mitsuba max_depth {cornell['mitsuba_max_depth']}), {cornell['triangles']} triangles; "
           f"RMSE against Mitsuba at {cornell['reference_spp']} spp (mean {cornell['reference_mean']:.5f})")
-    print(f"  {'renderer':<24}{'cold s':>9}{'warm s':>9}{'median s':>10}{'CPU s':>9}{'RMSE':>10}{'image mean':>12}")
+    print(f"  {'renderer':<36}{'cold s':>9}{'warm s':>9}{'median s':>10}{'CPU s':>9}{'RMSE':>10}{'image mean':>12}")
     for name, row in cornell["rows"].items():
-        print(f"  {name:<24}{row['cold']:>9.3f}{row['warm']:>9.3f}{row['warm_median']:>10.3f}{row['warm_cpu']:>9.3f}"
+        print(f"  {name:<36}{row['cold']:>9.3f}{row['warm']:>9.3f}{row['warm_median']:>10.3f}{row['warm_cpu']:>9.3f}"
               f"{row['rmse']:>10.5f}{row['mean']:>12.5f}")
     llvm = cornell["rows"]["mitsuba llvm_ad_rgb"]
     print("  ratios against mitsuba llvm_ad_rgb (best warm wall time; CPU time; RMSE; wall time × MSE = time to "
@@ -264,9 +297,19 @@ def print_report(results: dict) -> None:
         if name == "mitsuba llvm_ad_rgb":
             continue
         efficiency = (row["warm"] * row["rmse"] ** 2) / (llvm["warm"] * llvm["rmse"] ** 2)
-        print(f"    {name:<22} time {row['warm'] / llvm['warm']:.2f}×   CPU {row['warm_cpu'] / llvm['warm_cpu']:.2f}×   "
+        print(f"    {name:<34} time {row['warm'] / llvm['warm']:.2f}×   CPU {row['warm_cpu'] / llvm['warm_cpu']:.2f}×   "
               f"RMSE {row['rmse'] / llvm['rmse']:.2f}×   "
               f"time to equal error {efficiency:.2f}×")
+    print("  equal error, measured: inei's fastest run (spp from "
+          f"{', '.join(str(r['spp']) for r in cornell['inei_spp_sweep'])}, {cornell['spp']}) with RMSE at most each "
+          "Mitsuba row's:")
+    for row in equal_error_rows(cornell):
+        if row["inei"] is None:
+            print(f"    {row['name']:<34} RMSE {row['rmse']:.5f} {row['warm']:.3f} s | inei: no run reached it")
+            continue
+        inei = row["inei"]
+        print(f"    {row['name']:<34} RMSE {row['rmse']:.5f} {row['warm']:.3f} s | inei {inei['spp']:>3} spp "
+              f"RMSE {inei['rmse']:.5f} {inei['warm']:.3f} s | time {row['ratio']:.2f}×")
     print("  mi.cornell_box() as shipped (gaussian filter, max_depth 8): "
           + ", ".join(f"{v} cold {r['cold']:.3f} s / warm {r['warm']:.3f} s" for v, r in cornell["builtin"].items()))
     if results["scaling"]:

@@ -8,7 +8,8 @@ inei                          Mitsuba 3 (``llvm_ad_rgb`` by default)
 ============================  =====================================================================
 Camera                        ``perspective``, ``fov_axis = "y"``, ``to_world = look_at``;
                               ``hdrfilm`` with a box filter (each sample counts in its own pixel,
-                              as in inei), ``independent`` sampler
+                              as in inei), ``independent`` sampler unless
+                              another is asked for
 TriangleMesh                  a temporary binary PLY (positions, vertex normals), type ``ply``;
                               one shape per material of the mesh
 diffuse (Lambert) material    ``diffuse`` with ``reflectance = diffuse``, in ``twosided``
@@ -80,7 +81,7 @@ def rgb(value) -> dict:
     return {"type": "rgb", "value": [float(c) for c in np.broadcast_to(np.asarray(value, float), (3,))]}
 
 
-def sensor_dict(camera, spp: int) -> dict:
+def sensor_dict(camera, spp: int, sampler: str = "independent") -> dict:
     """A perspective sensor with inei's camera: vertical fov, look-at frame, box-filtered film."""
     from mitsuba import ScalarTransform4f
 
@@ -94,7 +95,7 @@ def sensor_dict(camera, spp: int) -> dict:
                                                 up=list(camera.up)),
         "film": {"type": "hdrfilm", "width": camera.width, "height": camera.height,
                  "rfilter": {"type": "box"}, "pixel_format": "rgb", "component_format": "float32"},
-        "sampler": {"type": "independent", "sample_count": int(spp)},
+        "sampler": {"type": sampler, "sample_count": int(spp)},
     }
 
 
@@ -237,7 +238,7 @@ class MitsubaScene:
 
 
 def scene_dict(scene, *, folder: Path, spp: int = 16, max_depth: int | None = None,
-               integrator: str | None = None) -> dict:
+               integrator: str | None = None, sampler: str = "independent") -> dict:
     """The Mitsuba scene dict of an inei :class:`~inei.scene.build.Scene`.
 
     ``integrator`` is ``"path"`` or ``"volpath"`` (``None``: ``volpath`` when a material has a
@@ -250,7 +251,7 @@ def scene_dict(scene, *, folder: Path, spp: int = 16, max_depth: int | None = No
     kind = integrator or ("volpath" if has_medium else "path")
     result = {"type": "scene",
               "integrator": {"type": kind, "max_depth": mitsuba_max_depth(depth)},
-              "sensor": sensor_dict(scene.camera, spp)}
+              "sensor": sensor_dict(scene.camera, spp, sampler)}
     for index, obj in enumerate(scene.objects):
         result.update(mesh_shapes(obj.mesh, folder, f"object{index}"))
     for index, emitter in enumerate(scene.emitters):
@@ -262,10 +263,10 @@ def scene_dict(scene, *, folder: Path, spp: int = 16, max_depth: int | None = No
 
 
 def load(scene, *, variant: str = DEFAULT_VARIANT, spp: int = 16, max_depth: int | None = None,
-         integrator: str | None = None) -> MitsubaScene:
+         integrator: str | None = None, sampler: str = "independent") -> MitsubaScene:
     """Build ``scene`` in Mitsuba (the temporary PLY files are gone once it is loaded)."""
     mi = mitsuba(variant)
     with tempfile.TemporaryDirectory(prefix="inei-mitsuba-") as folder:
         loaded = mi.load_dict(scene_dict(scene, folder=Path(folder), spp=spp, max_depth=max_depth,
-                                         integrator=integrator))
+                                         integrator=integrator, sampler=sampler))
     return MitsubaScene(loaded, variant, scene.camera.width, scene.camera.height)

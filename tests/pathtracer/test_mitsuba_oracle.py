@@ -30,6 +30,15 @@ def test_sensor_rays_match_inei_camera(camera):
     assert np.abs(directions - expected).max() < 1e-5
 
 
+@pytest.mark.parametrize("sampler, name", [("independent", "IndependentSampler"),
+                                           ("ldsampler", "LowDiscrepancySampler"),
+                                           ("multijitter", "MultijitterSampler")])
+def test_sensor_takes_the_asked_sampler(sampler, name):
+    sensor = mi.load_dict(oracle.sensor_dict(CAMERAS[0], spp=16, sampler=sampler))
+    assert str(sensor.sampler()).startswith(name)
+    assert sensor.sampler().sample_count() == 16
+
+
 def test_mesh_arrives_intact(tmp_path):
     positions = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.5]], float)
     faces = np.array([[0, 1, 2], [1, 3, 2]])
