@@ -101,30 +101,22 @@ def embree_from_numba(positions, faces):
     tracer = EmbreeTracer(scene.handle, intersect, occlude)
 
     @njit(parallel=True)
-    def closest(tracer, origins, directions):
+    def cast(tracer, origins, directions, closest):
+        """Per ray: the nearest triangle's index (closest) or 1/0 for hit/miss (any hit)."""
         n = origins.shape[0]
-        face = np.empty(n, np.int64)
+        result = np.empty(n, np.int64)
         for chunk in prange((n + 1023) // 1024):
             stack, words, floats = new_scratch()
             for i in range(chunk * 1024, min(n, chunk * 1024 + 1024)):
                 o = (origins[i, 0], origins[i, 1], origins[i, 2])
                 d = (directions[i, 0], directions[i, 1], directions[i, 2])
-                face[i] = closest_triangle(tracer, o, d, np.inf, stack, words, floats)[1]
-        return face
+                if closest:
+                    result[i] = closest_triangle(tracer, o, d, np.inf, stack, words, floats)[1]
+                else:
+                    result[i] = any_triangle(tracer, o, d, np.inf, stack, words, floats)
+        return result
 
-    @njit(parallel=True)
-    def occluded(tracer, origins, directions):
-        n = origins.shape[0]
-        hit = np.empty(n, np.bool_)
-        for chunk in prange((n + 1023) // 1024):
-            stack, words, floats = new_scratch()
-            for i in range(chunk * 1024, min(n, chunk * 1024 + 1024)):
-                o = (origins[i, 0], origins[i, 1], origins[i, 2])
-                d = (directions[i, 0], directions[i, 1], directions[i, 2])
-                hit[i] = any_triangle(tracer, o, d, np.inf, stack, words, floats)
-        return hit
-
-    return (lambda o, d: closest(tracer, o, d)), (lambda o, d: occluded(tracer, o, d)), scene
+    return (lambda o, d: cast(tracer, o, d, True)), (lambda o, d: cast(tracer, o, d, False)), scene
 
 
 def bench_scene(name, positions, faces, count, repeats, rng):

@@ -360,29 +360,39 @@ def hash32(x):
 
 
 @njit(cache=True, inline="always")
+def _shuffled_index(index, seed):
+    """The sample index, Owen-scrambled per ``seed`` (decorrelates one pair of dimensions from another)."""
+    return nested_uniform_scramble(np.uint64(index) & MASK32, hash32(np.uint64(seed)))
+
+
+@njit(cache=True, inline="always")
+def _scrambled_dimension_0(shuffled, seed):
+    """Sobol' dimension 0 (the bit reversal of the index), Owen-scrambled: simplifies to this."""
+    return reverse_bits32(laine_karras(shuffled, hash32(np.uint64(seed) ^ np.uint64(0x68BC21EB))))
+
+
+@njit(cache=True, inline="always")
+def _unit_fraction(bits):
+    return min(float(bits) * UINT32_TO_UNIT, ONE_MINUS_EPSILON)
+
+
+@njit(cache=True, inline="always")
 def sobol_owen_2d(index, seed):
     """Point ``index`` of a per-``seed`` Owen-scrambled, index-shuffled 2D Sobol' sequence in [0, 1)²."""
-    index = np.uint64(index) & MASK32
-    seed = np.uint64(seed)
-    shuffled = nested_uniform_scramble(index, hash32(seed))
-    # Sobol' dimension 0 is the bit reversal of the index; its Owen scramble simplifies to this
-    x = reverse_bits32(laine_karras(shuffled, hash32(seed ^ np.uint64(0x68BC21EB))))
+    shuffled = _shuffled_index(index, seed)
+    x = _scrambled_dimension_0(shuffled, seed)
     # Sobol' dimension 1: the direction numbers of the index's set bits, XORed a byte at a time
     tables = SOBOL_DIMENSION_1_BYTES
     y = (tables[0, shuffled & BYTE] ^ tables[1, (shuffled >> np.uint64(8)) & BYTE]
          ^ tables[2, (shuffled >> np.uint64(16)) & BYTE] ^ tables[3, (shuffled >> np.uint64(24)) & BYTE])
-    y = nested_uniform_scramble(y, hash32(seed ^ np.uint64(0x02E5BE93)))
-    return (min(float(x) * UINT32_TO_UNIT, ONE_MINUS_EPSILON), min(float(y) * UINT32_TO_UNIT, ONE_MINUS_EPSILON))
+    y = nested_uniform_scramble(y, hash32(np.uint64(seed) ^ np.uint64(0x02E5BE93)))
+    return _unit_fraction(x), _unit_fraction(y)
 
 
 @njit(cache=True, inline="always")
 def sobol_owen_1d(index, seed):
     """Point ``index`` of a per-``seed`` Owen-scrambled, index-shuffled van der Corput sequence in [0, 1)."""
-    index = np.uint64(index) & MASK32
-    seed = np.uint64(seed)
-    shuffled = nested_uniform_scramble(index, hash32(seed))
-    x = reverse_bits32(laine_karras(shuffled, hash32(seed ^ np.uint64(0x68BC21EB))))
-    return min(float(x) * UINT32_TO_UNIT, ONE_MINUS_EPSILON)
+    return _unit_fraction(_scrambled_dimension_0(_shuffled_index(index, seed), seed))
 
 
 @njit(cache=True, inline="always")

@@ -4,8 +4,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
-from inei.sampling import sincos_quarter_turn, square_to_uniform_disk_concentric
+from inei.sampling import (SOBOL_DIMENSION_1, SOBOL_DIMENSION_1_BYTES, laine_karras, reverse_bits32, sincos_quarter_turn,
+                           sobol_owen_1d, sobol_owen_2d, square_to_uniform_disk_concentric)
 
 
 def test_sincos_quarter_turn_matches_libm():
@@ -29,3 +31,59 @@ def test_concentric_map_is_shirley_chiu():
                 expected = (b * math.cos(phi), b * math.sin(phi))
             got = square_to_uniform_disk_concentric(float(u1), float(u2))
             assert np.allclose(got, expected, atol=1e-12), (u1, u2)
+
+
+# --- Owen-scrambled Sobol' points --------------------------------------------------------------
+
+def _direction_number_xor(index: int) -> int:
+    """Sobol' dimension 1 of ``index`` the readable way: XOR of the direction numbers of its set bits."""
+    acc = 0
+    for bit in range(32):
+        if index >> bit & 1:
+            acc ^= int(SOBOL_DIMENSION_1[bit])
+    return acc
+
+
+def test_dimension_1_byte_tables_match_direction_numbers():
+    rng = np.random.default_rng(3)
+    for index in [0, 1, 2, 3, 255, 256, 0xFFFFFFFF] + [int(v) for v in rng.integers(0, 2**32, 200)]:
+        by_bytes = 0
+        for byte in range(4):
+            by_bytes ^= int(SOBOL_DIMENSION_1_BYTES[byte, index >> (8 * byte) & 0xFF])
+        assert by_bytes == _direction_number_xor(index)
+
+
+def test_reverse_bits32():
+    rng = np.random.default_rng(4)
+    for x in [0, 1, 0x80000000, 0x12345678] + [int(v) for v in rng.integers(0, 2**32, 100)]:
+        assert reverse_bits32(np.uint64(x)) == int(f"{x:032b}"[::-1], 2)
+
+
+def test_laine_karras_bits_depend_only_on_lower_bits():
+    """Flipping input bit j never changes an output bit below j (what makes it an Owen scramble)."""
+    rng = np.random.default_rng(5)
+    for x, seed in rng.integers(0, 2**32, (50, 2)):
+        base = int(laine_karras(np.uint64(x), np.uint64(seed)))
+        for j in range(32):
+            flipped = int(laine_karras(np.uint64(int(x) ^ (1 << j)), np.uint64(seed)))
+            assert (base ^ flipped) & ((1 << j) - 1) == 0
+
+
+@pytest.mark.parametrize("seed", [0, 1, 0xDEADBEEF])
+@pytest.mark.parametrize("m", [4, 7, 10])
+def test_first_points_form_a_net(seed, m):
+    """The first 2^m points put exactly one point in every elementary interval of area 2^−m."""
+    points = np.array([sobol_owen_2d(i, seed) for i in range(2**m)])
+    assert np.all((points >= 0) & (points < 1))
+    for a in range(m + 1):
+        cells = (np.floor(points[:, 0] * 2**a).astype(np.int64) * 2**(m - a)
+                 + np.floor(points[:, 1] * 2**(m - a)).astype(np.int64))
+        assert len(np.unique(cells)) == 2**m, f"{2**a} x {2**(m - a)} intervals"
+
+
+def test_one_dimensional_points_are_stratified_and_seeds_differ():
+    m = 8
+    first = np.array([sobol_owen_1d(i, 11) for i in range(2**m)])
+    other = np.array([sobol_owen_1d(i, 12) for i in range(2**m)])
+    assert len(np.unique(np.floor(first * 2**m))) == 2**m
+    assert not np.allclose(np.sort(first), np.sort(other))
