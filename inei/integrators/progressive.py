@@ -19,6 +19,7 @@ import time
 from typing import Callable, Optional
 
 import numpy as np
+from numba import parallel_chunksize
 
 TILE_SIZE = 32
 PASS_SECONDS = 0.5
@@ -62,7 +63,8 @@ class Progressive:
         tiles_per_call = max(1, CALL_SAMPLES // (pixels_per_tile * count))
         for first in range(0, len(self.tiles), tiles_per_call):
             chunk = self.tiles[first:first + tiles_per_call]
-            self.kernel(chunk, start, count, self.accumulator, self.terms)
+            with parallel_chunksize(1):   # threads take tiles one at a time: costs differ across the image
+                self.kernel(chunk, start, count, self.accumulator, self.terms)
             self.tile_samples[first:first + len(chunk)] += count
 
     def run(self, spp: Optional[int], time_budget: Optional[float] = None,
