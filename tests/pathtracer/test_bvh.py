@@ -113,8 +113,7 @@ def test_rays_parallel_to_axes():
 
 def test_embree_scene_agrees_with_the_bvh():
     from inei.geometry import embree
-    if not embree.available():
-        pytest.skip("Embree is not installed")
+    assert embree.available(), "embreex is a dependency: its Embree library must load"
     from inei.integrators.kernels import EmbreeTracer, closest_triangle, new_scratch
     from numba import njit
 
