@@ -244,7 +244,7 @@ class LocalRenderer:
 
     def geometry_aovs(self) -> dict:
         """normal, depth and position buffers (pixel averages over covered samples)."""
-        samples, geometry = self.visibility, self.geometry
+        samples = self.visibility
         inputs = self.inputs("phong", two_sided=False)
         normals = inputs.normals / np.maximum(np.linalg.norm(inputs.normals, axis=1, keepdims=True), 1e-30)
         coverage = resolve(np.ones(samples.covered_count), samples, 0.0)
