@@ -18,9 +18,9 @@ from numba import njit, prange
 
 from ..emitters import unowned_emitters
 from ..geometry.bvh import FASTMATH
-from ..sampling import SAMPLER_STATE, add, neg, qmc_2d, seed_state, square_to_cosine_hemisphere, to_world
-from .kernels import (camera_ray, flip_to, intersect_scene, new_scratch, occluded, offset_origin, surface_at, unowned,
-                      unowned_tracer)
+from ..sampling import add, neg, qmc_2d, seed_state, square_to_cosine_hemisphere, to_world
+from .kernels import (camera_ray, flip_to, intersect_scene, keep_alive, new_tile_scratch, occluded, offset_origin,
+                      surface_at, unowned, unowned_scratch, unowned_tracer)
 from .packed import pack_scene
 from .progressive import Progressive, resolve_budget
 from .result import IntegratorResult
@@ -56,8 +56,8 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
         tile_em = unowned_emitters(em, unowned)
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
         tile_geometric = unowned(geometric_normals)
-        state = np.zeros(SAMPLER_STATE, np.uint64)
-        stack, words, floats = new_scratch()
+        scratch = new_tile_scratch()
+        state, stack, words, floats = unowned_scratch(scratch)
         x0, y0, x1, y1 = tiles[k, 0], tiles[k, 1], tiles[k, 2], tiles[k, 3]
         for y in range(y0, y1):
             for x in range(x0, x1):
@@ -76,6 +76,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                     accumulator[y, x, c] += total[c]
                     if want_terms:
                         terms[y, x, c] += normal_sum[c]
+        keep_alive(scratch)
 
 
 def render_ao(scene, *, spp: Optional[int] = None, time_budget: Optional[float] = None, seed: Optional[int] = None,

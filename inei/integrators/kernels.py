@@ -16,7 +16,7 @@ from numba.extending import intrinsic, overload
 from ..emitters import intersect_shape, shape_at, shape_count
 from ..geometry.bvh import FASTMATH, NO_HIT, TRAVERSAL_STACK_SIZE, any_hit, closest_hit
 from ..geometry.embree import embree_any_hit, embree_closest_hit, new_ray_record
-from ..sampling import add, dot, neg, normalize, scale
+from ..sampling import SAMPLER_STATE, add, dot, neg, normalize, scale
 
 NO_SHAPE = -1
 
@@ -54,12 +54,6 @@ def unowned(array):
     return carray(_address_as_pointer(array.ctypes.data, array.dtype), array.shape)
 
 
-@njit(cache=True)
-def keep_alive(*arrays):
-    """Use ``arrays`` here, so that numba frees them no earlier (their :func:`unowned` views live until then)."""
-    return None
-
-
 def unowned_tracer(tracer):
     """``tracer`` with unowned views of its arrays (see :func:`unowned`)."""
 
@@ -80,6 +74,30 @@ def new_scratch():
     """Per-thread scratch space of the ray queries: (BVH stack, Embree ray words, floats)."""
     words, floats = new_ray_record()
     return np.empty(TRAVERSAL_STACK_SIZE, np.int32), words, floats
+
+
+@njit(cache=True)
+def new_tile_scratch():
+    """A tile kernel's per-thread scratch: (random state, BVH stack, Embree ray words, floats).
+
+    The tile loop takes :func:`unowned_scratch` views of it and ends with
+    :func:`keep_alive` of this tuple.
+    """
+    stack, words, floats = new_scratch()
+    return np.zeros(SAMPLER_STATE, np.uint64), stack, words, floats
+
+
+@njit(cache=True, inline="always")
+def unowned_scratch(scratch):
+    """Views of :func:`new_tile_scratch`'s arrays without reference counts (see :func:`unowned`)."""
+    state, stack, words, floats = scratch
+    return unowned(state), unowned(stack), unowned(words), unowned(floats)
+
+
+@njit(cache=True)
+def keep_alive(*owners):
+    """Use ``owners`` here, so that numba frees them no earlier (their :func:`unowned` views live until then)."""
+    return None
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")

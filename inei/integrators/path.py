@@ -60,10 +60,10 @@ from ..bsdf import (ABSORBED, DIELECTRIC_TRANSMISSION, DIFFUSE, EMISSION, HAS_ME
 from ..emitters import (SHADOW_RAY_SHRINK, emitter_count, infinite_at, infinite_count, infinite_emission, mesh_pdf,
                         sample_emitter, shape_emission, shape_pdf, unowned_emitters)
 from ..geometry.bvh import FASTMATH
-from ..sampling import (SAMPLER_STATE, add, dot, length, max3, mul, neg, next_float, power_heuristic, qmc_1d, qmc_2d,
+from ..sampling import (add, dot, length, max3, mul, neg, next_float, power_heuristic, qmc_1d, qmc_2d,
                         sample_henyey_greenstein, scale, seed_state, sub, to_world)
-from .kernels import (camera_ray, flip_to, intersect_scene, keep_alive, new_scratch, occluded, offset_origin,
-                      surface_at, unowned, unowned_tracer)
+from .kernels import (camera_ray, flip_to, intersect_scene, keep_alive, new_tile_scratch, occluded, offset_origin,
+                      surface_at, unowned, unowned_scratch, unowned_tracer)
 from .packed import pack_scene
 from .progressive import Progressive, resolve_budget
 from .result import IntegratorResult
@@ -116,6 +116,15 @@ def _record(c, bounces, share, emitted, direct, diffuse):
     if bounces == 1:
         return emitted, add(direct, c), diffuse
     return emitted, direct, diffuse
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _russian_roulette(throughput, eta_product, state):
+    """(survives, throughput): survival with q = min(max(throughput) η², 0.95), survivors divided by q."""
+    q = min(max3(throughput) * eta_product * eta_product, RR_MAX_SURVIVAL)
+    if next_float(state) >= q:
+        return False, throughput
+    return True, scale(throughput, 1.0 / q)
 
 
 @njit(fastmath=FASTMATH, cache=True)
@@ -187,10 +196,9 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
                 prev_delta = True
                 depth += 1
                 if depth >= RR_DEPTH:
-                    q = min(max3(throughput) * eta_product * eta_product, RR_MAX_SURVIVAL)
-                    if next_float(state) >= q:
+                    survives, throughput = _russian_roulette(throughput, eta_product, state)
+                    if not survives:
                         break
-                    throughput = scale(throughput, 1.0 / q)
                 continue
             # Reached the boundary: throughput ⊗= T(d) / P(t > d), P = Σ_c w_c T_c(d)
             transmittance = (math.exp(-sigma_t[0] * t), math.exp(-sigma_t[1] * t), math.exp(-sigma_t[2] * t))
@@ -288,10 +296,9 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
 
         # Russian roulette
         if depth >= RR_DEPTH:
-            q = min(max3(throughput) * eta_product * eta_product, RR_MAX_SURVIVAL)
-            if next_float(state) >= q:
+            survives, throughput = _russian_roulette(throughput, eta_product, state)
+            if not survives:
                 break
-            throughput = scale(throughput, 1.0 / q)
     return L, emitted, direct, diffuse, albedo, normal
 
 
@@ -311,10 +318,8 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
         tile_geometric = unowned(geometric_normals)
         tile_material, tile_emitter, tile_mats = unowned(tri_material), unowned(tri_emitter), unowned(mats)
-        owned_state = np.zeros(SAMPLER_STATE, np.uint64)
-        owned_stack, owned_words, owned_floats = new_scratch()
-        state, stack = unowned(owned_state), unowned(owned_stack)
-        words, floats = unowned(owned_words), unowned(owned_floats)
+        scratch = new_tile_scratch()
+        state, stack, words, floats = unowned_scratch(scratch)
         x0, y0, x1, y1 = tiles[k, 0], tiles[k, 1], tiles[k, 2], tiles[k, 3]
         for y in range(y0, y1):
             for x in range(x0, x1):
@@ -350,7 +355,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                         terms[y, x, 12 + c] += total[c] - s_emitted[c] - s_diffuse[c]
                         terms[y, x, 15 + c] += s_albedo[c]
                         terms[y, x, 18 + c] += s_normal[c]
-        keep_alive(owned_state, owned_stack, owned_words, owned_floats)
+        keep_alive(scratch)
 
 
 def render_path(scene, *, spp: Optional[int] = None, time_budget: Optional[float] = None,

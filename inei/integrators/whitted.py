@@ -36,8 +36,9 @@ from ..bsdf import (AMBIENT, BACK, DIFFUSE, EMISSION, IOR, MIRROR, PHONG, SHININ
 from ..emitters import unowned_emitters
 from ..geometry.bvh import FASTMATH
 from ..lights import DirectionalLight, PointLight, SpotLight
-from ..sampling import SAMPLER_STATE, add, dot, max3, mul, neg, normalize, qmc_2d, reflect, scale, seed_state, sub
-from .kernels import camera_ray, intersect_scene, new_scratch, occluded, offset_origin, surface_at, unowned, unowned_tracer
+from ..sampling import add, dot, max3, mul, neg, normalize, qmc_2d, reflect, scale, seed_state, sub
+from .kernels import (camera_ray, intersect_scene, keep_alive, new_tile_scratch, occluded, offset_origin, surface_at,
+                      unowned, unowned_scratch, unowned_tracer)
 from .packed import pack_scene
 from .progressive import Progressive, resolve_budget
 from .result import IntegratorResult
@@ -136,6 +137,16 @@ def local_shading(tracer, em, mats, lights, m, p, ng, n, to_eye, global_ambient,
     return total
 
 
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _record(c, depth, term, first_local, first_reflection, first_refraction):
+    """Add a contribution ``c`` to the first-hit term its ray belongs to (local at depth 0, else ``term``)."""
+    if depth == 0:
+        return add(first_local, c), first_reflection, first_refraction
+    if term == 1:
+        return first_local, add(first_reflection, c), first_refraction
+    return first_local, first_reflection, add(first_refraction, c)
+
+
 @njit(fastmath=FASTMATH, cache=True)
 def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, mats, em, lights, o, d, max_depth,
                   background, global_ambient, two_sided, epsilon, stack, words, floats, pending_o, pending_d,
@@ -162,12 +173,8 @@ def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, m
         if tri < 0:
             c = mul(w, background)
             image = add(image, c)
-            if depth == 0:
-                first_local = add(first_local, c)
-            elif term == 1:
-                first_reflection = add(first_reflection, c)
-            else:
-                first_refraction = add(first_refraction, c)
+            first_local, first_reflection, first_refraction = _record(c, depth, term, first_local, first_reflection,
+                                                                      first_refraction)
             continue
         p, ng, ns = surface_at(triangles, geometric_normals, normals, tri, u, v)
         m = tri_material[tri]
@@ -184,12 +191,8 @@ def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, m
         c = mul(w, local_shading(tracer, em, mats, lights, m, p, ng_side, n, to_eye, global_ambient, epsilon,
                                  stack, words, floats))
         image = add(image, c)
-        if depth == 0:
-            first_local = add(first_local, c)
-        elif term == 1:
-            first_reflection = add(first_reflection, c)
-        else:
-            first_refraction = add(first_refraction, c)
+        first_local, first_reflection, first_refraction = _record(c, depth, term, first_local, first_reflection,
+                                                                  first_refraction)
         if depth >= max_depth or top + 2 > MAX_STACK:
             continue
         K_mirror = _row3(mats, m, MIRROR)
@@ -239,8 +242,8 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
         tile_geometric = unowned(geometric_normals)
         tile_material, tile_mats, tile_lights = unowned(tri_material), unowned(mats), unowned(lights)
-        state = np.zeros(SAMPLER_STATE, np.uint64)
-        stack, words, floats = new_scratch()
+        scratch = new_tile_scratch()
+        state, stack, words, floats = unowned_scratch(scratch)
         pending_o = np.empty((MAX_STACK, 3))
         pending_d = np.empty((MAX_STACK, 3))
         pending_w = np.empty((MAX_STACK, 3))
@@ -268,6 +271,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                 if want_terms:
                     for c in range(12):
                         terms[y, x, c] += sums[3 + c]
+        keep_alive(scratch)
 
 
 def render_whitted(scene, *, spp: Optional[int] = None, time_budget: Optional[float] = None,
