@@ -50,6 +50,7 @@ DIRECTIONAL, POINT, SPOT = 0, 1, 2
 ATTENUATION_DENOMINATOR_FLOOR = 1e-12   # as inei.shading.reference
 AOV_NAMES = ("local", "reflection", "refraction", "normal")
 MAX_STACK = 256                          # pending rays of the explicit recursion
+LOCAL_TERM, REFLECTION_TERM, REFRACTION_TERM = 0, 1, 2   # the first-hit term a pending ray belongs to
 SHADOW_RAY_SHRINK_FACTOR = 1.0 - 1e-6    # shadow rays stop just short of a point light
 
 
@@ -137,12 +138,27 @@ def local_shading(tracer, em, mats, lights, m, p, ng, n, to_eye, global_ambient,
     return total
 
 
+@njit(fastmath=FASTMATH, cache=True)
+def _push(pending_o, pending_d, pending_w, pending_depth, branch, top, o, d, weight, depth, term):
+    """Put a ray on the stack of rays still to trace; returns the new stack height.
+
+    Not ``inline="always"``: numba 0.68's IR inliner mis-bound this call inside the stack loop
+    (the mirror-and-glass test then never finished), so it stays a plain call.
+    """
+    pending_o[top, 0], pending_o[top, 1], pending_o[top, 2] = o
+    pending_d[top, 0], pending_d[top, 1], pending_d[top, 2] = d
+    pending_w[top, 0], pending_w[top, 1], pending_w[top, 2] = weight
+    pending_depth[top] = depth
+    branch[top] = term
+    return top + 1
+
+
 @njit(fastmath=FASTMATH, cache=True, inline="always")
 def _record(c, depth, term, first_local, first_reflection, first_refraction):
     """Add a contribution ``c`` to the first-hit term its ray belongs to (local at depth 0, else ``term``)."""
     if depth == 0:
         return add(first_local, c), first_reflection, first_refraction
-    if term == 1:
+    if term == REFLECTION_TERM:
         return first_local, add(first_reflection, c), first_refraction
     return first_local, first_reflection, add(first_refraction, c)
 
@@ -155,13 +171,8 @@ def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, m
     zero = (0.0, 0.0, 0.0)
     image, first_local, first_reflection, first_refraction, first_normal = zero, zero, zero, zero, zero
     # Explicit recursion: rays still to trace, with the weight their radiance enters I with
-    top = 0
-    pending_o[0, 0], pending_o[0, 1], pending_o[0, 2] = o
-    pending_d[0, 0], pending_d[0, 1], pending_d[0, 2] = d
-    pending_w[0, 0], pending_w[0, 1], pending_w[0, 2] = 1.0, 1.0, 1.0
-    pending_depth[0] = 0
-    branch[0] = 0   # which first-hit term a ray's radiance belongs to: 0 local, 1 reflection, 2 refraction
-    top = 1
+    # (branch: the first-hit term a ray's radiance belongs to)
+    top = _push(pending_o, pending_d, pending_w, pending_depth, branch, 0, o, d, (1.0, 1.0, 1.0), 0, LOCAL_TERM)
     while top > 0:
         top -= 1
         o = (pending_o[top, 0], pending_o[top, 1], pending_o[top, 2])
@@ -213,22 +224,14 @@ def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, m
                 weight = mul(w, scale(K_trans, 1.0 - F))
                 if max3(weight) > 0.0:
                     origin = offset_origin(p, ng_side, direction, epsilon)
-                    pending_o[top, 0], pending_o[top, 1], pending_o[top, 2] = origin
-                    pending_d[top, 0], pending_d[top, 1], pending_d[top, 2] = direction
-                    pending_w[top, 0], pending_w[top, 1], pending_w[top, 2] = weight
-                    pending_depth[top] = depth + 1
-                    branch[top] = 2 if depth == 0 else term
-                    top += 1
+                    top = _push(pending_o, pending_d, pending_w, pending_depth, branch, top, origin, direction, weight,
+                                depth + 1, REFRACTION_TERM if depth == 0 else term)
         weight = mul(w, reflect_weight)
         if max3(weight) > 0.0:
             direction = reflect(to_eye, ns_side)
             origin = offset_origin(p, ng_side, direction, epsilon)
-            pending_o[top, 0], pending_o[top, 1], pending_o[top, 2] = origin
-            pending_d[top, 0], pending_d[top, 1], pending_d[top, 2] = direction
-            pending_w[top, 0], pending_w[top, 1], pending_w[top, 2] = weight
-            pending_depth[top] = depth + 1
-            branch[top] = 1 if depth == 0 else term
-            top += 1
+            top = _push(pending_o, pending_d, pending_w, pending_depth, branch, top, origin, direction, weight,
+                        depth + 1, REFLECTION_TERM if depth == 0 else term)
     return image, first_local, first_reflection, first_refraction, first_normal
 
 
