@@ -90,7 +90,6 @@ def best_of(repeats, function):
 
 def embree_from_numba(positions, faces):
     """Closest-hit and any-hit batch functions calling Embree's C API ray by ray from numba."""
-    import numba
     from numba import njit, prange
 
     from inei.geometry import embree

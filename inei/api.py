@@ -15,7 +15,6 @@ from typing import Callable, Optional, Union
 from .errors import InputError
 from .image import RenderResult
 from .scene.build import RenderSettings, Scene, build_scene
-from .scene.schema import RenderSpec
 
 # Overrides that are render settings, with the values each may take.
 _SETTING_CHOICES = {

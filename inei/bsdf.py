@@ -45,9 +45,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .geometry.bvh import FASTMATH
-from .sampling import (INV_PI, add, cosine_hemisphere_pdf, dot, neg, normalize, power_cosine_pdf, reflect, scale,
-                       square_to_cosine_hemisphere, square_to_power_cosine, to_world)
+from .sampling import cosine_hemisphere_pdf, power_cosine_pdf, square_to_cosine_hemisphere, square_to_power_cosine
+from .vecmath import FASTMATH, INV_PI, add, dot, neg, normalize, reflect, scale, to_world
 
 # --- the packed material table: one row of MATERIAL_FIELDS float64 per material ---------------
 DIFFUSE = 0            # K_diff (3)

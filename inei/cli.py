@@ -1,7 +1,6 @@
 """The ``inei`` command line: argument parsing and reporting only; the work is in :mod:`inei.api`."""
 from __future__ import annotations
 
-import sys
 import threading
 import time
 from pathlib import Path

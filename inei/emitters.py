@@ -48,10 +48,9 @@ import numpy as np
 from numba import njit
 
 from .errors import InputError
-from .geometry.bvh import FASTMATH
-from .sampling import (INV_PI, LUMINANCE_WEIGHTS, TWO_PI, add, dot, length, neg, normalize, scale,
-                       square_to_cosine_hemisphere, square_to_triangle, square_to_uniform_cone,
-                       square_to_uniform_disk_concentric, sub, to_world, uniform_cone_pdf)
+from .sampling import (square_to_cosine_hemisphere, square_to_triangle, square_to_uniform_cone,
+                       square_to_uniform_disk_concentric, uniform_cone_pdf)
+from .vecmath import FASTMATH, INV_PI, LUMINANCE_WEIGHTS, TWO_PI, add, dot, length, neg, normalize, scale, sub, to_world
 
 UNIT_BRIDGE_FACTOR = math.pi
 """A local light of diffuse colour L_diff has intensity (irradiance) π L_diff in the path tracer."""

@@ -14,9 +14,8 @@ import math
 from dataclasses import dataclass
 from typing import Union
 
-import numpy as np
 
-from .materials import RGB, as_rgb
+from .vecmath import RGB, as_rgb, as_vector
 
 ATTENUATION_PRESETS: dict[str, tuple[float, float, float]] = {
     "constant": (1.0, 0.0, 0.0),
@@ -25,21 +24,6 @@ ATTENUATION_PRESETS: dict[str, tuple[float, float, float]] = {
 }
 
 NO_CUTOFF_DEGREES = 180.0
-
-
-def as_vector(value, name: str, *, unit: bool = False) -> tuple[float, float, float]:
-    """A finite 3-vector, normalised when ``unit`` (zero length is an error then)."""
-    array = np.asarray(value, dtype=float)
-    if array.shape != (3,):
-        raise ValueError(f"{name} must have 3 components, got {value!r}")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    if unit:
-        length = float(np.linalg.norm(array))
-        if length == 0.0:
-            raise ValueError(f"{name} must not have zero length")
-        array = array / length
-    return (float(array[0]), float(array[1]), float(array[2]))
 
 
 def as_attenuation(value) -> tuple[float, float, float]:

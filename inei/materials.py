@@ -6,22 +6,14 @@ Defaults are OpenGL's fixed-function defaults (``glMaterial``).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Optional
 
 import numpy as np
 
-RGB = tuple[float, float, float]
+from .vecmath import RGB, as_rgb
 
 SPECULAR_MODELS = ("blinn", "phong")
-
-
-def as_rgb(value, name: str = "colour") -> RGB:
-    """Turn a scalar or a 3-sequence into a float RGB triple."""
-    array = np.broadcast_to(np.asarray(value, dtype=float), (3,))
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return (float(array[0]), float(array[1]), float(array[2]))
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,6 @@
-"""Numba building blocks of Monte Carlo rendering: vectors, random numbers and warps.
+"""Numba building blocks of Monte Carlo rendering: random numbers and warps.
 
-Vectors are 3-tuples of float64 ``(x, y, z)`` so that compiled code keeps them in
-registers. Every warp maps uniform numbers in [0, 1)² to a direction or point and has a
+Vectors are the 3-tuples of :mod:`inei.vecmath`. Every warp maps uniform numbers in [0, 1)² to a direction or point and has a
 ``*_pdf`` twin giving its density (solid angle or area), which the chi-square tests
 (tests/pathtracer/test_chi2.py) check against each other.
 
@@ -17,12 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .geometry.bvh import FASTMATH
-
-INV_PI = 1.0 / math.pi
-INV_TWO_PI = 0.5 / math.pi
-INV_FOUR_PI = 0.25 / math.pi
-TWO_PI = 2.0 * math.pi
+from .vecmath import FASTMATH, INV_FOUR_PI, INV_PI, INV_TWO_PI, TWO_PI
 
 # PCG32 constants (O'Neill's reference implementation)
 PCG_MULTIPLIER = np.uint64(6364136223846793005)
@@ -35,98 +29,6 @@ UINT32_TO_UNIT = 1.0 / 4294967296.0          # 2^-32
 SAMPLER_STATE = 3                              # uint64 words: PCG state, pixel key, sample index
 DIMENSION_STRIDE = np.uint64(0x9E3779B97F4A7C15)
 ONE_MINUS_EPSILON = 1.0 - 2.0 ** -53           # largest float64 below 1
-
-# Mitsuba's / Rec. 709 luminance weights of linear RGB
-LUMINANCE_WEIGHTS = (0.212671, 0.715160, 0.072169)
-
-
-# --- vectors ------------------------------------------------------------------------------
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def dot(a, b):
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def cross(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def scale(a, s):
-    return (a[0] * s, a[1] * s, a[2] * s)
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def add(a, b):
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def sub(a, b):
-    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def mul(a, b):
-    """Per-channel product (⊗)."""
-    return (a[0] * b[0], a[1] * b[1], a[2] * b[2])
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def neg(a):
-    return (-a[0], -a[1], -a[2])
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def length(a):
-    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def normalize(a):
-    """Unit vector along ``a``; the zero vector stays zero."""
-    n = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
-    if n == 0.0:
-        return (0.0, 0.0, 0.0)
-    inv = 1.0 / n
-    return (a[0] * inv, a[1] * inv, a[2] * inv)
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def max3(a):
-    return max(a[0], max(a[1], a[2]))
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def luminance(a):
-    return LUMINANCE_WEIGHTS[0] * a[0] + LUMINANCE_WEIGHTS[1] * a[1] + LUMINANCE_WEIGHTS[2] * a[2]
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def reflect(w, n):
-    """Mirror direction of ``w`` about ``n``: 2(w·n)n − w (both pointing away from the surface)."""
-    return sub(scale(n, 2.0 * dot(w, n)), w)
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def orthonormal_basis(n):
-    """Tangents (s, t) with (s, t, n) right-handed and orthonormal (Duff et al. 2017)."""
-    sign = 1.0 if n[2] >= 0.0 else -1.0
-    a = -1.0 / (sign + n[2])
-    b = n[0] * n[1] * a
-    s = (1.0 + sign * n[0] * n[0] * a, sign * b, -sign * n[0])
-    t = (b, sign + n[1] * n[1] * a, -n[1])
-    return s, t
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def to_world(local, n):
-    """A direction given in the frame (s, t, n) of :func:`orthonormal_basis`, in world space."""
-    s, t = orthonormal_basis(n)
-    return (s[0] * local[0] + t[0] * local[1] + n[0] * local[2],
-            s[1] * local[0] + t[1] * local[1] + n[1] * local[2],
-            s[2] * local[0] + t[2] * local[1] + n[2] * local[2])
 
 
 # --- random numbers -----------------------------------------------------------------------
@@ -202,14 +104,6 @@ def square_to_cosine_hemisphere(u1, u2):
 @njit(fastmath=FASTMATH, cache=True, inline="always")
 def cosine_hemisphere_pdf(cos_theta):
     return cos_theta * INV_PI if cos_theta > 0.0 else 0.0
-
-
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def square_to_uniform_sphere(u1, u2):
-    z = 1.0 - 2.0 * u1
-    r = math.sqrt(max(0.0, 1.0 - z * z))
-    phi = TWO_PI * u2
-    return (r * math.cos(phi), r * math.sin(phi), z)
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")

@@ -1,7 +1,6 @@
 """Bad input: one line naming the file, the field and the problem; exit 2; no traceback; no output."""
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner

@@ -29,10 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from .. import _numba_cache  # noqa: F401  (cache stamps cover the whole package: import before any @njit)
-
-# Fast-math without "nnan"/"ninf": the slab test relies on IEEE infinities (1/0).
-FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+from ..vecmath import FASTMATH  # without "nnan"/"ninf": the slab test relies on IEEE infinities (1/0)
 
 SAH_BINS = 16
 TRAVERSAL_COST = 1.0          # C_trav, relative to one triangle test

@@ -24,7 +24,7 @@ from typing import Optional
 import numpy as np
 from numba import njit
 
-from .bvh import FASTMATH
+from ..vecmath import FASTMATH
 
 RAY_WORDS = 32                 # RTCRayHit is 80 bytes; room to spare
 RAY_ALIGNMENT_WORDS = 4        # 16 bytes

@@ -17,8 +17,8 @@ import numpy as np
 from numba import njit, prange
 
 from ..emitters import unowned_emitters
-from ..geometry.bvh import FASTMATH
-from ..sampling import add, neg, qmc_2d, seed_state, square_to_cosine_hemisphere, to_world
+from ..sampling import qmc_2d, seed_state, square_to_cosine_hemisphere
+from ..vecmath import FASTMATH, add, neg, to_world
 from .kernels import (camera_ray, flip_to, intersect_scene, keep_alive, new_tile_scratch, occluded, offset_origin,
                       surface_at, unowned, unowned_scratch, unowned_tracer)
 from .packed import pack_scene

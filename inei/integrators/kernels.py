@@ -14,9 +14,10 @@ from numba import carray, njit, types
 from numba.extending import intrinsic, overload
 
 from ..emitters import intersect_shape, shape_at, shape_count
-from ..geometry.bvh import FASTMATH, NO_HIT, TRAVERSAL_STACK_SIZE, any_hit, closest_hit
+from ..geometry.bvh import NO_HIT, TRAVERSAL_STACK_SIZE, any_hit, closest_hit
 from ..geometry.embree import embree_any_hit, embree_closest_hit, new_ray_record
-from ..sampling import SAMPLER_STATE, add, dot, neg, normalize, scale
+from ..sampling import SAMPLER_STATE
+from ..vecmath import FASTMATH, add, dot, neg, normalize, scale
 
 NO_SHAPE = -1
 

@@ -59,9 +59,8 @@ from ..bsdf import (ABSORBED, DIELECTRIC_TRANSMISSION, DIFFUSE, EMISSION, HAS_ME
                     SPECULAR, TRANSMISSION, ANISOTROPY, eval_bsdf, has_smooth_component, sample_bsdf)
 from ..emitters import (SHADOW_RAY_SHRINK, emitter_count, infinite_at, infinite_count, infinite_emission, mesh_pdf,
                         sample_emitter, shape_emission, shape_pdf, unowned_emitters)
-from ..geometry.bvh import FASTMATH
-from ..sampling import (add, dot, length, max3, mul, neg, next_float, power_heuristic, qmc_1d, qmc_2d,
-                        sample_henyey_greenstein, scale, seed_state, sub, to_world)
+from ..sampling import next_float, power_heuristic, qmc_1d, qmc_2d, sample_henyey_greenstein, seed_state
+from ..vecmath import FASTMATH, add, dot, length, max3, mul, neg, scale, sub, to_world
 from .kernels import (camera_ray, flip_to, intersect_scene, keep_alive, new_tile_scratch, occluded, offset_origin,
                       surface_at, unowned, unowned_scratch, unowned_tracer)
 from .packed import pack_scene

@@ -34,9 +34,9 @@ from numba import njit, prange
 from ..bsdf import (AMBIENT, BACK, DIFFUSE, EMISSION, IOR, MIRROR, PHONG, SHININESS, SPECULAR,
                     TRANSMISSION, fresnel_dielectric, refract)
 from ..emitters import unowned_emitters
-from ..geometry.bvh import FASTMATH
 from ..lights import DirectionalLight, PointLight, SpotLight
-from ..sampling import add, dot, max3, mul, neg, normalize, qmc_2d, reflect, scale, seed_state, sub
+from ..sampling import qmc_2d, seed_state
+from ..vecmath import FASTMATH, add, dot, max3, mul, neg, normalize, reflect, scale, sub
 from .kernels import (camera_ray, intersect_scene, keep_alive, new_tile_scratch, occluded, offset_origin, surface_at,
                       unowned, unowned_scratch, unowned_tracer)
 from .packed import pack_scene

@@ -46,7 +46,8 @@ from typing import Optional
 
 from ..errors import InputError
 from .files import read_input_bytes
-from ..materials import RGB, Material
+from ..materials import Material
+from ..vecmath import RGB
 from ._text import decode_text, logical_lines, parse_float, parse_floats, strip_comment
 
 GLASS_IOR = 1.5

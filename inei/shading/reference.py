@@ -27,12 +27,12 @@ Two conventions are implemented:
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Optional, Sequence
 
 import numpy as np
 
-from ..lights import DirectionalLight, LocalLight, PointLight, SpotLight
+from ..lights import DirectionalLight, LocalLight, SpotLight
 from ..materials import Material
 
 CONVENTIONS = ("lecture", "opengl")

@@ -32,7 +32,6 @@ direct lighting. :func:`mitsuba_max_depth` maps inei's setting onto it.
 """
 from __future__ import annotations
 
-import math
 import os
 import tempfile
 from dataclasses import dataclass

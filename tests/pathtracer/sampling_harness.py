@@ -19,7 +19,7 @@ from numba import njit
 from inei.bsdf import eval_bsdf, sample_bsdf
 from inei.emitters import (DISK, MESH, RECT, SPHERE, infinite_emission, intersect_shape, kind_of, mesh_pdf,
                            sample_emitter, shape_pdf)
-from inei.sampling import dot, normalize
+from inei.vecmath import dot, normalize
 
 SIGNIFICANCE = 0.01
 MIN_EXPECTED = 5.0

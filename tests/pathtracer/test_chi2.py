@@ -7,7 +7,6 @@ another (a wrong Jacobian, a missing sin θ, a lobe about the wrong axis) fails.
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest
