@@ -90,7 +90,7 @@ def main(argv=None) -> None:
 
     print("shading")
     gbuffer = kernels.GBuffer(points, normals, np.zeros(len(index), np.int32), back)
-    lights = kernels.LightTable.from_lights(scene.lights)
+    lights = kernels.light_table(scene.lights)
     materials = kernels.MaterialTable.from_materials([scene.material])
     settings = kernels.ShadingSettings(specular="blinn", global_ambient=BENCH_GLOBAL_AMBIENT)
     out = np.empty((len(index), 3), np.float32)
@@ -98,7 +98,7 @@ def main(argv=None) -> None:
                                                           out=out), args.frames)
     report("beauty (re-shading a cached G-buffer)", best, median)
     best, median, _ = timed(lambda: kernels.shade_gbuffer(
-        gbuffer, camera.position, kernels.LightTable.from_lights(scene.lights),
+        gbuffer, camera.position, kernels.light_table(scene.lights),
         kernels.MaterialTable.from_materials([scene.material]), settings), args.frames)
     report("beauty, packing the tables each call", best, median)
     best, median, _ = timed(lambda: kernels.shade_points_with_aovs(
@@ -116,7 +116,7 @@ def main(argv=None) -> None:
         normals = visibility.interpolate_normals(hits, scene.normals, faces, index)
         back = visibility.back_facing(hits, positions, faces, points, camera.position, index)
         colours = kernels.shade_points(points, normals, material_ids[:len(index)], back, camera.position,
-                                       kernels.LightTable.from_lights(scene.lights), materials, settings)
+                                       kernels.light_table(scene.lights), materials, settings)
         image = np.empty((camera.height * camera.width, 3), np.float32)
         image[:] = scene.background
         image[index] = colours

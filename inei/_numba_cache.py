@@ -38,11 +38,36 @@ def package_digest() -> str:
     return digest.hexdigest()
 
 
+DIGEST_LENGTH = 12   # hex digits of the package digest in a cache file's name
+
+
+@lru_cache(maxsize=1)
+def remove_stale_cache_files() -> None:
+    """Delete cache files of other package versions (once per process): they are never read again."""
+    current = f"-{package_digest()[:DIGEST_LENGTH]}."
+    for folder in PACKAGE_ROOT.rglob("__pycache__"):
+        for path in folder.glob("*.nb[ic]"):
+            if current not in path.name:
+                try:
+                    path.unlink()
+                except OSError:
+                    pass     # another process removed it first, or a read-only install
+
+
 class PackageStampedLocator(caching.InTreeCacheLocator):
-    """numba's in-tree ``__pycache__`` locator, with the whole package's digest as the stamp."""
+    """numba's in-tree ``__pycache__`` locator, with the whole package's digest as the stamp.
+
+    The digest is also part of every cache file's name: numba unpickles an index before it
+    compares stamps, and an index written by another version may name classes that no
+    longer exist.
+    """
 
     def get_source_stamp(self):
         return (super().get_source_stamp(), package_digest())
+
+    def get_disambiguator(self):
+        remove_stale_cache_files()
+        return f"{super().get_disambiguator()}-{package_digest()[:DIGEST_LENGTH]}"
 
     @classmethod
     def from_function(cls, py_func, py_file):

@@ -299,3 +299,25 @@ def qmc_2d(state, dimension):
 def qmc_1d(state, dimension):
     """Quasi-random number ``dimension`` of the current sample."""
     return sobol_owen_1d(state[2], (state[1] ^ (np.uint64(dimension) * DIMENSION_STRIDE)) >> np.uint64(16))
+
+
+# --- discrete distributions -----------------------------------------------------------------
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def search_cdf(cdf, start, count, u):
+    """Smallest i in [start, start + count) with u < cdf[i] (binary search of a run of a CDF)."""
+    lo, hi = start, start + count - 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if u < cdf[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def rescale_in_step(u, cdf, i, start):
+    """Reuse the uniform number that picked ``i``: its position inside the CDF's step i, in [0, 1]."""
+    lo = cdf[i - 1] if i > start else 0.0
+    return min(max((u - lo) / max(cdf[i] - lo, 1e-300), 0.0), 1.0)

@@ -4,7 +4,8 @@ Compiled code keeps vectors and RGB colours as 3-tuples of floats ``(x, y, z)`` 
 they stay in registers; ``⊗`` (:func:`mul`) is the per-channel product. Every numba
 module of inei compiles with :data:`FASTMATH` and imports its vector helpers from here.
 :func:`as_rgb` and :func:`as_vector` turn what a user passes (a scalar, a list, an array)
-into checked float triples at the Python boundary.
+into checked float triples at the Python boundary; a bad value raises
+:class:`~inei.errors.InputError` naming the parameter (the file is named by whoever read it).
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ import numpy as np
 from numba import njit
 
 from . import _numba_cache  # noqa: F401  (cache stamps cover the whole package: import before any @njit)
+from .errors import InputError
 
 # LLVM fast-math flags of every kernel: no signed zeros, reciprocals, contraction into FMA,
 # approximate functions and reassociation; never "nnan"/"ninf": the BVH's slab test relies on
@@ -31,25 +33,33 @@ LUMINANCE_WEIGHTS = (0.212671, 0.715160, 0.072169)
 RGB = tuple[float, float, float]
 
 
-def as_rgb(value, name: str = "colour") -> RGB:
-    """Turn a scalar or a 3-sequence into a finite float RGB triple."""
-    array = np.broadcast_to(np.asarray(value, dtype=float), (3,))
+def as_rgb(value, name: str = "colour", *, non_negative: bool = False) -> RGB:
+    """Turn a scalar or a 3-sequence into a finite float RGB triple (>= 0 when ``non_negative``)."""
+    try:
+        array = np.broadcast_to(np.asarray(value, dtype=float), (3,))
+    except (TypeError, ValueError):
+        raise InputError(None, name, f"must be a number or 3 numbers, got {value!r}") from None
     if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+        raise InputError(None, name, f"must be finite, got {value!r}")
+    if non_negative and np.any(array < 0):
+        raise InputError(None, name, f"must be >= 0, got {value!r}")
     return (float(array[0]), float(array[1]), float(array[2]))
 
 
 def as_vector(value, name: str, *, unit: bool = False) -> tuple[float, float, float]:
     """A finite 3-vector, normalised when ``unit`` (zero length is an error then)."""
-    array = np.asarray(value, dtype=float)
-    if array.shape != (3,):
-        raise ValueError(f"{name} must have 3 components, got {value!r}")
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        array = None
+    if array is None or array.shape != (3,):
+        raise InputError(None, name, f"must have 3 components, got {value!r}")
     if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+        raise InputError(None, name, f"must be finite, got {value!r}")
     if unit:
         length = float(np.linalg.norm(array))
         if length == 0.0:
-            raise ValueError(f"{name} must not have zero length")
+            raise InputError(None, name, "must not have zero length")
         array = array / length
     return (float(array[0]), float(array[1]), float(array[2]))
 
@@ -141,3 +151,9 @@ def to_world(local, n):
     return (s[0] * local[0] + t[0] * local[1] + n[0] * local[2],
             s[1] * local[0] + t[1] * local[1] + n[1] * local[2],
             s[2] * local[0] + t[2] * local[1] + n[2] * local[2])
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def row3(array, i):
+    """Row ``i`` of an (N, 3) array as a 3-tuple."""
+    return (array[i, 0], array[i, 1], array[i, 2])

@@ -16,8 +16,8 @@ from typing import Callable, Optional
 import numpy as np
 from numba import njit, prange
 
-from ..emitters import unowned_emitters
 from ..sampling import qmc_2d, seed_state, square_to_cosine_hemisphere
+from ..unowned import unowned_fields
 from ..vecmath import FASTMATH, add, neg, to_world
 from .kernels import (camera_ray, flip_to, intersect_scene, keep_alive, new_tile_scratch, occluded, offset_origin,
                       surface_at, unowned, unowned_scratch, unowned_tracer)
@@ -29,10 +29,10 @@ AOV_NAMES = ("normal",)
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def trace_ao(tracer, triangles, geometric_normals, normals, em, o, d, state, distance, background, epsilon, stack,
+def trace_ao(tracer, triangles, geometric_normals, normals, lights, o, d, state, distance, background, epsilon, stack,
              words, floats):
     """One AO sample along a camera ray: ``(value, normal)`` 3-tuples."""
-    t, tri, u, v, shape = intersect_scene(tracer, em, o, d, np.inf, stack, words, floats)
+    t, tri, u, v, shape = intersect_scene(tracer, lights, o, d, np.inf, stack, words, floats)
     if tri < 0:
         if shape < 0:
             return background, (0.0, 0.0, 0.0)
@@ -43,17 +43,17 @@ def trace_ao(tracer, triangles, geometric_normals, normals, em, o, d, state, dis
     u1, u2 = qmc_2d(state, 1)
     w = to_world(square_to_cosine_hemisphere(u1, u2), nf)
     origin = offset_origin(p, flip_to(ng, nf), w, epsilon)
-    if occluded(tracer, em, origin, w, distance, stack, words, floats):
+    if occluded(tracer, lights, origin, w, distance, stack, words, floats):
         return (0.0, 0.0, 0.0), nf
     return (1.0, 1.0, 1.0), nf
 
 
 @njit(fastmath=FASTMATH, cache=True, parallel=True)
 def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height, tracer, triangles,
-                  geometric_normals, normals, em, distance, background, epsilon, accumulator, terms, want_terms):
+                  geometric_normals, normals, lights, distance, background, epsilon, accumulator, terms, want_terms):
     for k in prange(tiles.shape[0]):
         tile_tracer = unowned_tracer(tracer)
-        tile_em = unowned_emitters(em, unowned)
+        tile_lights = unowned_fields(lights)
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
         tile_geometric = unowned(geometric_normals)
         scratch = new_tile_scratch()
@@ -68,7 +68,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                     seed_state(state, seed, pixel, s)
                     jitter_x, jitter_y = qmc_2d(state, 0)
                     o, d = camera_ray(camera, x, y, jitter_x, jitter_y, width, height)
-                    value, normal = trace_ao(tile_tracer, tile_triangles, tile_geometric, tile_normals, tile_em, o, d, state,
+                    value, normal = trace_ao(tile_tracer, tile_triangles, tile_geometric, tile_normals, tile_lights, o, d, state,
                                              distance, background, epsilon, stack, words, floats)
                     total = add(total, value)
                     normal_sum = add(normal_sum, normal)
@@ -91,7 +91,7 @@ def render_ao(scene, *, spp: Optional[int] = None, time_budget: Optional[float] 
 
     def kernel(tiles, start, count, accumulator, terms):
         _render_tiles(tiles, start, count, seed, packed.camera, width, height, packed.tracer, packed.triangles,
-                      packed.surfaces.geometric_normals, packed.surfaces.normals, packed.emitters, float(settings.ao_distance), background,
+                      packed.surfaces.geometric_normals, packed.surfaces.normals, packed.lights, float(settings.ao_distance), background,
                       packed.scene_scale, accumulator, terms, aovs)
 
     renderer = Progressive(kernel, width, height, 3 if aovs else 0)

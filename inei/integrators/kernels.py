@@ -2,7 +2,7 @@
 
 A scene query asks the triangle tracer (Embree through its C API, :class:`EmbreeTracer`,
 or numba's own BVH, :class:`BVHTracer`; the choice is made when a kernel is compiled for
-the tracer's type) and tests the analytic emitters (rect, disk, sphere lights), which are
+the tracer's type) and tests the analytic area lights (rect, disk, sphere), which are
 few, one by one.
 """
 from __future__ import annotations
@@ -10,13 +10,14 @@ from __future__ import annotations
 from collections import namedtuple
 
 import numpy as np
-from numba import carray, njit, types
-from numba.extending import intrinsic, overload
+from numba import njit, types
+from numba.extending import overload
 
-from ..emitters import intersect_shape, shape_at, shape_count
 from ..geometry.bvh import NO_HIT, TRAVERSAL_STACK_SIZE, any_hit, closest_hit
 from ..geometry.embree import embree_any_hit, embree_closest_hit, new_ray_record
+from ..lights.dispatch import intersect_shape, shape_at, shape_count
 from ..sampling import SAMPLER_STATE
+from ..unowned import keep_alive, unowned  # noqa: F401  (the integrators take them from here)
 from ..vecmath import FASTMATH, add, dot, neg, normalize, scale
 
 NO_SHAPE = -1
@@ -30,29 +31,6 @@ BVHTracer = namedtuple("BVHTracer", ["node_bounds", "node_child", "node_count", 
 BVHTracer.__doc__ = """Triangle queries by numba's BVH (:mod:`inei.geometry.bvh`): the fields of its
 :class:`~inei.geometry.bvh.BVHArrays` (a flat tuple, as parallel kernels need), whose leaf
 order is the order of the kernel's ``triangles`` array."""
-
-
-@intrinsic
-def _address_as_pointer(typingctx, address, dtype):
-    """(integer address, dtype) -> a typed pointer to it."""
-    pointee = dtype.dtype
-    signature = types.CPointer(pointee)(address, dtype)
-
-    def codegen(context, builder, sig, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(pointee)))
-    return signature, codegen
-
-
-@njit(cache=True, inline="always")
-def unowned(array):
-    """A view of a C-contiguous ``array`` that numba does not reference-count.
-
-    Arrays taken out of a tuple are reference-counted with atomic operations each time;
-    when several threads do that on the same arrays, the counters' cache lines bounce
-    between cores and a parallel kernel runs no faster than a serial one. Kernels hand
-    their tables to the hot code through these views (the caller keeps the data alive).
-    """
-    return carray(_address_as_pointer(array.ctypes.data, array.dtype), array.shape)
 
 
 def unowned_tracer(tracer):
@@ -93,12 +71,6 @@ def unowned_scratch(scratch):
     """Views of :func:`new_tile_scratch`'s arrays without reference counts (see :func:`unowned`)."""
     state, stack, words, floats = scratch
     return unowned(state), unowned(stack), unowned(words), unowned(floats)
-
-
-@njit(cache=True)
-def keep_alive(*owners):
-    """Use ``owners`` here, so that numba frees them no earlier (their :func:`unowned` views live until then)."""
-    return None
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
@@ -154,28 +126,28 @@ def _any_triangle(tracer, o, d, t_max, stack, words, floats):
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
-def intersect_scene(tracer, em, o, d, t_max, stack, words, floats):
+def intersect_scene(tracer, lights, o, d, t_max, stack, words, floats):
     """Nearest hit along o + t d, t in (0, t_max): ``(t, triangle, u, v, shape)``.
 
     ``triangle`` (a row of the kernel's ``triangles``) is NO_HIT unless a triangle is
-    nearest; ``shape`` is the analytic emitter hit, NO_SHAPE otherwise; t = inf when
+    nearest; ``shape`` is the analytic light hit (its row in ``lights``), NO_SHAPE otherwise; t = inf when
     nothing is hit.
     """
     t, tri, u, v = closest_triangle(tracer, o, d, t_max, stack, words, floats)
     shape = NO_SHAPE
-    for k in range(shape_count(em)):
-        e = shape_at(em, k)
-        t_shape = intersect_shape(em.table, e, o, d, 0.0, min(t, t_max))
+    for k in range(shape_count(lights)):
+        e = shape_at(lights, k)
+        t_shape = intersect_shape(lights, e, o, d, 0.0, min(t, t_max))
         if t_shape < t:
             t, tri, shape = t_shape, NO_HIT, e
     return t, tri, u, v, shape
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
-def occluded(tracer, em, o, d, t_max, stack, words, floats):
-    """Whether anything lies on o + t d for t in (0, t_max)."""
-    for k in range(shape_count(em)):
-        if intersect_shape(em.table, shape_at(em, k), o, d, 0.0, t_max) < np.inf:
+def occluded(tracer, lights, o, d, t_max, stack, words, floats):
+    """Whether anything lies on o + t d for t in (0, t_max): a triangle or an analytic light."""
+    for k in range(shape_count(lights)):
+        if intersect_shape(lights, shape_at(lights, k), o, d, 0.0, t_max) < np.inf:
             return True
     return any_triangle(tracer, o, d, t_max, stack, words, floats)
 

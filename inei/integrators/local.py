@@ -218,7 +218,7 @@ class LocalRenderer:
         mode = settings.shading
         inputs = self.inputs(mode, settings.two_sided)
         eye = np.asarray(self.scene.camera.position)
-        light_table = kernels.LightTable.from_lights(lights)
+        light_table = kernels.light_table(lights)
         material_table = kernels.MaterialTable.from_materials(materials)
         shading = self.shading_settings(settings)
         background = np.asarray(settings.background, dtype=np.float64)

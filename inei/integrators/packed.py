@@ -4,9 +4,9 @@
 or the Embree scene (:mod:`inei.geometry.embree`, the default when Embree is installed;
 ``INEI_RAY_BACKEND=numba`` or ``backend="numba"`` picks numba's own BVH), reorders
 per-triangle attributes into the tracer's triangle order,
-packs the materials (:mod:`inei.bsdf`) and the emitters (:mod:`inei.emitters`): explicit
-emitters first, then the local lights (unit bridge), then one emitter per emissive
-(object, material) pair. Packing is cached per scene geometry, so re-rendering a scene
+packs the materials (:mod:`inei.bsdf`) and the lights into one :class:`~inei.lights.LightTable`:
+the path tracer's emitters first, then the local lights (unit bridge), then one mesh light per
+emissive (object, material) pair. Packing is cached per scene geometry, so re-rendering a scene
 with other settings does not rebuild the BVH.
 """
 from __future__ import annotations
@@ -20,23 +20,23 @@ from typing import Optional
 import numpy as np
 
 from ..bsdf import EMISSION, pack_materials
-from ..emitters import EmitterArrays, pack_emitters
 from ..errors import InputError
 from ..geometry import embree
 from ..geometry.bvh import BVH, BVHArrays, NODE_DTYPE, _triangle_records
 from ..geometry.merge import merge_objects
 from ..geometry.topology import subsurface_problem
+from ..lights import LightTable, MeshEmitter, pack_lights
 
 RAY_OFFSET_SCALE = 1e-5     # ray origins leave surfaces by this × (1 + max |coordinate|)
 RAY_BACKENDS = ("embree", "numba")
 
-SurfaceArrays = namedtuple("SurfaceArrays", ["material", "emitter", "normals", "geometric_normals"])
+SurfaceArrays = namedtuple("SurfaceArrays", ["material", "light", "normals", "geometric_normals"])
 SurfaceArrays.__doc__ = """Per triangle, in the tracer's triangle order.
 
 material : (T,) int32
     Row of the material table.
-emitter : (T,) int32
-    Mesh emitter of an emissive triangle, −1 otherwise.
+light : (T,) int32
+    Mesh light (a row of the light table) of an emissive triangle, −1 otherwise.
 normals : (T, 3, 3) float32
     Unit shading normals at the three corners.
 geometric_normals : (T, 3) float32
@@ -105,7 +105,7 @@ class PackedScene:
     triangles: np.ndarray
     surfaces: SurfaceArrays
     materials: np.ndarray
-    emitters: EmitterArrays
+    lights: LightTable
     camera: np.ndarray
     scene_scale: float
     triangle_count: int
@@ -153,11 +153,11 @@ def pack_scene(scene, backend: Optional[str] = None) -> PackedScene:
     materials = pack_materials(geometry.materials, scene.settings.specular)
     face_material = bvh.face_material
 
-    # Emissive (object, material) pairs become mesh emitters
+    # Emissive (object, material) pairs become mesh lights
     emissive_rows = np.flatnonzero(np.any(materials[:len(geometry.materials), EMISSION:EMISSION + 3] > 0, axis=1))
-    first_mesh_emitter = len(scene.emitters) + len(scene.lights)
-    tri_emitter = np.full(len(order), -1, np.int32)
-    mesh_emitters = []
+    first_mesh_light = len(scene.emitters) + len(scene.lights)
+    triangle_light = np.full(len(order), -1, np.int32)
+    mesh_lights = []
     if len(emissive_rows):
         areas_all, objects = bvh.areas, bvh.face_object
         for row in emissive_rows:
@@ -165,14 +165,15 @@ def pack_scene(scene, backend: Optional[str] = None) -> PackedScene:
                 triangles = np.flatnonzero((face_material == row) & (objects == obj) & (areas_all > 0))
                 if len(triangles) == 0:
                     continue
-                tri_emitter[triangles] = first_mesh_emitter + len(mesh_emitters)
-                mesh_emitters.append((triangles, areas_all[triangles], materials[row, EMISSION:EMISSION + 3]))
-    emitters = pack_emitters(scene.emitters, scene.lights, mesh_emitters)
+                triangle_light[triangles] = first_mesh_light + len(mesh_lights)
+                mesh_lights.append(MeshEmitter(triangles, areas_all[triangles],
+                                               tuple(materials[row, EMISSION:EMISSION + 3])))
+    lights = pack_lights([*scene.emitters, *scene.lights, *mesh_lights])
 
     extent = max(bvh.extent, float(np.abs(scene.camera.position).max()))
-    surfaces = SurfaceArrays(face_material, tri_emitter, bvh.corner_normals, bvh.geometric_normals)
+    surfaces = SurfaceArrays(face_material, triangle_light, bvh.corner_normals, bvh.geometric_normals)
     return PackedScene(tracer=bvh.kernel_tracer(), triangles=bvh.arrays.triangles, surfaces=surfaces,
-                       materials=materials, emitters=emitters, camera=camera_array(scene.camera),
+                       materials=materials, lights=lights, camera=camera_array(scene.camera),
                        scene_scale=RAY_OFFSET_SCALE * (1.0 + extent), triangle_count=len(order))
 
 

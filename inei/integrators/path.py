@@ -8,8 +8,8 @@ Each camera sample follows one path inside a single compiled loop (a "megakernel
    throughput ⊗ L_e, weighted by the power heuristic w = p_bsdf² / (p_bsdf² + p_light²)
    against the light sampling that could have found it (w = 1 after a delta bounce and for
    camera rays).
-2. Next-event estimation. One emitter is chosen uniformly (probability 1/E), a point or
-   direction on it sampled (:func:`inei.emitters.sample_emitter`) and a shadow ray traced;
+2. Next-event estimation. One light is chosen uniformly (probability 1/E), a point or
+   direction on it sampled (:func:`inei.lights.dispatch.sample_light`) and a shadow ray traced;
    the contribution throughput ⊗ f_r ⊗ L_i cos θ_i / (p_light / E) is weighted by the power
    heuristic against BSDF sampling (w = 1 for delta lights).
 3. BSDF sampling (:func:`inei.bsdf.sample_bsdf`) picks the next direction; throughput is
@@ -18,12 +18,12 @@ Each camera sample follows one path inside a single compiled loop (a "megakernel
    q = min(max(throughput) η², 0.95) and is divided by q (Mitsuba 3's rule; η is the
    product of the relative indices of refraction crossed).
 
-Rays that escape add the infinite emitters (skies, sun, environment map) with MIS; when
+Rays that escape add the lights at infinity (skies, sun, environment map) with MIS; when
 the scene has none, camera rays (and rays after only delta bounces) see
 ``settings.background``, which does not light the scene.
 
 Maximum depth. ``max_depth`` counts path segments, exactly as Mitsuba 3's ``max_depth``:
-1 shows only emitters seen directly, 2 adds direct lighting, 3 one indirect bounce, and so
+1 shows only lights seen directly, 2 adds direct lighting, 3 one indirect bounce, and so
 on; 0 renders black. A scattering event in a medium counts as a bounce, as in Mitsuba's
 ``volpath``.
 
@@ -57,9 +57,10 @@ from numba import njit, prange
 
 from ..bsdf import (ABSORBED, DIELECTRIC_TRANSMISSION, DIFFUSE, EMISSION, HAS_MEDIUM, MIRROR, SIGMA_S, SIGMA_T,
                     SPECULAR, TRANSMISSION, ANISOTROPY, eval_bsdf, has_smooth_component, sample_bsdf)
-from ..emitters import (SHADOW_RAY_SHRINK, emitter_count, infinite_at, infinite_count, infinite_emission, mesh_pdf,
-                        sample_emitter, shape_emission, shape_pdf, unowned_emitters)
+from ..lights.dispatch import (SHADOW_RAY_SHRINK, infinite_at, infinite_count, infinite_emission, light_count, mesh_pdf,
+                               sample_light, shape_emission, shape_pdf)
 from ..sampling import next_float, power_heuristic, qmc_1d, qmc_2d, sample_henyey_greenstein, seed_state
+from ..unowned import unowned_fields
 from ..vecmath import FASTMATH, add, dot, length, max3, mul, neg, scale, sub, to_world
 from .kernels import (camera_ray, flip_to, intersect_scene, keep_alive, new_tile_scratch, occluded, offset_origin,
                       surface_at, unowned, unowned_scratch, unowned_tracer)
@@ -69,7 +70,7 @@ from .result import IntegratorResult
 
 RR_DEPTH = 5                   # Russian roulette from this many bounces on (Mitsuba's rr_depth)
 QMC_BOUNCES = 1                # the first bounce draws Owen-scrambled Sobol' numbers, later ones PCG32
-DIMENSIONS_PER_BOUNCE = 4      # emitter choice, light point (2D), component choice, direction (2D)
+DIMENSIONS_PER_BOUNCE = 4      # light choice, light point (2D), component choice, direction (2D)
 RR_MAX_SURVIVAL = 0.95
 AOV_NAMES = ("emission", "direct", "indirect", "diffuse", "specular", "albedo", "normal")
 AOV_CHANNELS = 3 * len(AOV_NAMES)
@@ -138,12 +139,12 @@ def _first_hit_albedo(mats, m):
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_emitter, mats, em, o, d, state, stack,
+def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_light, mats, lights, o, d, state, stack,
                words, floats, max_depth, background, epsilon):
     """Radiance arriving at ``o`` from direction −``d`` along one sampled path.
 
     ``tracer`` answers triangle queries (:mod:`inei.integrators.kernels`); ``triangles``,
-    ``geometric_normals``, ``normals``, ``tri_material`` and ``tri_emitter`` are the per-triangle arrays of
+    ``geometric_normals``, ``normals``, ``tri_material`` and ``tri_light`` are the per-triangle arrays of
     :class:`~inei.integrators.packed.SurfaceArrays`; ``state`` the random stream;
     ``stack``, ``words``, ``floats`` scratch space of the ray queries.
 
@@ -164,10 +165,10 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
     specular_chain = True
     medium = -1
     depth = 0
-    emitters = emitter_count(em)
-    selection = 1.0 / emitters if emitters > 0 else 0.0
+    light_total = light_count(lights)
+    selection = 1.0 / light_total if light_total > 0 else 0.0
     while True:
-        t, tri, u, v, shape = intersect_scene(tracer, em, o, d, np.inf, stack, words, floats)
+        t, tri, u, v, shape = intersect_scene(tracer, lights, o, d, np.inf, stack, words, floats)
 
         # Inside a medium: free flight to a scattering event or to the boundary
         if medium >= 0:
@@ -203,12 +204,12 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
             transmittance = (math.exp(-sigma_t[0] * t), math.exp(-sigma_t[1] * t), math.exp(-sigma_t[2] * t))
             throughput = scale(mul(throughput, transmittance), 1.0 / dot(weights, transmittance))
 
-        # Escaped: the infinite emitters, or the background
+        # Escaped: the lights at infinity, or the background
         if t == np.inf:
-            if infinite_count(em) > 0:
-                for k in range(infinite_count(em)):
-                    e = infinite_at(em, k)
-                    Le, pdf_light = infinite_emission(em, e, d, prev_n)
+            if infinite_count(lights) > 0:
+                for k in range(infinite_count(lights)):
+                    e = infinite_at(lights, k)
+                    Le, pdf_light = infinite_emission(lights, e, d, prev_n)
                     w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * pdf_light)
                     c = scale(mul(throughput, Le), w)
                     L = add(L, c)
@@ -222,8 +223,8 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
         # An analytic area light: its emission, then the path ends (it does not reflect)
         if shape >= 0:
             x = add(o, scale(d, t))
-            Le = shape_emission(em.table, shape, x, d)
-            w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * shape_pdf(em.table, shape, prev_p, x, d))
+            Le = shape_emission(lights, shape, x, d)
+            w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * shape_pdf(lights, shape, prev_p, x, d))
             c = scale(mul(throughput, Le), w)
             L = add(L, c)
             emitted, direct, diffuse = _record(c, depth, share, emitted, direct, diffuse)
@@ -238,10 +239,10 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
             normal = nf
 
         # Emission of a front-facing emissive triangle
-        e_tri = tri_emitter[tri]
+        e_tri = tri_light[tri]
         if e_tri >= 0 and dot(d, ng) < 0.0:
             Le = (mats[m, EMISSION], mats[m, EMISSION + 1], mats[m, EMISSION + 2])
-            w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * mesh_pdf(em.table, e_tri, prev_p, p, d, ng))
+            w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * mesh_pdf(lights, e_tri, prev_p, p, d, ng))
             c = scale(mul(throughput, Le), w)
             L = add(L, c)
             emitted, direct, diffuse = _record(c, depth, share, emitted, direct, diffuse)
@@ -249,11 +250,11 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
         if depth + 1 >= max_depth:
             break
 
-        # Next-event estimation: one emitter, one shadow ray
-        if emitters > 0 and has_smooth_component(mats, m):
-            e = min(int(_uniform_1d(state, depth, 0) * emitters), emitters - 1)
+        # Next-event estimation: one light, one shadow ray
+        if light_total > 0 and has_smooth_component(mats, m):
+            e = min(int(_uniform_1d(state, depth, 0) * light_total), light_total - 1)
             u1, u2 = _uniform_2d(state, depth, 1)
-            wi, distance, Li, pdf_light, delta_light = sample_emitter(em, triangles, geometric_normals, e, p, nf, u1, u2)
+            wi, distance, Li, pdf_light, delta_light = sample_light(lights, triangles, geometric_normals, e, p, nf, u1, u2)
             if pdf_light > 0.0 and max3(Li) > 0.0:
                 f, f_diffuse, pdf_bsdf = eval_bsdf(mats, m, ns, ng, wo, wi)
                 if max3(f) > 0.0:
@@ -265,7 +266,7 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
                         span = length(to_light_point)
                         shadow_direction = scale(to_light_point, 1.0 / span)
                         t_max = span * (1.0 - SHADOW_RAY_SHRINK)
-                    if not occluded(tracer, em, origin, shadow_direction, t_max, stack, words, floats):
+                    if not occluded(tracer, lights, origin, shadow_direction, t_max, stack, words, floats):
                         pdf_choice = selection * pdf_light
                         w = 1.0 if delta_light else power_heuristic(pdf_choice, pdf_bsdf)
                         k = abs(dot(nf, wi)) * w / pdf_choice
@@ -308,15 +309,15 @@ def _finite(c):
 
 @njit(fastmath=FASTMATH, cache=True, parallel=True)
 def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height, tracer, triangles,
-                  geometric_normals, normals, tri_material, tri_emitter, mats, em, max_depth, background, epsilon,
+                  geometric_normals, normals, tri_material, tri_light, mats, lights, max_depth, background, epsilon,
                   accumulator, terms, want_terms):
     for k in prange(tiles.shape[0]):
         # Views without reference counts for the hot loop (see kernels.unowned), scratch included
         tile_tracer = unowned_tracer(tracer)
-        tile_em = unowned_emitters(em, unowned)
+        tile_lights = unowned_fields(lights)
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
         tile_geometric = unowned(geometric_normals)
-        tile_material, tile_emitter, tile_mats = unowned(tri_material), unowned(tri_emitter), unowned(mats)
+        tile_material, tile_light, tile_mats = unowned(tri_material), unowned(tri_light), unowned(mats)
         scratch = new_tile_scratch()
         state, stack, words, floats = unowned_scratch(scratch)
         x0, y0, x1, y1 = tiles[k, 0], tiles[k, 1], tiles[k, 2], tiles[k, 3]
@@ -331,8 +332,8 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                     jitter_x, jitter_y = qmc_2d(state, 0)
                     o, d = camera_ray(camera, x, y, jitter_x, jitter_y, width, height)
                     L, emitted, direct, diffuse, albedo, normal = trace_path(
-                        tile_tracer, tile_triangles, tile_geometric, tile_normals, tile_material, tile_emitter,
-                        tile_mats, tile_em,
+                        tile_tracer, tile_triangles, tile_geometric, tile_normals, tile_material, tile_light,
+                        tile_mats, tile_lights,
                         o, d, state, stack, words, floats, max_depth, background, epsilon)
                     if not (_finite(L) and _finite(emitted) and _finite(direct) and _finite(diffuse)):
                         continue   # a numerically failed sample counts as black
@@ -392,7 +393,7 @@ def render_path(scene, *, spp: Optional[int] = None, time_budget: Optional[float
 
     def kernel(tiles, start, count, accumulator, terms):
         _render_tiles(tiles, start, count, seed, packed.camera, width, height, packed.tracer, packed.triangles,
-                      packed.surfaces.geometric_normals, packed.surfaces.normals, packed.surfaces.material, packed.surfaces.emitter, packed.materials, packed.emitters, int(settings.max_depth), background,
+                      packed.surfaces.geometric_normals, packed.surfaces.normals, packed.surfaces.material, packed.surfaces.light, packed.materials, packed.lights, int(settings.max_depth), background,
                       packed.scene_scale, accumulator, terms, aovs)
 
     renderer = Progressive(kernel, width, height, AOV_CHANNELS if aovs else 0)

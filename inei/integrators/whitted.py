@@ -33,52 +33,21 @@ from numba import njit, prange
 
 from ..bsdf import (AMBIENT, BACK, DIFFUSE, EMISSION, IOR, MIRROR, PHONG, SHININESS, SPECULAR,
                     TRANSMISSION, fresnel_dielectric, refract)
-from ..emitters import unowned_emitters
-from ..lights import DirectionalLight, PointLight, SpotLight
+from ..lights.dispatch import light_count, local_incidence
+from ..lights.kinds import SPOT
 from ..sampling import qmc_2d, seed_state
-from ..vecmath import FASTMATH, add, dot, max3, mul, neg, normalize, reflect, scale, sub
+from ..unowned import unowned_fields
+from ..vecmath import FASTMATH, add, dot, max3, mul, neg, normalize, reflect, row3, scale
 from .kernels import (camera_ray, intersect_scene, keep_alive, new_tile_scratch, occluded, offset_origin, surface_at,
                       unowned, unowned_scratch, unowned_tracer)
 from .packed import pack_scene
 from .progressive import Progressive, resolve_budget
 from .result import IntegratorResult
 
-# Local light table columns
-KIND, POSITION, DIRECTION, ATTENUATION, SPOT_EXPONENT, COS_CUTOFF, L_AMB, L_DIFF, L_SPEC = 0, 1, 4, 7, 10, 11, 12, 15, 18
-LIGHT_FIELDS = 21
-DIRECTIONAL, POINT, SPOT = 0, 1, 2
-ATTENUATION_DENOMINATOR_FLOOR = 1e-12   # as inei.shading.reference
 AOV_NAMES = ("local", "reflection", "refraction", "normal")
 MAX_STACK = 256                          # pending rays of the explicit recursion
 LOCAL_TERM, REFLECTION_TERM, REFRACTION_TERM = 0, 1, 2   # the first-hit term a pending ray belongs to
 SHADOW_RAY_SHRINK_FACTOR = 1.0 - 1e-6    # shadow rays stop just short of a point light
-
-
-def pack_lights(lights) -> np.ndarray:
-    """(K, LIGHT_FIELDS) float64 table of directional, point and spot lights."""
-    rows = []
-    for light in lights:
-        row = np.zeros(LIGHT_FIELDS)
-        if isinstance(light, SpotLight):
-            row[KIND] = SPOT
-            row[DIRECTION:DIRECTION + 3] = light.direction
-            row[SPOT_EXPONENT] = light.spot_exponent
-            row[COS_CUTOFF] = light.cos_cutoff
-        elif isinstance(light, PointLight):
-            row[KIND] = POINT
-        elif isinstance(light, DirectionalLight):
-            row[KIND] = DIRECTIONAL
-            row[DIRECTION:DIRECTION + 3] = light.direction
-        else:
-            raise TypeError(f"not a local light: {light!r}")
-        if not isinstance(light, DirectionalLight):
-            row[POSITION:POSITION + 3] = light.position
-            row[ATTENUATION:ATTENUATION + 3] = light.attenuation
-        row[L_AMB:L_AMB + 3] = light.ambient
-        row[L_DIFF:L_DIFF + 3] = light.diffuse
-        row[L_SPEC:L_SPEC + 3] = light.specular
-        rows.append(row)
-    return np.asarray(rows, dtype=np.float64).reshape(-1, LIGHT_FIELDS)
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
@@ -87,53 +56,38 @@ def _row3(table, i, column):
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def local_shading(tracer, em, mats, lights, m, p, ng, n, to_eye, global_ambient, epsilon, stack, words, floats):
-    """I_local at point ``p`` (normal ``n`` already chosen for the side, material row ``m``)."""
+def local_shading(tracer, lights, mats, m, p, ng, n, to_eye, global_ambient, epsilon, stack, words, floats):
+    """I_local at point ``p`` (normal ``n`` already chosen for the side, material row ``m``).
+
+    Only the local model's lights (directional, point, spot) of the table shine here.
+    """
     K_amb = _row3(mats, m, AMBIENT)
     K_diff = _row3(mats, m, DIFFUSE)
     K_spec = _row3(mats, m, SPECULAR)
     K_shi = mats[m, SHININESS]
     phong = mats[m, PHONG] > 0.5
     total = add(mul(global_ambient, K_amb), _row3(mats, m, EMISSION))
-    for k in range(lights.shape[0]):
-        kind = int(lights[k, KIND])
-        if kind == DIRECTIONAL:
-            to_light = neg(_row3(lights, k, DIRECTION))
-            distance = np.inf
-            attenuation = 1.0
-        else:
-            offset = sub(_row3(lights, k, POSITION), p)
-            distance = math.sqrt(dot(offset, offset))
-            to_light = normalize(offset)
-            # d = 1 / (s_c + s_l r + s_q r²)
-            s_c, s_l, s_q = lights[k, ATTENUATION], lights[k, ATTENUATION + 1], lights[k, ATTENUATION + 2]
-            attenuation = 1.0 / max(s_c + s_l * distance + s_q * distance * distance, ATTENUATION_DENOMINATOR_FLOOR)
-        C_spot = 1.0
-        if kind == SPOT:
-            # C_spot = max(−L·L_dir, 0)^s_exp inside the cone, 0 outside
-            cos_to_axis = -dot(to_light, _row3(lights, k, DIRECTION))
-            cos_cutoff = lights[k, COS_CUTOFF]
-            if cos_cutoff > -1.0 and cos_to_axis < cos_cutoff:
-                C_spot = 0.0
-            else:
-                C_spot = max(cos_to_axis, 0.0) ** lights[k, SPOT_EXPONENT]
+    for k in range(light_count(lights)):
+        if lights.kind[k] > SPOT:   # the local model's lights have the lowest kind codes
+            continue
+        to_light, distance, attenuation, C_spot = local_incidence(lights, k, p)
         # I_amb = K_amb ⊗ L_amb (never shadowed)
-        total = add(total, scale(mul(K_amb, _row3(lights, k, L_AMB)), C_spot))
+        total = add(total, scale(mul(K_amb, row3(lights.ambient, k)), C_spot))
         # I_diff = max(N·L, 0) K_diff ⊗ L_diff; I_spec = max(R·V or N·H, 0)^K_shi K_spec ⊗ L_spec
-        I_diff = scale(mul(K_diff, _row3(lights, k, L_DIFF)), max(dot(n, to_light), 0.0))
+        I_diff = scale(mul(K_diff, row3(lights.diffuse, k)), max(dot(n, to_light), 0.0))
         if phong:
             cosine = dot(reflect(to_light, n), to_eye)
         else:
             cosine = dot(n, normalize(add(to_light, to_eye)))
         power = max(cosine, 0.0) ** K_shi if K_shi > 0.0 else 1.0   # 0^0 = 1, as the reference
-        I_spec = scale(mul(K_spec, _row3(lights, k, L_SPEC)), power)
+        I_spec = scale(mul(K_spec, row3(lights.specular, k)), power)
         lit = scale(add(I_diff, I_spec), C_spot * attenuation)
         if max3(lit) <= 0.0:
             continue
         # Shadow ray: S = 0 if anything lies between p and the light
         origin = offset_origin(p, ng, to_light, epsilon)
         t_max = distance * SHADOW_RAY_SHRINK_FACTOR if distance < np.inf else np.inf
-        if not occluded(tracer, em, origin, to_light, t_max, stack, words, floats):
+        if not occluded(tracer, lights, origin, to_light, t_max, stack, words, floats):
             total = add(total, lit)
     return total
 
@@ -164,7 +118,7 @@ def _record(c, depth, term, first_local, first_reflection, first_refraction):
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, mats, em, lights, o, d, max_depth,
+def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, mats, lights, o, d, max_depth,
                   background, global_ambient, two_sided, epsilon, stack, words, floats, pending_o, pending_d,
                   pending_w, pending_depth, branch):
     """I along one camera ray: ``(image, local, reflection, refraction, normal)`` 3-tuples."""
@@ -180,7 +134,7 @@ def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, m
         w = (pending_w[top, 0], pending_w[top, 1], pending_w[top, 2])
         depth = pending_depth[top]
         term = branch[top]
-        t, tri, u, v, shape = intersect_scene(tracer, em, o, d, np.inf, stack, words, floats)
+        t, tri, u, v, shape = intersect_scene(tracer, lights, o, d, np.inf, stack, words, floats)
         if tri < 0:
             c = mul(w, background)
             image = add(image, c)
@@ -199,7 +153,7 @@ def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, m
         ng_side = ng if dot(ng, to_eye) >= 0.0 else neg(ng)
         if depth == 0:
             first_normal = n
-        c = mul(w, local_shading(tracer, em, mats, lights, m, p, ng_side, n, to_eye, global_ambient, epsilon,
+        c = mul(w, local_shading(tracer, lights, mats, m, p, ng_side, n, to_eye, global_ambient, epsilon,
                                  stack, words, floats))
         image = add(image, c)
         first_local, first_reflection, first_refraction = _record(c, depth, term, first_local, first_reflection,
@@ -237,14 +191,14 @@ def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, m
 
 @njit(fastmath=FASTMATH, cache=True, parallel=True)
 def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height, tracer, triangles,
-                  geometric_normals, normals, tri_material, mats, em, lights, max_depth, background, global_ambient, two_sided, epsilon,
+                  geometric_normals, normals, tri_material, mats, lights, max_depth, background, global_ambient, two_sided, epsilon,
                   accumulator, terms, want_terms):
     for k in prange(tiles.shape[0]):
         tile_tracer = unowned_tracer(tracer)
-        tile_em = unowned_emitters(em, unowned)
+        tile_lights = unowned_fields(lights)
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
         tile_geometric = unowned(geometric_normals)
-        tile_material, tile_mats, tile_lights = unowned(tri_material), unowned(mats), unowned(lights)
+        tile_material, tile_mats = unowned(tri_material), unowned(mats)
         scratch = new_tile_scratch()
         state, stack, words, floats = unowned_scratch(scratch)
         pending_o = np.empty((MAX_STACK, 3))
@@ -263,7 +217,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
                     jitter_x, jitter_y = qmc_2d(state, 0)
                     o, d = camera_ray(camera, x, y, jitter_x, jitter_y, width, height)
                     result = trace_whitted(tile_tracer, tile_triangles, tile_geometric, tile_normals, tile_material,
-                                           tile_mats, tile_em, tile_lights, o, d, max_depth, background,
+                                           tile_mats, tile_lights, o, d, max_depth, background,
                                            global_ambient, two_sided, epsilon, stack, words, floats, pending_o,
                                            pending_d, pending_w, pending_depth, branch)
                     for j in range(5):
@@ -285,14 +239,13 @@ def render_whitted(scene, *, spp: Optional[int] = None, time_budget: Optional[fl
     spp, time_budget = resolve_budget(settings.spp, spp, time_budget)
     seed = settings.seed if seed is None else int(seed)
     packed = pack_scene(scene)
-    lights = pack_lights(scene.lights)
     width, height = scene.camera.width, scene.camera.height
     background = tuple(float(c) for c in settings.background)
     global_ambient = tuple(float(c) for c in settings.global_ambient)
 
     def kernel(tiles, start, count, accumulator, terms):
         _render_tiles(tiles, start, count, seed, packed.camera, width, height, packed.tracer, packed.triangles,
-                      packed.surfaces.geometric_normals, packed.surfaces.normals, packed.surfaces.material, packed.materials, packed.emitters, lights,
+                      packed.surfaces.geometric_normals, packed.surfaces.normals, packed.surfaces.material, packed.materials, packed.lights,
                       int(settings.max_depth), background, global_ambient, bool(settings.two_sided),
                       packed.scene_scale, accumulator, terms, aovs)
 

@@ -11,7 +11,8 @@ import numpy as np
 from ..camera import Camera
 from ..errors import InputError
 from ..geometry.mesh import TriangleMesh
-from ..lights import DirectionalLight, LocalLight, PointLight, SpotLight
+from ..lights import (DirectionalLight, DiskLight, EnvironmentMap, GradientSky, LocalLight, PointLight, RectLight,
+                      SphereLight, SpotLight, SunLight, UniformSky)
 from ..materials import Material, Subsurface
 from . import schema
 
@@ -128,6 +129,63 @@ def build_local_light(spec) -> LocalLight:
                      spot_cutoff=spec.spot_cutoff, attenuation=spec.attenuation, **colours)
 
 
+def _scaled(colour, intensity: float) -> tuple:
+    return tuple(np.asarray(_rgb(colour)) * intensity)
+
+
+def _sun(spec) -> SunLight:
+    radiance = spec.radiance if spec.irradiance is None else SunLight.radiance_for_irradiance(
+        _rgb(spec.irradiance), spec.angular_diameter)
+    return SunLight(spec.direction, spec.angular_diameter, _scaled(radiance, spec.intensity))
+
+
+def _environment_map(spec, base_dir: Path) -> EnvironmentMap:
+    from ..io.envmap import read_envmap
+
+    path = Path(base_dir) / spec.path
+    if not path.is_file():
+        raise InputError(None, "path", f"environment map not found: {path}")
+    try:
+        image = read_envmap(str(path))
+    except InputError as error:
+        raise InputError(None, "path", f"{path}: {error.problem}") from None
+    return EnvironmentMap(str(path), spec.intensity, spec.rotation, image)
+
+
+# The path tracer's lights, by the ``type`` of their ``[[lights]]`` entry.
+EMITTER_BUILDERS = {
+    "rect": lambda spec, base_dir: RectLight(spec.position, spec.normal, tuple(spec.size),
+                                             _scaled(spec.radiance, spec.intensity), spec.two_sided),
+    "disk": lambda spec, base_dir: DiskLight(spec.position, spec.normal, spec.radius,
+                                             _scaled(spec.radiance, spec.intensity)),
+    "sphere": lambda spec, base_dir: SphereLight(spec.position, spec.radius, _scaled(spec.radiance, spec.intensity)),
+    "sky": lambda spec, base_dir: UniformSky(_scaled(spec.radiance, spec.intensity)),
+    "gradient_sky": lambda spec, base_dir: GradientSky(_scaled(spec.zenith, spec.intensity),
+                                                       _scaled(spec.horizon, spec.intensity),
+                                                       _scaled(spec.ground, spec.intensity), spec.up),
+    "sun": lambda spec, base_dir: _sun(spec),
+    "envmap": _environment_map,
+}
+
+
+def build_emitter(spec, base_dir, file, field_name: str):
+    """The path-tracer light of a ``[[lights]]`` entry that is not a local light.
+
+    Raises
+    ------
+    InputError
+        ``(file, field, problem)``: zero area, negative radiance, a missing or corrupt
+        environment map.
+    """
+    builder = EMITTER_BUILDERS.get(spec.type)
+    if builder is None:
+        raise InputError(file, f"{field_name}.type", f"unknown light type {spec.type!r}")
+    try:
+        return builder(spec, base_dir)
+    except InputError as error:   # a description's own check names the parameter, not the file
+        raise InputError(file, f"{field_name}.{error.field}" if error.field else field_name, error.problem) from None
+
+
 def object_matrix(spec: schema.ObjectSpec) -> np.ndarray:
     """4×4 object-to-world matrix: scale, then rotate about x, y, z (degrees), then translate."""
     scale = np.broadcast_to(np.asarray(spec.scale, float), (3,))
@@ -232,8 +290,6 @@ def build_scene(spec: schema.SceneSpec, path: Optional[Path] = None) -> Scene:
         if light.type in ("directional", "point", "spot"):
             lights.append(build_local_light(light))
         else:
-            from ..emitters import build_emitter
-
             emitters.append(build_emitter(light, base_dir, file, f"lights[{index}]"))
     objects = [build_object(i, o, materials, base_dir, file) for i, o in enumerate(spec.objects)]
     from ..geometry.topology import subsurface_problem

@@ -41,12 +41,12 @@ from llvmlite import ir
 from numba import get_num_threads, njit, prange, types
 from numba.extending import intrinsic
 
-from ..lights import DirectionalLight, LocalLight, PointLight, SpotLight
+from ..lights import LOCAL_LIGHT_TYPES, LightTable, LocalLight, pack_lights
+from ..lights.kinds import DIRECTIONAL, POINT, SPOT  # noqa: F401
 from ..materials import Material
-from .reference import ATTENUATION_DENOMINATOR_FLOOR, CONVENTIONS, DEFAULT_SPECULAR_MODEL, SPECULAR_MODELS
+from ..lights.falloff import ATTENUATION_DENOMINATOR_FLOOR
+from .reference import CONVENTIONS, DEFAULT_SPECULAR_MODEL, SPECULAR_MODELS
 
-# Light kinds in LightTable.kind.
-DIRECTIONAL, POINT, SPOT = 0, 1, 2
 # Specular model codes in MaterialTable.specular_model (-1: the material names none).
 BLINN, PHONG = 0, 1
 NO_SPECULAR_MODEL = -1
@@ -68,73 +68,12 @@ INLINE_OPTIONS = dict(fastmath=True, cache=True, inline="always", error_model="n
 
 # --- packed tables --------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class LightTable:
-    """Lights packed into contiguous arrays, one row per light (K lights).
-
-    Attributes
-    ----------
-    kind : (K,) int32
-        ``DIRECTIONAL``, ``POINT`` or ``SPOT``.
-    position : (K, 3) float32
-        Light position (zero for directional lights).
-    to_light : (K, 3) float32
-        The constant L of a directional light (−direction); zero for the others.
-    spot_direction : (K, 3) float32
-        L_dir of a spot light, the way it shines (zero for the others).
-    spot_exponent, cos_cutoff : (K,) float32
-        s_exp and the cosine of the cutoff (0 and −1, no cone, for non-spot lights).
-    attenuation : (K, 3) float32
-        (s_c, s_l, s_q); (1, 0, 0) for directional lights.
-    ambient, diffuse, specular : (K, 3) float32
-        L_amb, L_diff and L_spec.
-    """
-
-    kind: np.ndarray
-    position: np.ndarray
-    to_light: np.ndarray
-    spot_direction: np.ndarray
-    spot_exponent: np.ndarray
-    cos_cutoff: np.ndarray
-    attenuation: np.ndarray
-    ambient: np.ndarray
-    diffuse: np.ndarray
-    specular: np.ndarray
-
-    def __len__(self) -> int:
-        return len(self.kind)
-
-    @classmethod
-    def from_lights(cls, lights: Sequence[LocalLight]) -> "LightTable":
-        """Pack a sequence of DirectionalLight, PointLight and SpotLight."""
-        count = len(lights)
-        kind = np.empty(count, np.int32)
-        vectors = {name: np.zeros((count, 3), np.float32) for name in (
-            "position", "to_light", "spot_direction", "ambient", "diffuse", "specular")}
-        attenuation = np.tile(np.float32([1.0, 0.0, 0.0]), (count, 1))
-        spot_exponent = np.zeros(count, np.float32)
-        cos_cutoff = np.full(count, -1.0, np.float32)
-        for k, light in enumerate(lights):
-            if isinstance(light, DirectionalLight):
-                kind[k] = DIRECTIONAL
-                vectors["to_light"][k] = np.negative(light.direction)
-            elif isinstance(light, SpotLight):
-                kind[k] = SPOT
-                vectors["position"][k] = light.position
-                vectors["spot_direction"][k] = light.direction
-                spot_exponent[k] = light.spot_exponent
-                cos_cutoff[k] = light.cos_cutoff
-                attenuation[k] = light.attenuation
-            elif isinstance(light, PointLight):
-                kind[k] = POINT
-                vectors["position"][k] = light.position
-                attenuation[k] = light.attenuation
-            else:
-                raise TypeError(f"not a light of the local model: {light!r}")
-            for colour in ("ambient", "diffuse", "specular"):
-                vectors[colour][k] = getattr(light, colour)
-        return cls(kind=kind, spot_exponent=spot_exponent, cos_cutoff=cos_cutoff,
-                   attenuation=np.ascontiguousarray(attenuation), **vectors)
+def light_table(lights: Sequence[LocalLight]) -> LightTable:
+    """Directional, point and spot lights packed in float32 for these kernels."""
+    for light in lights:
+        if not isinstance(light, LOCAL_LIGHT_TYPES):
+            raise TypeError(f"not a light of the local model: {light!r}")
+    return pack_lights(lights, np.float32)
 
 
 @dataclass(frozen=True)
@@ -833,9 +772,11 @@ def _kernel_arguments(points, normals, material_ids, back_facing, eye, lights: L
             vector(eye), vector(viewer_direction),
             bool(settings.local_viewer), bool(settings.two_sided), settings.convention == "opengl",
             settings.clamps, bool(settings.separate_specular), vector(settings.global_ambient),
+            table(lights.kind), table(lights.position),
+            table(np.where((lights.kind == DIRECTIONAL)[:, None], -lights.direction, np.float32(0.0))),
+            table(np.where((lights.kind == SPOT)[:, None], lights.direction, np.float32(0.0))),
             *(table(getattr(lights, name)) for name in (
-                "kind", "position", "to_light", "spot_direction", "spot_exponent", "cos_cutoff", "attenuation",
-                "ambient", "diffuse", "specular")),
+                "spot_exponent", "cos_cutoff", "attenuation", "ambient", "diffuse", "specular")),
             table(materials.uses_phong(settings.specular)),
             *(table(getattr(materials, name)) for name in ("ambient", "diffuse", "specular", "emission",
                                                            "shininess")),

@@ -32,14 +32,12 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..lights import DirectionalLight, LocalLight, SpotLight
+from ..lights import DirectionalLight, LocalLight, SpotLight, falloff
 from ..materials import Material
 
 CONVENTIONS = ("lecture", "opengl")
 SPECULAR_MODELS = ("blinn", "phong")
 DEFAULT_SPECULAR_MODEL = "blinn"
-# Smallest attenuation denominator s_c + s_l r + s_q r²: keeps d finite at r = 0.
-ATTENUATION_DENOMINATOR_FLOOR = 1e-12
 
 
 # --- vector helpers -------------------------------------------------------------------
@@ -105,21 +103,21 @@ global_ambient_term = global_ambient  # shade()'s keyword of the same name shado
 
 
 def distance_attenuation(distance, attenuation) -> np.ndarray:
-    """Distance attenuation d = 1 / (s_c + s_l r + s_q r²), ``attenuation = (s_c, s_l, s_q)``."""
+    """Distance attenuation d = 1 / (s_c + s_l r + s_q r²), ``attenuation = (s_c, s_l, s_q)``
+    (:func:`inei.lights.falloff.distance_attenuation` over arrays)."""
     s_c, s_l, s_q = attenuation
-    r = np.asarray(distance, dtype=np.float64)
-    return 1.0 / np.maximum(s_c + s_l * r + s_q * r * r, ATTENUATION_DENOMINATOR_FLOOR)
+    return falloff.distance_attenuation_array(s_c, s_l, s_q, np.asarray(distance, dtype=np.float64))
 
 
 def spot_factor(to_light, spot_direction, spot_exponent, cos_cutoff=-1.0) -> np.ndarray:
-    """Spot factor C_spot = max(−L·L_dir, 0)^s_exp inside the cone, 0 outside.
+    """Spot factor C_spot = max(−L·L_dir, 0)^s_exp inside the cone, 0 outside
+    (:func:`inei.lights.falloff.spot_factor` over arrays).
 
     ``cos_cutoff`` is the cosine of the cutoff half-angle; a point is inside when
     −L·L_dir >= cos_cutoff (−1: no cone, OpenGL's 180°).
     """
     cos_to_axis = -dot(to_light, np.asarray(spot_direction, dtype=np.float64))
-    inside = (cos_to_axis >= cos_cutoff) | (cos_cutoff <= -1.0)
-    return np.where(inside, positive_power(cos_to_axis, spot_exponent), 0.0)
+    return falloff.spot_factor_array(cos_to_axis, float(cos_cutoff), float(spot_exponent))
 
 
 # --- the whole equation ---------------------------------------------------------------

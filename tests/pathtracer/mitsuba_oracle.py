@@ -188,7 +188,7 @@ def emitter_dict(emitter) -> dict:
     """A Mitsuba emitter (or emissive shape) for one of inei's path-tracer emitters."""
     from mitsuba import ScalarTransform4f
 
-    from inei import emitters as inei_emitters
+    from inei import lights as inei_emitters
 
     if isinstance(emitter, inei_emitters.UniformSky):
         return {"type": "constant", "radiance": rgb(emitter.radiance)}

@@ -17,8 +17,8 @@ import numpy as np
 from numba import njit
 
 from inei.bsdf import eval_bsdf, sample_bsdf
-from inei.emitters import (DISK, MESH, RECT, SPHERE, infinite_emission, intersect_shape, kind_of, mesh_pdf,
-                           sample_emitter, shape_pdf)
+from inei.lights.dispatch import infinite_emission, intersect_shape, mesh_pdf, sample_light, shape_pdf
+from inei.lights.kinds import DISK, MESH, RECT, SPHERE
 from inei.vecmath import dot, normalize
 
 SIGNIFICANCE = 0.01
@@ -77,7 +77,7 @@ def _sample_emitter_batch(em, triangles, triangle_normals, e, ref, n, u):
     pdf = np.zeros(count)
     distance = np.zeros(count)
     for i in range(count):
-        wi, dist, Li, p, delta = sample_emitter(em, triangles, triangle_normals, e, ref, n, u[i, 0], u[i, 1])
+        wi, dist, Li, p, delta = sample_light(em, triangles, triangle_normals, e, ref, n, u[i, 0], u[i, 1])
         pdf[i] = p
         distance[i] = dist
         radiance[i, 0], radiance[i, 1], radiance[i, 2] = Li
@@ -95,14 +95,14 @@ def emitter_pdf_batch(em, triangles, triangle_emitters, e, ref, n, directions):
     """
     count = directions.shape[0]
     pdf = np.zeros(count)
-    kind = kind_of(em.table, e)
+    kind = em.kind[e]
     for i in range(count):
         d = (directions[i, 0], directions[i, 1], directions[i, 2])
         if kind == RECT or kind == DISK or kind == SPHERE:
-            t = intersect_shape(em.table, e, ref, d, 0.0, np.inf)
+            t = intersect_shape(em, e, ref, d, 0.0, np.inf)
             if t < np.inf:
                 x = (ref[0] + t * d[0], ref[1] + t * d[1], ref[2] + t * d[2])
-                pdf[i] = shape_pdf(em.table, e, ref, x, d)
+                pdf[i] = shape_pdf(em, e, ref, x, d)
         elif kind == MESH:
             # Nearest emissive triangle of this mesh along d (brute force)
             best = np.inf
@@ -128,7 +128,7 @@ def emitter_pdf_batch(em, triangles, triangle_emitters, e, ref, n, directions):
                                              e1[0] * e2[1] - e1[1] * e2[0]))
             if best < np.inf and -dot(d, best_normal) > 0.0:
                 x = (ref[0] + best * d[0], ref[1] + best * d[1], ref[2] + best * d[2])
-                pdf[i] = mesh_pdf(em.table, e, ref, x, d, best_normal)
+                pdf[i] = mesh_pdf(em, e, ref, x, d, best_normal)
         else:
             radiance, p = infinite_emission(em, e, d, n)
             pdf[i] = p

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from inei.bsdf import pack_materials
-from inei.emitters import (DiskLight, EnvironmentMap, GradientSky, RectLight, SphereLight, SunLight, UniformSky,
-                           pack_emitters)
+from inei.lights import (DiskLight, EnvironmentMap, GradientSky, MeshEmitter, RectLight, SphereLight, SunLight,
+                         UniformSky, pack_lights)
 from inei.materials import Material
 
 from .sampling_harness import (chi_square, emitter_pdf_batch, eval_bsdf_batch, sample_bsdf_batch,
@@ -116,13 +116,13 @@ def test_light_sampling_matches_its_pdf(name):
     subdivisions, refined = 8, 128
     if case == "mesh":
         triangles, areas = _emissive_mesh()
-        em = pack_emitters([], [], [(np.arange(2), areas, (1.0, 1.0, 1.0))])
+        em = pack_lights([MeshEmitter(np.arange(2), areas, (1.0, 1.0, 1.0))])
         triangle_emitters = np.zeros(2, np.int32)
     elif case == "envmap":
-        em = pack_emitters([_envmap()])
+        em = pack_lights([_envmap()])
         refined = 48           # texel edges everywhere: every cell is refined
     else:
-        em = pack_emitters([case])
+        em = pack_lights([case])
     u = np.random.default_rng(4).random((SAMPLES, 2))
     directions, radiance, pdf, distance = sample_emitter_batch(em, triangles, 0, REFERENCE_POINT, UP, u)
 

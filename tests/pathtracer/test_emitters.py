@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from inei.emitters import (UNIT_BRIDGE_FACTOR, DiskLight, EnvironmentMap, GradientSky, RectLight, SphereLight,
-                           SunLight, UniformSky, envmap_radiance, gradient_sky_radiance, pack_emitters, rect_axes)
+from inei.lights import (UNIT_BRIDGE_FACTOR, DiskLight, EnvironmentMap, GradientSky, MeshEmitter, RectLight,
+                         SphereLight, SunLight, UniformSky, envmap, gradient_sky, pack_lights, rect_axes)
 from inei.errors import InputError
 from inei.io.envmap import read_envmap, read_radiance_hdr
 from inei.lights import DirectionalLight, PointLight, SpotLight
@@ -38,7 +38,7 @@ def irradiance_estimate(em, e=0, ref=ORIGIN, n=UP, triangles=NO_TRIANGLES, seed=
 def test_disk_light_on_axis():
     # E = π L r² / (r² + h²) below the centre of a disk facing down
     r, h, L = 0.5, 1.3, 2.0
-    em = pack_emitters([DiskLight(position=(0, 0, h), normal=(0, 0, -1), radius=r, radiance=L)])
+    em = pack_lights([DiskLight(position=(0, 0, h), normal=(0, 0, -1), radius=r, radiance=L)])
     estimate, error = irradiance_estimate(em)
     assert estimate[0] == pytest.approx(math.pi * L * r * r / (r * r + h * h), abs=4 * error[0] + 1e-9)
 
@@ -46,14 +46,14 @@ def test_disk_light_on_axis():
 def test_sphere_light_facing():
     # E = π L (r / D)² facing a sphere at distance D
     r, D, L = 0.4, 2.0, 3.0
-    em = pack_emitters([SphereLight(position=(0, 0, D), radius=r, radiance=L)])
+    em = pack_lights([SphereLight(position=(0, 0, D), radius=r, radiance=L)])
     estimate, error = irradiance_estimate(em)
     assert estimate[0] == pytest.approx(math.pi * L * (r / D) ** 2, abs=4 * error[0])
 
 
 def test_rect_light_against_area_quadrature():
     light = RectLight(position=(0.3, 0.2, 1.0), normal=(0.2, 0.0, -1.0), size=(0.8, 0.5), radiance=1.5)
-    em = pack_emitters([light])
+    em = pack_lights([light])
     estimate, error = irradiance_estimate(em)
     # E = ∫_A L cos θ cos θ_l / r² dA on a fine grid
     u, v = rect_axes(light.normal)
@@ -74,28 +74,28 @@ def test_emissive_mesh_matches_the_same_rect():
     v0 = corners[faces[:, 0]]
     triangles = np.stack([v0, corners[faces[:, 1]] - v0, corners[faces[:, 2]] - v0], axis=1).astype(np.float32)
     areas = 0.5 * np.linalg.norm(np.cross(triangles[:, 1].astype(float), triangles[:, 2].astype(float)), axis=1)
-    mesh = pack_emitters([], [], [(np.arange(2), areas, (1.0, 1.0, 1.0))])
-    rect = pack_emitters([light])
+    mesh = pack_lights([MeshEmitter(np.arange(2), areas, (1.0, 1.0, 1.0))])
+    rect = pack_lights([light])
     E_mesh, error_mesh = irradiance_estimate(mesh, triangles=triangles)
     E_rect, error_rect = irradiance_estimate(rect, seed=1)
     assert E_mesh[0] == pytest.approx(E_rect[0], abs=4 * math.hypot(error_mesh[0], error_rect[0]))
 
 
 def test_one_sided_lights_are_dark_behind():
-    em = pack_emitters([RectLight(position=(0, 0, 1), normal=(0, 0, 1), size=(1, 1))])
+    em = pack_lights([RectLight(position=(0, 0, 1), normal=(0, 0, 1), size=(1, 1))])
     estimate, _ = irradiance_estimate(em)
     assert estimate[0] == 0.0
 
 
 def test_uniform_sky_irradiance_is_pi_l():
-    em = pack_emitters([UniformSky(radiance=(0.5, 1.0, 2.0))])
+    em = pack_lights([UniformSky(radiance=(0.5, 1.0, 2.0))])
     estimate, _ = irradiance_estimate(em)
     np.testing.assert_allclose(estimate, math.pi * np.array([0.5, 1.0, 2.0]), rtol=1e-9)  # cosine sampling
 
 
 def test_sun_irradiance():
     sun = SunLight(direction=(0.0, 0.0, -1.0), angular_diameter=2.0, radiance=1000.0)
-    estimate, error = irradiance_estimate(pack_emitters([sun]))
+    estimate, error = irradiance_estimate(pack_lights([sun]))
     assert estimate[0] == pytest.approx(sun.irradiance[0], rel=1e-4)
     assert sun.irradiance[0] == pytest.approx(1000.0 * math.pi * math.sin(math.radians(1.0)) ** 2)
     assert SunLight.radiance_for_irradiance(5.0, 2.0)[0] * math.pi * math.sin(math.radians(1.0)) ** 2 == pytest.approx(5.0)
@@ -103,11 +103,11 @@ def test_sun_irradiance():
 
 def test_gradient_sky_blends_zenith_and_horizon():
     sky = GradientSky(zenith=(0.2, 0.4, 1.0), horizon=(1.0, 0.9, 0.8), ground=(0.1, 0.1, 0.1), up=(0, 1, 0))
-    em = pack_emitters([sky])
+    em = pack_lights([sky])
     for d in [(0, 1, 0), (1, 0, 0), (0, -1, 0), tuple(np.array([1, 1, 0]) / math.sqrt(2))]:
-        np.testing.assert_allclose(gradient_sky_radiance(em.table, 0, d), sky.radiance_at(np.asarray(d)), rtol=1e-12)
-    np.testing.assert_allclose(gradient_sky_radiance(em.table, 0, (0.0, 1.0, 0.0)), sky.zenith)
-    np.testing.assert_allclose(gradient_sky_radiance(em.table, 0, (1.0, 0.0, 0.0)), sky.horizon)
+        np.testing.assert_allclose(gradient_sky.radiance(em, 0, d), sky.radiance_at(np.asarray(d)), rtol=1e-12)
+    np.testing.assert_allclose(gradient_sky.radiance(em, 0, (0.0, 1.0, 0.0)), sky.zenith)
+    np.testing.assert_allclose(gradient_sky.radiance(em, 0, (1.0, 0.0, 0.0)), sky.horizon)
 
 
 # --- the unit bridge -------------------------------------------------------------------------
@@ -116,7 +116,7 @@ def test_point_light_matches_the_local_diffuse_term():
     """One point light, physical attenuation: f_r I cos θ / r² = K_diff L_diff cos θ / r² with I = π L_diff."""
     K_diff, L_diff = np.array([0.6, 0.5, 0.3]), np.array([2.0, 1.5, 1.0])
     light = PointLight(position=(0.3, -0.4, 1.5), attenuation="physical", diffuse=tuple(L_diff))
-    em = pack_emitters([], [light])
+    em = pack_lights([light])
     point, normal = (0.1, 0.2, 0.0), UP
     directions, Li, pdf, distance = sample_emitter_batch(em, NO_TRIANGLES, 0, point, normal, np.full((1, 2), 0.5))
     wi = directions[0]
@@ -131,7 +131,7 @@ def test_spot_and_directional_lights_follow_the_local_model():
     spot = SpotLight(position=(0, 0, 2), direction=(0, 0.2, -1), spot_exponent=8, spot_cutoff=30,
                      attenuation=(0.5, 0.1, 0.05), diffuse=(1, 1, 1))
     sun = DirectionalLight(direction=(0.3, 0.0, -1.0), diffuse=(0.5, 0.5, 0.5))
-    em = pack_emitters([], [spot, sun])
+    em = pack_lights([spot, sun])
     for point in [(0.0, 0.0, 0.0), (0.4, 0.7, 0.0), (1.8, 0.0, 0.0)]:
         d, Li, pdf, distance = sample_emitter_batch(em, NO_TRIANGLES, 0, point, UP, np.full((1, 2), 0.5))
         to_light = -np.asarray(point) + spot.position
@@ -152,38 +152,38 @@ def test_envmap_uses_mitsubas_frame():
     height, width = 5, 8
     image = np.zeros((height, width, 3), np.float32)
     image[2, 2] = (1.0, 2.0, 3.0)                        # u = 2.5/8, v = 0.5: the equator, toward ...
-    em = pack_emitters([EnvironmentMap("synthetic", intensity=2.0, image=image)])
+    em = pack_lights([EnvironmentMap("synthetic", intensity=2.0, image=image)])
     phi = 2 * math.pi * 2.5 / width
     d = (math.sin(phi), 0.0, -math.cos(phi))              # ... d = (sin φ, cos θ, −sin θ cos φ)
-    np.testing.assert_allclose(envmap_radiance(em.table, em.env_grid, 0, d), (2.0, 4.0, 6.0), rtol=1e-6)
+    np.testing.assert_allclose(envmap.radiance(em, 0, d), (2.0, 4.0, 6.0), rtol=1e-6)
     # half a texel away the bilinear weight is one half
     phi = 2 * math.pi * 3.0 / width
-    np.testing.assert_allclose(envmap_radiance(em.table, em.env_grid, 0, (math.sin(phi), 0.0, -math.cos(phi))), (1.0, 2.0, 3.0),
+    np.testing.assert_allclose(envmap.radiance(em, 0, (math.sin(phi), 0.0, -math.cos(phi))), (1.0, 2.0, 3.0),
                                rtol=1e-6)
 
 
 def test_envmap_rotation_turns_the_map_about_up():
     image = np.zeros((5, 8, 3), np.float32)
     image[2, 2] = 1.0
-    plain = pack_emitters([EnvironmentMap("synthetic", image=image)])
-    turned = pack_emitters([EnvironmentMap("synthetic", image=image, rotation=90.0)])
+    plain = pack_lights([EnvironmentMap("synthetic", image=image)])
+    turned = pack_lights([EnvironmentMap("synthetic", image=image, rotation=90.0)])
     phi = 2 * math.pi * 2.5 / 8
     d = np.array([math.sin(phi), 0.0, -math.cos(phi)])
     turn = math.radians(90.0)
     rotated = (math.cos(turn) * d[0] + math.sin(turn) * d[2], 0.0, -math.sin(turn) * d[0] + math.cos(turn) * d[2])
-    assert envmap_radiance(turned.table, turned.env_grid, 0, rotated)[0] == pytest.approx(envmap_radiance(plain.table, plain.env_grid, 0, tuple(d))[0])
+    assert envmap.radiance(turned, 0, rotated)[0] == pytest.approx(envmap.radiance(plain, 0, tuple(d))[0])
 
 
 def test_envmap_importance_sampling_is_unbiased():
     image = read_envmap(ASSETS / "mitsuba-data/docs/scenes/principled_blend_creation/envmap.hdr")
-    em = pack_emitters([EnvironmentMap("envmap.hdr", intensity=0.5, rotation=20.0, image=image)])
+    em = pack_lights([EnvironmentMap("envmap.hdr", intensity=0.5, rotation=20.0, image=image)])
     estimate, error = irradiance_estimate(em, n=(0.0, 1.0, 0.0))
     # Reference: E = ∫ L cos dω by quadrature over a fine (θ, φ) grid of bilinear lookups
     theta = (np.arange(600) + 0.5) / 600 * (math.pi / 2)
     phi = (np.arange(1200) + 0.5) / 1200 * 2 * math.pi
     T, P = np.meshgrid(theta, phi, indexing="ij")
     directions = np.stack([np.sin(T) * np.sin(P), np.cos(T), -np.sin(T) * np.cos(P)], axis=-1).reshape(-1, 3)
-    radiance = np.array([envmap_radiance(em.table, em.env_grid, 0, tuple(d)) for d in directions[::97]])
+    radiance = np.array([envmap.radiance(em, 0, tuple(d)) for d in directions[::97]])
     weights = (np.cos(T) * np.sin(T)).reshape(-1)[::97]
     exact = (radiance * weights[:, None]).mean(axis=0) * (math.pi / 2) * 2 * math.pi
     np.testing.assert_allclose(estimate, exact, rtol=0.03)

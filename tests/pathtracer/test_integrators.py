@@ -215,11 +215,10 @@ specular = 0
 def test_whitted_shading_equals_the_reference_where_nothing_shadows():
     """The compiled local terms against inei.shading.shade at random points on a plane."""
     from inei.bsdf import pack_materials
-    from inei.emitters import pack_emitters
     from inei.integrators.kernels import BVHTracer, new_scratch
-    from inei.integrators.whitted import local_shading, pack_lights
+    from inei.integrators.whitted import local_shading
     from inei.geometry.bvh import BVH
-    from inei.lights import DirectionalLight, PointLight, SpotLight
+    from inei.lights import DirectionalLight, PointLight, SpotLight, pack_lights
     from inei.materials import Material
     from inei.shading import shade
 
@@ -231,7 +230,6 @@ def test_whitted_shading_equals_the_reference_where_nothing_shadows():
               DirectionalLight(direction=(0.2, -1, -0.3), diffuse=0.4, specular=0.3)]
     empty = BVH.build(np.zeros((0, 3)), np.zeros((0, 3), int))
     tracer = BVHTracer(*empty.arrays)
-    em = pack_emitters([])
     stack, words, floats = new_scratch()
     for model in ("phong", "blinn"):
         material = Material(ambient=(0.2, 0.1, 0.3), diffuse=(0.6, 0.5, 0.4), specular=(0.5, 0.6, 0.7),
@@ -242,7 +240,7 @@ def test_whitted_shading_equals_the_reference_where_nothing_shadows():
             normal = np.array([0.0, 1.0, 0.0])
             eye = np.array([rng.uniform(-3, 3), rng.uniform(0.5, 3), rng.uniform(1, 4)])
             to_eye = (eye - point) / np.linalg.norm(eye - point)
-            ours = local_shading(tracer, em, mats, pack_lights(lights), 0, tuple(point), tuple(normal), tuple(normal),
+            ours = local_shading(tracer, pack_lights(lights), mats, 0, tuple(point), tuple(normal), tuple(normal),
                                  tuple(to_eye), (0.1, 0.1, 0.1), 1e-5, stack, words, floats)
             expected = shade(point, normal, eye, material, lights, global_ambient=(0.1, 0.1, 0.1))
             np.testing.assert_allclose(ours, expected, rtol=1e-10, atol=1e-12)

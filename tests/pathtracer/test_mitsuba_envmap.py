@@ -26,10 +26,11 @@ def random_directions(count, seed=0):
 
 
 def inei_lookup(path, rotation, directions):
-    from inei.emitters import EnvironmentMap, envmap_radiance, pack_emitters
+    from inei.io.envmap import read_envmap
+    from inei.lights import EnvironmentMap, envmap, pack_lights
 
-    packed = pack_emitters([EnvironmentMap(str(path), 1.0, rotation)])
-    return np.array([envmap_radiance(packed.table, packed.env_grid, 0, tuple(d)) for d in directions])
+    lights = pack_lights([EnvironmentMap(str(path), 1.0, rotation, read_envmap(str(path)))])
+    return np.array([envmap.radiance(lights, 0, tuple(d)) for d in directions])
 
 
 def mitsuba_lookup(path, rotation, directions):

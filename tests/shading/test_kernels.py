@@ -146,7 +146,7 @@ def test_beauty_agrees_with_reference(index, case):
     give_back_facing = index % 3 != 0  # sometimes let the kernel decide N·V < 0 itself
     back_arg = back if give_back_facing else None
     expected = reference_terms(points, normals, ids, back_arg, eye, lights, materials, settings)
-    actual = kernels.shade_points(points, normals, ids, back_arg, eye, kernels.LightTable.from_lights(lights),
+    actual = kernels.shade_points(points, normals, ids, back_arg, eye, kernels.light_table(lights),
                                   kernels.MaterialTable.from_materials(materials), settings)
     keep = ~expected["near_switch"]
     assert keep.mean() > 0.8
@@ -162,7 +162,7 @@ def test_terms_agree_with_reference_and_add_up(convention, two_sided):
     settings = make_settings(seed, dict(convention=convention, two_sided=two_sided, clamp=True,
                                         separate_specular=convention == "opengl"))
     expected = reference_terms(points, normals, ids, back, eye, lights, materials, settings)
-    light_table = kernels.LightTable.from_lights(lights)
+    light_table = kernels.light_table(lights)
     material_table = kernels.MaterialTable.from_materials(materials)
     aovs = kernels.shade_points_with_aovs(points, normals, ids, back, eye, light_table, material_table, settings)
     keep = ~expected["near_switch"]
@@ -188,7 +188,7 @@ def test_many_lights_and_a_gbuffer():
     expected = reference_terms(points, normals, ids, back, eye, lights, materials, settings)
     gbuffer = kernels.GBuffer(points, normals, ids, back)
     out = np.empty_like(points)
-    actual = kernels.shade_gbuffer(gbuffer, eye, kernels.LightTable.from_lights(lights),
+    actual = kernels.shade_gbuffer(gbuffer, eye, kernels.light_table(lights),
                                    kernels.MaterialTable.from_materials(materials), settings, out=out)
     assert actual is out
     assert_agrees(actual, expected["total"], ~expected["near_switch"], "beauty with 40 lights")
@@ -207,7 +207,7 @@ def test_one_material_blocks_and_no_lights():
     table = kernels.MaterialTable.from_materials(materials)
     for lights in ([], [PointLight(position=(0, 0, 3), attenuation=(1, 0.2, 0.1))]):
         expected = reference_terms(points, normals, ids, None, (0, 0, 5), lights, materials, settings)
-        actual = kernels.shade_points(points, normals, ids, None, (0, 0, 5), kernels.LightTable.from_lights(lights),
+        actual = kernels.shade_points(points, normals, ids, None, (0, 0, 5), kernels.light_table(lights),
                                       table, settings)
         assert_agrees(actual, expected["total"], ~expected["near_switch"], f"{len(lights)} lights")
 
@@ -227,10 +227,11 @@ def test_positive_power_matches_the_lecture():
 def test_tables_pack_lights_and_materials():
     spot = SpotLight(position=(1, 2, 3), direction=(0, 0, -2), spot_exponent=4, spot_cutoff=60,
                      attenuation="inverse")
-    table = kernels.LightTable.from_lights([DirectionalLight(direction=(0, -1, 0)), PointLight(), spot])
+    table = kernels.light_table([DirectionalLight(direction=(0, -1, 0)), PointLight(), spot])
     np.testing.assert_array_equal(table.kind, [kernels.DIRECTIONAL, kernels.POINT, kernels.SPOT])
-    np.testing.assert_allclose(table.to_light[0], [0, 1, 0])
-    np.testing.assert_allclose(table.spot_direction[2], [0, 0, -1])
+    assert table.position.dtype == np.float32
+    np.testing.assert_allclose(table.direction[0], [0, -1, 0])
+    np.testing.assert_allclose(table.direction[2], [0, 0, -1])
     np.testing.assert_allclose(table.cos_cutoff, [-1, -1, 0.5], atol=1e-7)
     np.testing.assert_allclose(table.attenuation[2], [0, 1, 0])
     front, back = Material(specular_model="phong", shininess=3), Material(shininess=9)
@@ -249,7 +250,7 @@ def test_tables_pack_lights_and_materials():
 
 def test_no_points():
     empty = np.zeros((0, 3), np.float32)
-    lights = kernels.LightTable.from_lights([PointLight()])
+    lights = kernels.light_table([PointLight()])
     materials = kernels.MaterialTable.from_materials([Material()])
     assert kernels.shade_points(empty, empty, None, None, (0, 0, 1), lights, materials).shape == (0, 3)
     aovs = kernels.shade_points_with_aovs(empty, empty, None, None, (0, 0, 1), lights, materials)

@@ -1,0 +1,195 @@
+"""An environment map: an equirectangular HDR image around the scene, times ``intensity``.
+
+Environment maps use Mitsuba 3's frame: y is up, a direction d = (x, y, z) is looked up
+at u = atan2(x, −z) / 2π (mod 1), v = arccos(y) / π, with texel centres at
+u = (i + ½)/W and v = j/(H − 1), bilinearly interpolated (as Mitsuba's ``envmap``), and
+then rotated by ``rotation`` degrees about +y. Directions are sampled ∝ luminance × sin θ:
+a patch between four texel centres by the row, then the column CDF, then uniformly inside it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from ..errors import InputError
+from ..sampling import rescale_in_step, search_cdf
+from ..vecmath import FASTMATH, LUMINANCE_WEIGHTS, TWO_PI
+from .kinds import ENVMAP
+
+# The texel and CDF tables of a scene without an environment map (never read).
+NO_MAP = (np.zeros((2, 3, 3), np.float32), np.ones((1, 3)))
+
+
+@dataclass(frozen=True)
+class EnvironmentMap:
+    """An equirectangular HDR ``image`` (H, W, 3) around the scene; ``path`` names where it came from."""
+
+    path: str
+    intensity: float = 1.0
+    rotation: float = 0.0
+    image: np.ndarray = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self):
+        image = None if self.image is None else np.asarray(self.image, np.float32)
+        if image is None or image.ndim != 3 or image.shape[2] != 3 or image.shape[0] < 2 or image.shape[1] < 1:
+            shape = getattr(image, "shape", None)
+            raise InputError(None, "image", f"must be an (H, W, 3) array with H >= 2, got shape {shape}")
+        if not np.all(np.isfinite(image)) or np.any(image < 0):
+            raise InputError(None, "image", "must hold finite radiances >= 0")
+        object.__setattr__(self, "image", image)
+        if not (math.isfinite(self.intensity) and self.intensity >= 0):
+            raise InputError(None, "intensity", f"must be >= 0, got {self.intensity!r}")
+        if not math.isfinite(self.rotation):
+            raise InputError(None, "rotation", f"must be finite, got {self.rotation!r}")
+
+
+def tables(image: np.ndarray):
+    """(texels, cdf, total weight): Mitsuba-style padded texels and the patch distribution of an (H, W, 3) image.
+
+    A patch lies between four texel centres; its weight is the mean luminance of its
+    corners times sin θ at its centre, so that sampling ∝ weight is ∝ L sin θ and every
+    patch where the bilinear radiance is not zero can be sampled.
+    """
+    height, width = image.shape[:2]
+    texels = np.concatenate([image, image[:, :1]], axis=1).astype(np.float32)
+    lum = texels.astype(np.float64) @ np.array(LUMINANCE_WEIGHTS)
+    corner_mean = 0.25 * (lum[:-1, :-1] + lum[:-1, 1:] + lum[1:, :-1] + lum[1:, 1:])
+    theta_centre = math.pi * (np.arange(height - 1) + 0.5) / (height - 1)
+    weights = corner_mean * np.sin(theta_centre)[:, None]
+    row_weight = weights.sum(axis=1)
+    total = float(row_weight.sum())
+    cdf = np.empty((height - 1, width + 1))
+    if total <= 0:
+        cdf[:, 0] = np.linspace(1.0 / (height - 1), 1.0, height - 1)
+        cdf[:, 1:] = np.linspace(1.0 / width, 1.0, width)
+        return texels, cdf, 0.0
+    cdf[:, 0] = np.cumsum(row_weight) / total
+    safe = np.where(row_weight > 0, row_weight, 1.0)
+    cdf[:, 1:] = np.cumsum(weights, axis=1) / safe[:, None]
+    cdf[row_weight <= 0, 1:] = np.linspace(1.0 / width, 1.0, width)
+    cdf[-1, 0] = 1.0
+    cdf[:, -1] = 1.0
+    return texels, cdf, total
+
+
+def pack(light: EnvironmentMap, rows, e: int) -> None:
+    if rows.envmap_tables is not None:
+        raise InputError(None, "lights", "a scene may have one environment map")
+    texels, cdf, total = tables(light.image)
+    rotation = math.radians(light.rotation)
+    rows.kind[e] = ENVMAP
+    rows.radiance_scale[e] = light.intensity
+    rows.cos_rotation[e] = math.cos(rotation)
+    rows.sin_rotation[e] = math.sin(rotation)
+    rows.envmap_weight[e] = total
+    rows.envmap_tables = (texels, cdf)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _to_map(lights, e, d):
+    """World direction to the map's own frame (undo the rotation about +y)."""
+    c, s = lights.cos_rotation[e], lights.sin_rotation[e]
+    return (c * d[0] - s * d[2], d[1], s * d[0] + c * d[2])
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _to_world(lights, e, d):
+    c, s = lights.cos_rotation[e], lights.sin_rotation[e]
+    return (c * d[0] + s * d[2], d[1], -s * d[0] + c * d[2])
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def _uv(local):
+    u = math.atan2(local[0], -local[2]) * (0.5 / math.pi)
+    u -= math.floor(u)
+    v = math.acos(min(1.0, max(-1.0, local[1]))) / math.pi
+    return u, v
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def _patch(texels, u, v):
+    """(column x, row y, fractional parts) of (u, v) on the texel-centre grid."""
+    width = texels.shape[1] - 1
+    height = texels.shape[0]
+    x = u * width - 0.5
+    x -= math.floor(x / width) * width
+    y = v * (height - 1)
+    ix = min(int(x), width - 1)
+    iy = min(int(y), height - 2)
+    return ix, iy, x - ix, y - iy
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def radiance(lights, e, d):
+    """Bilinearly interpolated radiance of the map toward world direction ``d``."""
+    g = lights.envmap_texels
+    u, v = _uv(_to_map(lights, e, d))
+    ix, iy, fx, fy = _patch(g, u, v)
+    k = lights.radiance_scale[e]
+    w00, w10, w01, w11 = (1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy
+    out0 = k * (w00 * g[iy, ix, 0] + w10 * g[iy, ix + 1, 0] + w01 * g[iy + 1, ix, 0] + w11 * g[iy + 1, ix + 1, 0])
+    out1 = k * (w00 * g[iy, ix, 1] + w10 * g[iy, ix + 1, 1] + w01 * g[iy + 1, ix, 1] + w11 * g[iy + 1, ix + 1, 1])
+    out2 = k * (w00 * g[iy, ix, 2] + w10 * g[iy, ix + 1, 2] + w01 * g[iy + 1, ix, 2] + w11 * g[iy + 1, ix + 1, 2])
+    return (out0, out1, out2)
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def pdf(lights, e, d):
+    """Solid-angle density of :func:`sample` toward world direction ``d``.
+
+    p(ω) = p(u, v) / (2π² sin θ) with p(u, v) = P(row) P(column | row) W (H − 1): the
+    probability of the patch over its area 1 / (W (H − 1)) in the unit square.
+    """
+    if lights.envmap_weight[e] <= 0.0:
+        return 0.0
+    cdf = lights.envmap_cdf
+    local = _to_map(lights, e, d)
+    u, v = _uv(local)
+    ix, iy, fx, fy = _patch(lights.envmap_texels, u, v)
+    sin_theta = math.sqrt(max(0.0, 1.0 - local[1] * local[1]))
+    if sin_theta <= 0.0:
+        return 0.0
+    p_row = cdf[iy, 0] - (cdf[iy - 1, 0] if iy > 0 else 0.0)
+    p_column = cdf[iy, 1 + ix] - (cdf[iy, ix] if ix > 0 else 0.0)
+    width, height = float(lights.envmap_texels.shape[1] - 1), float(lights.envmap_texels.shape[0])
+    pdf_uv = p_row * p_column * width * (height - 1.0)
+    return pdf_uv / (2.0 * math.pi * math.pi * sin_theta)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def emission(lights, e, d, n):
+    """(L toward ``d``, density of :func:`sample`)."""
+    return radiance(lights, e, d), pdf(lights, e, d)
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def sample_direction(lights, e, u1, u2):
+    """A direction toward the map ∝ luminance × sin θ: a patch by the row then column CDF, uniform inside it."""
+    cdf = lights.envmap_cdf
+    width = lights.envmap_texels.shape[1] - 1
+    rows = lights.envmap_texels.shape[0] - 1
+    row_cdf = cdf[:, 0]
+    iy = search_cdf(row_cdf, 0, rows, u1)
+    fy = rescale_in_step(u1, row_cdf, iy, 0)
+    column_cdf = cdf[iy, 1:]
+    ix = search_cdf(column_cdf, 0, width, u2)
+    fx = rescale_in_step(u2, column_cdf, ix, 0)
+    u = (ix + 0.5 + fx) / width
+    u -= math.floor(u)
+    v = (iy + fy) / rows
+    theta = math.pi * v
+    phi = TWO_PI * u
+    sin_theta = math.sin(theta)
+    local = (sin_theta * math.sin(phi), math.cos(theta), -sin_theta * math.cos(phi))
+    return _to_world(lights, e, local)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def sample(lights, e, n, u1, u2):
+    """(ω_i, L, pdf) of a direction sampled ∝ luminance × sin θ."""
+    wi = sample_direction(lights, e, u1, u2)
+    L, pdf_light = emission(lights, e, wi, n)
+    return wi, L, pdf_light

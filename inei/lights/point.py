@@ -1,0 +1,53 @@
+"""A point light at ``position`` with distance attenuation d = 1/(s_c + s_l r + s_q r²)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from numba import njit
+
+from ..vecmath import RGB, FASTMATH, as_vector, length, normalize, row3, scale, sub
+from .colours import bridged, check_colours, pack_colours
+from .falloff import ATTENUATION_PRESETS, as_attenuation, distance_attenuation
+from .kinds import POINT
+
+
+@dataclass(frozen=True)
+class PointLight:
+    """A point light at ``position`` with distance attenuation (s_c, s_l, s_q)."""
+
+    position: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    attenuation: tuple[float, float, float] = ATTENUATION_PRESETS["constant"]
+    ambient: RGB = (0.0, 0.0, 0.0)
+    diffuse: RGB = (1.0, 1.0, 1.0)
+    specular: RGB = (1.0, 1.0, 1.0)
+
+    def __post_init__(self):
+        object.__setattr__(self, "position", as_vector(self.position, "position"))
+        object.__setattr__(self, "attenuation", as_attenuation(self.attenuation))
+        check_colours(self)
+
+
+def pack(light: PointLight, rows, e: int) -> None:
+    rows.kind[e] = POINT
+    rows.position[e] = light.position
+    rows.attenuation[e] = light.attenuation
+    pack_colours(light, rows, e)
+    rows.intensity[e] = bridged(light.diffuse)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def incidence(lights, e, p):
+    """(L, r, d, C_spot) at point ``p``: unit L toward the light (zero at r = 0), its distance, d, and C_spot = 1."""
+    offset = sub(row3(lights.position, e), p)
+    r = length(offset)
+    d = distance_attenuation(lights.attenuation[e, 0], lights.attenuation[e, 1], lights.attenuation[e, 2], r)
+    return normalize(offset), r, d, 1.0
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def sample(lights, e, p):
+    """(ω_i, r, I d): toward the light, its distance and the intensity (W/sr) after attenuation."""
+    L, r, d, C_spot = incidence(lights, e, p)
+    if r == 0.0:
+        return (0.0, 0.0, 1.0), 0.0, (0.0, 0.0, 0.0)
+    return L, r, scale(row3(lights.intensity, e), d * C_spot)
