@@ -91,7 +91,7 @@ def main(argv=None) -> None:
     print("shading")
     gbuffer = kernels.GBuffer(points, normals, np.zeros(len(index), np.int32), back)
     lights = kernels.light_table(scene.lights)
-    materials = kernels.MaterialTable.from_materials([scene.material])
+    materials = kernels.material_table([scene.material])
     settings = kernels.ShadingSettings(specular="blinn", global_ambient=BENCH_GLOBAL_AMBIENT)
     out = np.empty((len(index), 3), np.float32)
     best, median, _ = timed(lambda: kernels.shade_gbuffer(gbuffer, camera.position, lights, materials, settings,
@@ -99,7 +99,7 @@ def main(argv=None) -> None:
     report("beauty (re-shading a cached G-buffer)", best, median)
     best, median, _ = timed(lambda: kernels.shade_gbuffer(
         gbuffer, camera.position, kernels.light_table(scene.lights),
-        kernels.MaterialTable.from_materials([scene.material]), settings), args.frames)
+        kernels.material_table([scene.material]), settings), args.frames)
     report("beauty, packing the tables each call", best, median)
     best, median, _ = timed(lambda: kernels.shade_points_with_aovs(
         gbuffer.points, gbuffer.normals, gbuffer.material_ids, gbuffer.back_facing, camera.position, lights,

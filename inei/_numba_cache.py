@@ -2,7 +2,7 @@
 
 Numba caches a compiled function under a stamp of *its own* source file, yet the machine
 code it stores also holds every function it called and inlined from other files. After
-editing :mod:`inei.bsdf`, the cached path-tracer kernel in :mod:`inei.integrators.path`
+editing :mod:`inei.materials.bsdf`, the cached path-tracer kernel in :mod:`inei.integrators.path`
 would still run the old BSDF. This module registers a cache locator (first in numba's
 list) for functions defined inside the ``inei`` package whose stamp is a digest of all of
 the package's ``.py`` files, so any edit anywhere recompiles every inei kernel once.

@@ -219,7 +219,7 @@ class LocalRenderer:
         inputs = self.inputs(mode, settings.two_sided)
         eye = np.asarray(self.scene.camera.position)
         light_table = kernels.light_table(lights)
-        material_table = kernels.MaterialTable.from_materials(materials)
+        material_table = kernels.material_table(materials)
         shading = self.shading_settings(settings)
         background = np.asarray(settings.background, dtype=np.float64)
         if not aovs:

@@ -4,7 +4,7 @@
 or the Embree scene (:mod:`inei.geometry.embree`, the default when Embree is installed;
 ``INEI_RAY_BACKEND=numba`` or ``backend="numba"`` picks numba's own BVH), reorders
 per-triangle attributes into the tracer's triangle order,
-packs the materials (:mod:`inei.bsdf`) and the lights into one :class:`~inei.lights.LightTable`:
+packs the materials into one :class:`~inei.materials.MaterialTable` and the lights into one :class:`~inei.lights.LightTable`:
 the path tracer's emitters first, then the local lights (unit bridge), then one mesh light per
 emissive (object, material) pair. Packing is cached per scene geometry, so re-rendering a scene
 with other settings does not rebuild the BVH.
@@ -19,13 +19,13 @@ from typing import Optional
 
 import numpy as np
 
-from ..bsdf import EMISSION, pack_materials
 from ..errors import InputError
 from ..geometry import embree
 from ..geometry.bvh import BVH, BVHArrays, NODE_DTYPE, _triangle_records
 from ..geometry.merge import merge_objects
 from ..geometry.topology import subsurface_problem
 from ..lights import LightTable, MeshEmitter, pack_lights
+from ..materials import MaterialTable, pack_materials
 
 RAY_OFFSET_SCALE = 1e-5     # ray origins leave surfaces by this × (1 + max |coordinate|)
 RAY_BACKENDS = ("embree", "numba")
@@ -104,7 +104,7 @@ class PackedScene:
     tracer: object
     triangles: np.ndarray
     surfaces: SurfaceArrays
-    materials: np.ndarray
+    materials: MaterialTable
     lights: LightTable
     camera: np.ndarray
     scene_scale: float
@@ -154,7 +154,7 @@ def pack_scene(scene, backend: Optional[str] = None) -> PackedScene:
     face_material = bvh.face_material
 
     # Emissive (object, material) pairs become mesh lights
-    emissive_rows = np.flatnonzero(np.any(materials[:len(geometry.materials), EMISSION:EMISSION + 3] > 0, axis=1))
+    emissive_rows = np.flatnonzero(np.any(materials.emission[:len(geometry.materials)] > 0, axis=1))
     first_mesh_light = len(scene.emitters) + len(scene.lights)
     triangle_light = np.full(len(order), -1, np.int32)
     mesh_lights = []
@@ -167,7 +167,7 @@ def pack_scene(scene, backend: Optional[str] = None) -> PackedScene:
                     continue
                 triangle_light[triangles] = first_mesh_light + len(mesh_lights)
                 mesh_lights.append(MeshEmitter(triangles, areas_all[triangles],
-                                               tuple(materials[row, EMISSION:EMISSION + 3])))
+                                               tuple(materials.emission[row])))
     lights = pack_lights([*scene.emitters, *scene.lights, *mesh_lights])
 
     extent = max(bvh.extent, float(np.abs(scene.camera.position).max()))

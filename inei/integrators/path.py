@@ -12,7 +12,7 @@ Each camera sample follows one path inside a single compiled loop (a "megakernel
    direction on it sampled (:func:`inei.lights.dispatch.sample_light`) and a shadow ray traced;
    the contribution throughput ⊗ f_r ⊗ L_i cos θ_i / (p_light / E) is weighted by the power
    heuristic against BSDF sampling (w = 1 for delta lights).
-3. BSDF sampling (:func:`inei.bsdf.sample_bsdf`) picks the next direction; throughput is
+3. BSDF sampling (:func:`inei.materials.bsdf.sample_bsdf`) picks the next direction; throughput is
    multiplied by f_r cos θ_i / p.
 4. Russian roulette from :data:`RR_DEPTH` bounces on: the path survives with probability
    q = min(max(throughput) η², 0.95) and is divided by q (Mitsuba 3's rule; η is the
@@ -55,13 +55,12 @@ from typing import Callable, Optional
 import numpy as np
 from numba import njit, prange
 
-from ..bsdf import (ABSORBED, DIELECTRIC_TRANSMISSION, DIFFUSE, EMISSION, HAS_MEDIUM, MIRROR, SIGMA_S, SIGMA_T,
-                    SPECULAR, TRANSMISSION, ANISOTROPY, eval_bsdf, has_smooth_component, sample_bsdf)
+from ..materials.bsdf import ABSORBED, DIELECTRIC_TRANSMISSION, eval_bsdf, has_smooth_component, sample_bsdf
 from ..lights.dispatch import (SHADOW_RAY_SHRINK, infinite_at, infinite_count, infinite_emission, light_count, mesh_pdf,
                                sample_light, shape_emission, shape_pdf)
 from ..sampling import next_float, power_heuristic, qmc_1d, qmc_2d, sample_henyey_greenstein, seed_state
 from ..unowned import unowned_fields
-from ..vecmath import FASTMATH, add, dot, length, max3, mul, neg, scale, sub, to_world
+from ..vecmath import FASTMATH, add, dot, length, max3, mul, neg, row3, scale, sub, to_world
 from .kernels import (camera_ray, flip_to, intersect_scene, keep_alive, new_tile_scratch, occluded, offset_origin,
                       surface_at, unowned, unowned_scratch, unowned_tracer)
 from .packed import pack_scene
@@ -129,12 +128,10 @@ def _russian_roulette(throughput, eta_product, state):
 
 @njit(fastmath=FASTMATH, cache=True)
 def _first_hit_albedo(mats, m):
-    if mats[m, HAS_MEDIUM] > 0.5:
-        return _ratio((mats[m, SIGMA_S], mats[m, SIGMA_S + 1], mats[m, SIGMA_S + 2]),
-                      (mats[m, SIGMA_T], mats[m, SIGMA_T + 1], mats[m, SIGMA_T + 2]))
-    total = (0.0, 0.0, 0.0)
-    for column in (DIFFUSE, SPECULAR, MIRROR, TRANSMISSION):
-        total = add(total, (mats[m, column], mats[m, column + 1], mats[m, column + 2]))
+    if mats.has_medium[m]:
+        return _ratio(row3(mats.sigma_s, m), row3(mats.sigma_t, m))
+    # K_diff + K_spec + K_mirror + K_trans
+    total = add(add(add(row3(mats.diffuse, m), row3(mats.specular, m)), row3(mats.mirror, m)), row3(mats.transmission, m))
     return (min(total[0], 1.0), min(total[1], 1.0), min(total[2], 1.0))
 
 
@@ -178,21 +175,21 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
             weights = _channel_weights(throughput)
             u_channel = next_float(state)
             channel = 0 if u_channel < weights[0] else (1 if u_channel < weights[0] + weights[1] else 2)
-            sigma_t = (mats[medium, SIGMA_T], mats[medium, SIGMA_T + 1], mats[medium, SIGMA_T + 2])
+            sigma_t = row3(mats.sigma_t, medium)
             t_scatter = -math.log(1.0 - next_float(state)) / sigma_t[channel]
             if t_scatter < t:
                 # Scattering event: throughput ⊗= σ_s T(t) / p(t), p(t) = Σ_c w_c σ_t,c T_c(t)
                 transmittance = (math.exp(-sigma_t[0] * t_scatter), math.exp(-sigma_t[1] * t_scatter),
                                  math.exp(-sigma_t[2] * t_scatter))
                 pdf = dot(weights, mul(sigma_t, transmittance))
-                sigma_s = (mats[medium, SIGMA_S], mats[medium, SIGMA_S + 1], mats[medium, SIGMA_S + 2])
+                sigma_s = row3(mats.sigma_s, medium)
                 throughput = scale(mul(throughput, mul(sigma_s, transmittance)), 1.0 / pdf)
                 if depth + 1 >= max_depth:
                     break
                 # Henyey–Greenstein phase function, sampled exactly (weight 1)
                 o = add(o, scale(d, t_scatter))
                 d = to_world(sample_henyey_greenstein(next_float(state), next_float(state),
-                                                      mats[medium, ANISOTROPY]), d)
+                                                      mats.anisotropy[medium]), d)
                 prev_delta = True
                 depth += 1
                 if depth >= RR_DEPTH:
@@ -241,7 +238,7 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
         # Emission of a front-facing emissive triangle
         e_tri = tri_light[tri]
         if e_tri >= 0 and dot(d, ng) < 0.0:
-            Le = (mats[m, EMISSION], mats[m, EMISSION + 1], mats[m, EMISSION + 2])
+            Le = row3(mats.emission, m)
             w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * mesh_pdf(lights, e_tri, prev_p, p, d, ng))
             c = scale(mul(throughput, Le), w)
             L = add(L, c)
@@ -284,7 +281,7 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
         if depth == 0:
             share = _ratio(weight_diffuse, weight)
         throughput = mul(throughput, weight)
-        if kind == DIELECTRIC_TRANSMISSION and mats[m, HAS_MEDIUM] > 0.5:
+        if kind == DIELECTRIC_TRANSMISSION and mats.has_medium[m]:
             medium = m if dot(wi, ng) < 0.0 else -1
         if not delta:
             specular_chain = False
@@ -317,7 +314,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
         tile_lights = unowned_fields(lights)
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
         tile_geometric = unowned(geometric_normals)
-        tile_material, tile_light, tile_mats = unowned(tri_material), unowned(tri_light), unowned(mats)
+        tile_material, tile_light, tile_mats = unowned(tri_material), unowned(tri_light), unowned_fields(mats)
         scratch = new_tile_scratch()
         state, stack, words, floats = unowned_scratch(scratch)
         x0, y0, x1, y1 = tiles[k, 0], tiles[k, 1], tiles[k, 2], tiles[k, 3]

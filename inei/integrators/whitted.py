@@ -25,14 +25,12 @@ add up to the image.
 """
 from __future__ import annotations
 
-import math
 from typing import Callable, Optional
 
 import numpy as np
 from numba import njit, prange
 
-from ..bsdf import (AMBIENT, BACK, DIFFUSE, EMISSION, IOR, MIRROR, PHONG, SHININESS, SPECULAR,
-                    TRANSMISSION, fresnel_dielectric, refract)
+from ..materials.bsdf import fresnel_dielectric, refract
 from ..lights.dispatch import light_count, local_incidence
 from ..lights.kinds import SPOT
 from ..sampling import qmc_2d, seed_state
@@ -50,23 +48,18 @@ LOCAL_TERM, REFLECTION_TERM, REFRACTION_TERM = 0, 1, 2   # the first-hit term a 
 SHADOW_RAY_SHRINK_FACTOR = 1.0 - 1e-6    # shadow rays stop just short of a point light
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def _row3(table, i, column):
-    return (table[i, column], table[i, column + 1], table[i, column + 2])
-
-
 @njit(fastmath=FASTMATH, cache=True)
 def local_shading(tracer, lights, mats, m, p, ng, n, to_eye, global_ambient, epsilon, stack, words, floats):
     """I_local at point ``p`` (normal ``n`` already chosen for the side, material row ``m``).
 
     Only the local model's lights (directional, point, spot) of the table shine here.
     """
-    K_amb = _row3(mats, m, AMBIENT)
-    K_diff = _row3(mats, m, DIFFUSE)
-    K_spec = _row3(mats, m, SPECULAR)
-    K_shi = mats[m, SHININESS]
-    phong = mats[m, PHONG] > 0.5
-    total = add(mul(global_ambient, K_amb), _row3(mats, m, EMISSION))
+    K_amb = row3(mats.ambient, m)
+    K_diff = row3(mats.diffuse, m)
+    K_spec = row3(mats.specular, m)
+    K_shi = mats.shininess[m]
+    phong = mats.phong[m]
+    total = add(mul(global_ambient, K_amb), row3(mats.emission, m))
     for k in range(light_count(lights)):
         if lights.kind[k] > SPOT:   # the local model's lights have the lowest kind codes
             continue
@@ -147,9 +140,7 @@ def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, m
         n = ns
         if two_sided and dot(ng, to_eye) < 0.0:
             n = neg(ns)
-            back = int(mats[m, BACK])
-            if back >= 0:
-                m = back
+            m = mats.back[m]
         ng_side = ng if dot(ng, to_eye) >= 0.0 else neg(ng)
         if depth == 0:
             first_normal = n
@@ -160,16 +151,16 @@ def trace_whitted(tracer, triangles, geometric_normals, normals, tri_material, m
                                                                   first_refraction)
         if depth >= max_depth or top + 2 > MAX_STACK:
             continue
-        K_mirror = _row3(mats, m, MIRROR)
-        K_trans = _row3(mats, m, TRANSMISSION)
+        K_mirror = row3(mats.mirror, m)
+        K_trans = row3(mats.transmission, m)
         reflect_weight = K_mirror
         ns_side = ns if dot(ng, to_eye) >= 0.0 else neg(ns)
         if max3(K_trans) > 0.0:
             # Glass: Fresnel between reflection and refraction; the outward normal tells the side
             if dot(ng, to_eye) >= 0.0:
-                eta = mats[m, IOR]
+                eta = mats.ior[m]
             else:
-                eta = 1.0 / mats[m, IOR]
+                eta = 1.0 / mats.ior[m]
             cos_o = max(dot(to_eye, ns_side), 1e-9)
             F, cos_t = fresnel_dielectric(cos_o, eta)
             reflect_weight = add(reflect_weight, scale(K_trans, F))
@@ -198,7 +189,7 @@ def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height
         tile_lights = unowned_fields(lights)
         tile_triangles, tile_normals = unowned(triangles), unowned(normals)
         tile_geometric = unowned(geometric_normals)
-        tile_material, tile_mats = unowned(tri_material), unowned(mats)
+        tile_material, tile_mats = unowned(tri_material), unowned_fields(mats)
         scratch = new_tile_scratch()
         state, stack, words, floats = unowned_scratch(scratch)
         pending_o = np.empty((MAX_STACK, 3))

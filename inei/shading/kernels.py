@@ -43,14 +43,10 @@ from numba.extending import intrinsic
 
 from ..lights import LOCAL_LIGHT_TYPES, LightTable, LocalLight, pack_lights
 from ..lights.kinds import DIRECTIONAL, POINT, SPOT  # noqa: F401
-from ..materials import Material
+from ..materials import Material, MaterialTable, pack_materials
 from ..lights.falloff import ATTENUATION_DENOMINATOR_FLOOR
-from .reference import CONVENTIONS, DEFAULT_SPECULAR_MODEL, SPECULAR_MODELS
+from .reference import CONVENTIONS, SPECULAR_MODELS
 
-# Specular model codes in MaterialTable.specular_model (-1: the material names none).
-BLINN, PHONG = 0, 1
-NO_SPECULAR_MODEL = -1
-SPECULAR_CODES = {"blinn": BLINN, "phong": PHONG}
 
 # Points per block: the block's scratch rows (SCRATCH_ROWS × BLOCK_SIZE float32) stay in L1.
 BLOCK_SIZE = 256
@@ -76,57 +72,9 @@ def light_table(lights: Sequence[LocalLight]) -> LightTable:
     return pack_lights(lights, np.float32)
 
 
-@dataclass(frozen=True)
-class MaterialTable:
-    """Materials packed into contiguous arrays (M materials, 2M rows).
-
-    Row ``m`` is material ``m``'s front and row ``M + m`` its back material (the front
-    one again when it has no ``back``), so a point's row is ``m + M·back_facing``.
-
-    Attributes
-    ----------
-    ambient, diffuse, specular, emission : (2M, 3) float32
-        K_amb, K_diff, K_spec and L_emi.
-    shininess : (2M,) float32
-        K_shi.
-    specular_model : (2M,) int32
-        ``BLINN``, ``PHONG`` or ``NO_SPECULAR_MODEL``: the front material's
-        ``specular_model`` for both rows (the reference ignores the back material's).
-    """
-
-    ambient: np.ndarray
-    diffuse: np.ndarray
-    specular: np.ndarray
-    emission: np.ndarray
-    shininess: np.ndarray
-    specular_model: np.ndarray
-
-    def __len__(self) -> int:
-        return len(self.shininess) // 2
-
-    @classmethod
-    def from_materials(cls, materials: Sequence[Material]) -> "MaterialTable":
-        """Pack a sequence of Material (with their back materials)."""
-        rows = list(materials) + [m.back_material for m in materials]
-
-        def colours(name):
-            return np.ascontiguousarray(np.array([getattr(m, name) for m in rows], np.float32).reshape(-1, 3))
-
-        codes = [SPECULAR_CODES.get(m.specular_model, NO_SPECULAR_MODEL) for m in materials]
-        return cls(ambient=colours("ambient"), diffuse=colours("diffuse"), specular=colours("specular"),
-                   emission=colours("emission"),
-                   shininess=np.array([m.shininess for m in rows], np.float32),
-                   specular_model=np.array(codes + codes, np.int32))
-
-    def uses_phong(self, override: Optional[str]) -> np.ndarray:
-        """(2M,) bool: which rows use Phong, given the render's override (as the reference)."""
-        if override is not None:
-            if override not in SPECULAR_MODELS:
-                raise ValueError(f"specular must be one of {SPECULAR_MODELS}, got {override!r}")
-            return np.full(len(self.specular_model), override == "phong")
-        default = SPECULAR_CODES[DEFAULT_SPECULAR_MODEL]
-        codes = np.where(self.specular_model == NO_SPECULAR_MODEL, default, self.specular_model)
-        return codes == PHONG
+def material_table(materials: Sequence[Material]) -> MaterialTable:
+    """Materials (with their back materials) packed in float32 for these kernels."""
+    return pack_materials(materials, dtype=np.float32)
 
 
 @dataclass(frozen=True)
@@ -755,8 +703,8 @@ def _kernel_arguments(points, normals, material_ids, back_facing, eye, lights: L
         max_material_id = int(material_ids.max())
         if material_ids.min() < 0:
             raise ValueError("material_ids must be >= 0")
-    if count and max_material_id >= len(materials):
-        raise ValueError(f"material id {max_material_id} is not in a table of {len(materials)} materials")
+    if count and max_material_id >= materials.material_count:
+        raise ValueError(f"material id {max_material_id} is not in a table of {materials.material_count} materials")
     has_back_facing = back_facing is not None
     back_facing = _readonly(back_facing if has_back_facing else np.zeros(1), np.bool_).reshape(-1)
     if has_back_facing and len(back_facing) != count:
@@ -777,7 +725,7 @@ def _kernel_arguments(points, normals, material_ids, back_facing, eye, lights: L
             table(np.where((lights.kind == SPOT)[:, None], lights.direction, np.float32(0.0))),
             *(table(getattr(lights, name)) for name in (
                 "spot_exponent", "cos_cutoff", "attenuation", "ambient", "diffuse", "specular")),
-            table(materials.uses_phong(settings.specular)),
+            table(materials.with_specular(settings.specular).phong),
             *(table(getattr(materials, name)) for name in ("ambient", "diffuse", "specular", "emission",
                                                            "shininess")),
             get_num_threads())

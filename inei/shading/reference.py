@@ -33,11 +33,9 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..lights import DirectionalLight, LocalLight, SpotLight, falloff
-from ..materials import Material
+from ..materials import DEFAULT_SPECULAR_MODEL, SPECULAR_MODELS, Material, resolve_specular_model  # noqa: F401
 
 CONVENTIONS = ("lecture", "opengl")
-SPECULAR_MODELS = ("blinn", "phong")
-DEFAULT_SPECULAR_MODEL = "blinn"
 
 
 # --- vector helpers -------------------------------------------------------------------
@@ -216,13 +214,6 @@ def _light_geometry(light: LocalLight, points: np.ndarray):
     distance = np.linalg.norm(offset, axis=-1)
     return normalize(offset), distance, distance_attenuation(distance, light.attenuation)
 
-
-def resolve_specular_model(material: Material, specular: Optional[str]) -> str:
-    """The render's override, else the material's own model, else Blinn-Phong."""
-    model = specular or material.specular_model or DEFAULT_SPECULAR_MODEL
-    if model not in SPECULAR_MODELS:
-        raise ValueError(f"specular must be one of {SPECULAR_MODELS}, got {model!r}")
-    return model
 
 
 def terms(points, normals, eye, material: Material, lights: Sequence[LocalLight], *,

@@ -43,7 +43,7 @@ DEFAULT_VARIANT = "llvm_ad_rgb"
 LLVM_CANDIDATES = ("/usr/lib/x86_64-linux-gnu/libLLVM-19.so", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1",
                    "/usr/lib/aarch64-linux-gnu/libLLVM-19.so", "/usr/lib/aarch64-linux-gnu/libLLVM.so.19.1")
 
-# Conventions of inei's path tracer that the conversion follows (inei/bsdf.py, inei/emitters.py).
+# Conventions of inei's path tracer that the conversion follows (inei/materials/bsdf.py, inei/lights/).
 DIFFUSE_TWO_SIDED = True      # opaque components are two-sided: normals flip to the side of ω_o
 EMISSION_TWO_SIDED = False    # emissive meshes emit from front (counter-clockwise) faces only
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from inei.bsdf import eval_bsdf, sample_bsdf
+from inei.materials.bsdf import eval_bsdf, sample_bsdf
 from inei.lights.dispatch import infinite_emission, intersect_shape, mesh_pdf, sample_light, shape_pdf
 from inei.lights.kinds import DISK, MESH, RECT, SPHERE
 from inei.vecmath import dot, normalize

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from inei.bsdf import (DIELECTRIC_REFLECTION, DIELECTRIC_TRANSMISSION, MIRROR_REFLECTION, blinn_phong_normalisation,
-                       eval_bsdf, fresnel_dielectric, pack_materials, phong_normalisation, refract, sample_bsdf)
-from inei.materials import Material, Subsurface
+from inei.materials.bsdf import (DIELECTRIC_REFLECTION, DIELECTRIC_TRANSMISSION, MIRROR_REFLECTION, blinn_phong_normalisation,
+                       eval_bsdf, fresnel_dielectric, phong_normalisation, refract, sample_bsdf)
+from inei.materials import Material, Subsurface, pack_materials
 
 from .sampling_harness import eval_bsdf_batch
 
@@ -138,7 +138,7 @@ def test_specular_override_picks_the_lobe():
     wo = unit((0.5, 0.0, 0.8))
     wi = unit((-0.2, 0.3, 0.9))
     blinn = eval_bsdf(pack_materials([material]), 0, UP, UP, wo, wi)[0]
-    phong = eval_bsdf(pack_materials([material], specular_override="phong"), 0, UP, UP, wo, wi)[0]
+    phong = eval_bsdf(pack_materials([material], specular="phong"), 0, UP, UP, wo, wi)[0]
     assert blinn != phong
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from inei.bsdf import pack_materials
+from inei.materials import pack_materials
 from inei.lights import (DiskLight, EnvironmentMap, GradientSky, MeshEmitter, RectLight, SphereLight, SunLight,
                          UniformSky, pack_lights)
 from inei.materials import Material

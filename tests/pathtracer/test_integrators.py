@@ -214,7 +214,7 @@ specular = 0
 
 def test_whitted_shading_equals_the_reference_where_nothing_shadows():
     """The compiled local terms against inei.shading.shade at random points on a plane."""
-    from inei.bsdf import pack_materials
+    from inei.materials import pack_materials
     from inei.integrators.kernels import BVHTracer, new_scratch
     from inei.integrators.whitted import local_shading
     from inei.geometry.bvh import BVH

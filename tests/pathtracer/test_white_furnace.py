@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from inei import load_scene
-from inei.bsdf import pack_materials
+from inei.materials import pack_materials
 from inei.integrators.path import render_path
 from inei.materials import Material
 

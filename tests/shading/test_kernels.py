@@ -147,7 +147,7 @@ def test_beauty_agrees_with_reference(index, case):
     back_arg = back if give_back_facing else None
     expected = reference_terms(points, normals, ids, back_arg, eye, lights, materials, settings)
     actual = kernels.shade_points(points, normals, ids, back_arg, eye, kernels.light_table(lights),
-                                  kernels.MaterialTable.from_materials(materials), settings)
+                                  kernels.material_table(materials), settings)
     keep = ~expected["near_switch"]
     assert keep.mean() > 0.8
     assert actual.dtype == np.float32 and actual.shape == points.shape
@@ -163,7 +163,7 @@ def test_terms_agree_with_reference_and_add_up(convention, two_sided):
                                         separate_specular=convention == "opengl"))
     expected = reference_terms(points, normals, ids, back, eye, lights, materials, settings)
     light_table = kernels.light_table(lights)
-    material_table = kernels.MaterialTable.from_materials(materials)
+    material_table = kernels.material_table(materials)
     aovs = kernels.shade_points_with_aovs(points, normals, ids, back, eye, light_table, material_table, settings)
     keep = ~expected["near_switch"]
     assert keep.mean() > 0.8
@@ -189,7 +189,7 @@ def test_many_lights_and_a_gbuffer():
     gbuffer = kernels.GBuffer(points, normals, ids, back)
     out = np.empty_like(points)
     actual = kernels.shade_gbuffer(gbuffer, eye, kernels.light_table(lights),
-                                   kernels.MaterialTable.from_materials(materials), settings, out=out)
+                                   kernels.material_table(materials), settings, out=out)
     assert actual is out
     assert_agrees(actual, expected["total"], ~expected["near_switch"], "beauty with 40 lights")
 
@@ -204,7 +204,7 @@ def test_one_material_blocks_and_no_lights():
     ids = np.zeros(count, np.int32)
     ids[kernels.BLOCK_SIZE + 5] = 1  # one mixed block among uniform ones
     settings = kernels.ShadingSettings(global_ambient=(0.1, 0.2, 0.3))
-    table = kernels.MaterialTable.from_materials(materials)
+    table = kernels.material_table(materials)
     for lights in ([], [PointLight(position=(0, 0, 3), attenuation=(1, 0.2, 0.1))]):
         expected = reference_terms(points, normals, ids, None, (0, 0, 5), lights, materials, settings)
         actual = kernels.shade_points(points, normals, ids, None, (0, 0, 5), kernels.light_table(lights),
@@ -235,11 +235,11 @@ def test_tables_pack_lights_and_materials():
     np.testing.assert_allclose(table.cos_cutoff, [-1, -1, 0.5], atol=1e-7)
     np.testing.assert_allclose(table.attenuation[2], [0, 1, 0])
     front, back = Material(specular_model="phong", shininess=3), Material(shininess=9)
-    materials = kernels.MaterialTable.from_materials([front.with_(back=back), Material()])
-    assert len(materials) == 2
+    materials = kernels.material_table([front.with_(back=back), Material()])
+    assert materials.material_count == 2
     np.testing.assert_allclose(materials.shininess, [3, 0, 9, 0])
-    np.testing.assert_array_equal(materials.uses_phong(None), [True, False, True, False])
-    np.testing.assert_array_equal(materials.uses_phong("blinn"), [False] * 4)
+    np.testing.assert_array_equal(materials.with_specular(None).phong, [True, False, True, False])
+    np.testing.assert_array_equal(materials.with_specular("blinn").phong, [False] * 4)
     with pytest.raises(ValueError):
         kernels.ShadingSettings(convention="vulkan")
     with pytest.raises(ValueError):
@@ -251,7 +251,7 @@ def test_tables_pack_lights_and_materials():
 def test_no_points():
     empty = np.zeros((0, 3), np.float32)
     lights = kernels.light_table([PointLight()])
-    materials = kernels.MaterialTable.from_materials([Material()])
+    materials = kernels.material_table([Material()])
     assert kernels.shade_points(empty, empty, None, None, (0, 0, 1), lights, materials).shape == (0, 3)
     aovs = kernels.shade_points_with_aovs(empty, empty, None, None, (0, 0, 1), lights, materials)
     assert aovs.beauty.shape == (0, 3) and aovs.ambient.shape == (1, 0, 3) and aovs.spot.shape == (1, 0)

@@ -45,30 +45,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .sampling import cosine_hemisphere_pdf, power_cosine_pdf, square_to_cosine_hemisphere, square_to_power_cosine
-from .vecmath import FASTMATH, INV_PI, add, dot, neg, normalize, reflect, scale, to_world
-
-# --- the packed material table: one row of MATERIAL_FIELDS float64 per material ---------------
-DIFFUSE = 0            # K_diff (3)
-SPECULAR = 3           # K_spec (3)
-SHININESS = 6          # K_shi
-PHONG = 7              # 1: Phong lobe, 0: Blinn-Phong lobe
-LOBE_NORMALISATION = 8  # (n+2)/(2π) or c_B(n)
-EMISSION = 9           # L_emi (3), radiance W/(m² sr)
-MIRROR = 12            # K_mirror (3)
-TRANSMISSION = 15      # K_trans (3)
-IOR = 18               # η of the inside
-HAS_MEDIUM = 19        # 1: a subsurface medium fills the (closed) mesh
-SIGMA_S = 20           # σ_s (3), 1/scene unit
-SIGMA_T = 23           # σ_t (3)
-ANISOTROPY = 26        # Henyey-Greenstein g
-AMBIENT = 27           # K_amb (3), Whitted only
-BACK = 30              # row of the back material (two-sided local lighting), Whitted only
-P_DIFFUSE = 31         # component selection probabilities
-P_GLOSSY = 32
-P_MIRROR = 33
-P_DIELECTRIC = 34
-MATERIAL_FIELDS = 35
+from ..sampling import cosine_hemisphere_pdf, power_cosine_pdf, square_to_cosine_hemisphere, square_to_power_cosine
+from ..vecmath import FASTMATH, INV_PI, add, dot, neg, normalize, reflect, scale, to_world
 
 # Sampled component kinds
 ABSORBED = 0
@@ -90,56 +68,6 @@ def blinn_phong_normalisation(shininess: float) -> float:
     """c_B(n) = (n+2)(n+4) / (8π (2^(−n/2) + n)): Blinn-Phong reflects K_spec at normal incidence."""
     n = shininess
     return (n + 2.0) * (n + 4.0) / (8.0 * math.pi * (2.0 ** (-n / 2.0) + n))
-
-
-def _luminance(rgb) -> float:
-    return float(np.dot((0.212671, 0.715160, 0.072169), rgb))
-
-
-def pack_material(material, specular_override=None, back_index: int = -1) -> np.ndarray:
-    """One row of the material table for ``material`` (see the column constants)."""
-    from .shading.reference import resolve_specular_model
-
-    row = np.zeros(MATERIAL_FIELDS)
-    row[DIFFUSE:DIFFUSE + 3] = material.diffuse
-    row[SPECULAR:SPECULAR + 3] = material.specular
-    row[SHININESS] = material.shininess
-    phong = resolve_specular_model(material, specular_override) == "phong"
-    row[PHONG] = 1.0 if phong else 0.0
-    row[LOBE_NORMALISATION] = (phong_normalisation if phong else blinn_phong_normalisation)(material.shininess)
-    row[EMISSION:EMISSION + 3] = material.emission
-    row[MIRROR:MIRROR + 3] = material.mirror
-    row[TRANSMISSION:TRANSMISSION + 3] = material.transmission
-    row[IOR] = material.ior
-    row[AMBIENT:AMBIENT + 3] = material.ambient
-    row[BACK] = back_index
-    if material.subsurface is not None:
-        row[HAS_MEDIUM] = 1.0
-        row[SIGMA_S:SIGMA_S + 3] = material.subsurface.sigma_s
-        row[SIGMA_T:SIGMA_T + 3] = material.subsurface.sigma_t
-        row[ANISOTROPY] = material.subsurface.anisotropy
-        row[TRANSMISSION:TRANSMISSION + 3] = 1.0
-        weights = np.array([0.0, 0.0, 0.0, 1.0])
-    else:
-        weights = np.array([_luminance(material.diffuse), _luminance(material.specular),
-                            _luminance(material.mirror), _luminance(material.transmission)])
-    total = weights.sum()
-    if total > 0:
-        row[P_DIFFUSE:P_DIELECTRIC + 1] = weights / total
-    return row
-
-
-def pack_materials(materials, specular_override=None) -> np.ndarray:
-    """The (M, MATERIAL_FIELDS) table of ``materials``; back materials are appended as extra rows."""
-    rows, extra = [], []
-    for material in materials:
-        back_index = -1
-        if material.back is not None:
-            back_index = len(materials) + len(extra)
-            extra.append(material.back)
-        rows.append(pack_material(material, specular_override, back_index))
-    rows += [pack_material(m, specular_override) for m in extra]
-    return np.ascontiguousarray(np.array(rows, dtype=np.float64).reshape(-1, MATERIAL_FIELDS))
 
 
 # --- Fresnel ---------------------------------------------------------------------------------
@@ -175,19 +103,19 @@ def refract(wo, n, eta, cos_o, cos_t):
 @njit(fastmath=FASTMATH, cache=True, inline="always")
 def _glossy_lobe(mats, m, n, wo, wi):
     """(lobe value without K_spec, pdf of the lobe's own sampling) for ω_i."""
-    exponent = mats[m, SHININESS]
-    if mats[m, PHONG] > 0.5:
+    exponent = mats.shininess[m]
+    if mats.phong[m]:
         R_dot_wi = dot(reflect(wo, n), wi)
         if R_dot_wi <= 0.0:
             return 0.0, 0.0
         lobe = R_dot_wi ** exponent
-        return mats[m, LOBE_NORMALISATION] * lobe, power_cosine_pdf(R_dot_wi, exponent)
+        return mats.lobe_normalisation[m] * lobe, power_cosine_pdf(R_dot_wi, exponent)
     h = normalize(add(wo, wi))
     N_dot_H = dot(n, h)
     wo_dot_h = dot(wo, h)
     if N_dot_H <= 0.0 or wo_dot_h <= 0.0:
         return 0.0, 0.0
-    return (mats[m, LOBE_NORMALISATION] * N_dot_H ** exponent,
+    return (mats.lobe_normalisation[m] * N_dot_H ** exponent,
             power_cosine_pdf(N_dot_H, exponent) / (4.0 * wo_dot_h))
 
 
@@ -205,7 +133,7 @@ def eval_bsdf(mats, m, n, ng, wo, wi):
 
     Parameters
     ----------
-    mats : (M, MATERIAL_FIELDS) float64
+    mats : MaterialTable
     m : int
         Material row.
     n, ng : 3-tuples
@@ -222,7 +150,7 @@ def eval_bsdf(mats, m, n, ng, wo, wi):
     pdf : float
         Solid-angle density of sampling ω_i (p_diff pdf_diff + p_glossy pdf_glossy).
     """
-    p_diffuse, p_glossy = mats[m, P_DIFFUSE], mats[m, P_GLOSSY]
+    p_diffuse, p_glossy = mats.p_diffuse[m], mats.p_glossy[m]
     zero = (0.0, 0.0, 0.0)
     if p_diffuse + p_glossy <= 0.0:
         return zero, zero, 0.0
@@ -232,12 +160,12 @@ def eval_bsdf(mats, m, n, ng, wo, wi):
         return zero, zero, 0.0
     # Lambert: K_diff / π
     k = INV_PI
-    f_diffuse = (mats[m, DIFFUSE] * k, mats[m, DIFFUSE + 1] * k, mats[m, DIFFUSE + 2] * k)
+    f_diffuse = (mats.diffuse[m, 0] * k, mats.diffuse[m, 1] * k, mats.diffuse[m, 2] * k)
     pdf = p_diffuse * cosine_hemisphere_pdf(cos_i)
     f = f_diffuse
     if p_glossy > 0.0:
         lobe, lobe_pdf = _glossy_lobe(mats, m, n, wo, wi)
-        f = (f[0] + mats[m, SPECULAR] * lobe, f[1] + mats[m, SPECULAR + 1] * lobe, f[2] + mats[m, SPECULAR + 2] * lobe)
+        f = (f[0] + mats.specular[m, 0] * lobe, f[1] + mats.specular[m, 1] * lobe, f[2] + mats.specular[m, 2] * lobe)
         pdf += p_glossy * lobe_pdf
     return f, f_diffuse, pdf
 
@@ -271,8 +199,8 @@ def sample_bsdf(mats, m, n, ng, wo, u_component, u1, u2):
         η_t/η_i of a refraction, else 1.
     """
     zero = (0.0, 0.0, 0.0)
-    p_diffuse, p_glossy = mats[m, P_DIFFUSE], mats[m, P_GLOSSY]
-    p_mirror, p_dielectric = mats[m, P_MIRROR], mats[m, P_DIELECTRIC]
+    p_diffuse, p_glossy = mats.p_diffuse[m], mats.p_glossy[m]
+    p_mirror, p_dielectric = mats.p_mirror[m], mats.p_dielectric[m]
     if p_diffuse == 1.0:
         # Lambert alone: cosine sampling makes the weight f cos θ_i / pdf exactly K_diff
         nf, ngf = facing(n, ng, wo)
@@ -280,7 +208,7 @@ def sample_bsdf(mats, m, n, ng, wo, u_component, u1, u2):
         cos_i = dot(nf, wi)
         if cos_i <= MIN_COSINE or dot(nf, wo) <= MIN_COSINE or dot(wi, ngf) <= 0.0:
             return wi, zero, zero, 0.0, False, ABSORBED, 1.0
-        weight = (mats[m, DIFFUSE], mats[m, DIFFUSE + 1], mats[m, DIFFUSE + 2])
+        weight = (mats.diffuse[m, 0], mats.diffuse[m, 1], mats.diffuse[m, 2])
         return wi, weight, weight, cos_i * INV_PI, False, DIFFUSE_REFLECTION, 1.0
     if u_component < p_diffuse + p_glossy:
         # Diffuse or glossy: sample one lobe, weight by the combined density of both
@@ -289,8 +217,8 @@ def sample_bsdf(mats, m, n, ng, wo, u_component, u1, u2):
             wi = to_world(square_to_cosine_hemisphere(u1, u2), nf)
             kind = DIFFUSE_REFLECTION
         else:
-            exponent = mats[m, SHININESS]
-            if mats[m, PHONG] > 0.5:
+            exponent = mats.shininess[m]
+            if mats.phong[m]:
                 wi = to_world(square_to_power_cosine(u1, u2, exponent), reflect(wo, nf))
             else:
                 h = to_world(square_to_power_cosine(u1, u2, exponent), nf)
@@ -309,16 +237,16 @@ def sample_bsdf(mats, m, n, ng, wo, u_component, u1, u2):
         if dot(wi, ngf) <= 0.0 or dot(nf, wo) <= MIN_COSINE:
             return wi, zero, zero, 0.0, True, ABSORBED, 1.0
         k = 1.0 / p_mirror
-        return (wi, (mats[m, MIRROR] * k, mats[m, MIRROR + 1] * k, mats[m, MIRROR + 2] * k), zero,
+        return (wi, (mats.mirror[m, 0] * k, mats.mirror[m, 1] * k, mats.mirror[m, 2] * k), zero,
                 p_mirror, True, MIRROR_REFLECTION, 1.0)
     if p_dielectric <= 0.0:
         return wo, zero, zero, 0.0, False, ABSORBED, 1.0
     # Dielectric: the geometric normal points outside; η = η_t/η_i across the interface
     if dot(wo, ng) >= 0.0:
-        eta = mats[m, IOR]
+        eta = mats.ior[m]
         nf = n
     else:
-        eta = 1.0 / mats[m, IOR]
+        eta = 1.0 / mats.ior[m]
         nf = neg(n)
     cos_o = max(dot(wo, nf), MIN_COSINE)
     F, cos_t = fresnel_dielectric(cos_o, eta)
@@ -329,11 +257,11 @@ def sample_bsdf(mats, m, n, ng, wo, u_component, u1, u2):
     # Refract with probability 1 − F: weight (1 − F) K_trans / (η² p_dielectric (1 − F))
     wi = refract(wo, nf, eta, cos_o, cos_t)
     k = 1.0 / (eta * eta * p_dielectric)
-    return (wi, (mats[m, TRANSMISSION] * k, mats[m, TRANSMISSION + 1] * k, mats[m, TRANSMISSION + 2] * k), zero,
+    return (wi, (mats.transmission[m, 0] * k, mats.transmission[m, 1] * k, mats.transmission[m, 2] * k), zero,
             p_dielectric * (1.0 - F), True, DIELECTRIC_TRANSMISSION, eta)
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
 def has_smooth_component(mats, m):
     """Whether next-event estimation can see the material (it has a diffuse or glossy lobe)."""
-    return mats[m, P_DIFFUSE] + mats[m, P_GLOSSY] > 0.0
+    return mats.p_diffuse[m] + mats.p_glossy[m] > 0.0

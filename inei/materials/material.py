@@ -11,9 +11,10 @@ from typing import Optional
 
 import numpy as np
 
-from .vecmath import RGB, as_rgb
+from ..vecmath import RGB, as_rgb
 
 SPECULAR_MODELS = ("blinn", "phong")
+DEFAULT_SPECULAR_MODEL = "blinn"
 
 
 @dataclass(frozen=True)
@@ -116,3 +117,11 @@ class Subsurface:
     def sigma_a(self) -> np.ndarray:
         """Absorption coefficient σ_a = σ_t - σ_s."""
         return self.sigma_t - self.sigma_s
+
+
+def resolve_specular_model(material: Material, specular: Optional[str]) -> str:
+    """The highlight model a material is shaded with: the render's override, else its own, else Blinn-Phong."""
+    model = specular or material.specular_model or DEFAULT_SPECULAR_MODEL
+    if model not in SPECULAR_MODELS:
+        raise ValueError(f"specular must be one of {SPECULAR_MODELS}, got {model!r}")
+    return model
