@@ -11,8 +11,8 @@ Re-running re-renders only what changed. ``OUTDIR/.gallery.json`` remembers, per
 key: the SHA-256 of the scene files' text, the files they reference (meshes, their
 material libraries and textures, environment maps: their bytes, or size and mtime when
 large), the overrides, ``scale`` and ``spp``, the inei version and, for lobe figures, the
-source of :mod:`inei.figures.lobes`. An entry whose key matches and whose images all exist
-is skipped.
+source of :mod:`inei.figures.lobes` and of the maths it draws, :mod:`inei.shading.lobes`.
+An entry whose key matches and whose images all exist is skipped.
 
 >>> report = build_gallery("gallery", scale=0.25, spp=1)          # doctest: +SKIP
 >>> report.rendered, report.skipped, report.index                 # doctest: +SKIP
@@ -271,9 +271,11 @@ def referenced_files(scene_path: Path, text: str) -> list[Path]:
 
 
 def _lobes_source() -> str:
-    from .figures import lobes
+    """Fingerprints of the lobe figures' code: the drawing and the maths it draws."""
+    from .figures import lobes as lobe_figures
+    from .shading import lobes as lobe_maths
 
-    return file_fingerprint(Path(lobes.__file__))
+    return " ".join(file_fingerprint(Path(module.__file__)) for module in (lobe_figures, lobe_maths))
 
 
 def image_key(image: Image, examples_dir: Path) -> dict:

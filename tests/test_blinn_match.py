@@ -4,7 +4,7 @@ import pytest
 
 from inei import api
 from inei.errors import InputError
-from inei.figures.lobes import blinn_exponent_for_phong
+from inei.shading.lobes import blinn_exponent_for_phong
 from inei.materials import Material
 from inei.shading.matching import match_material, matched_shininess
 

@@ -11,7 +11,7 @@ exponent that makes its highlight about Phong's size:
     ``4 K_shi`` (n_Blinn ≈ 4·n_Phong);
 ``"fit"``
     the exponent whose lobe is closest in L2 to Phong's at normal incidence
-    (:func:`inei.figures.lobes.blinn_exponent_for_phong`, about ``4 K_shi + 1.3``).
+    (:func:`inei.shading.lobes.blinn_exponent_for_phong`, about ``4 K_shi + 1.3``).
 
 Materials whose model resolves to Phong keep their K_shi. The model is resolved as the
 shading does (:func:`inei.shading.reference.resolve_specular_model`: the render's
@@ -25,6 +25,7 @@ from functools import lru_cache
 from typing import Optional
 
 from ..materials import Material
+from .lobes import blinn_exponent_for_phong
 from .reference import resolve_specular_model
 
 BLINN_MATCH_METHODS = ("none", "rule", "fit")
@@ -39,8 +40,6 @@ def matched_shininess(shininess: float, blinn_match: str) -> float:
         raise ValueError(f"blinn_match must be one of {BLINN_MATCH_METHODS}, got {blinn_match!r}")
     if blinn_match == NO_MATCH:
         return float(shininess)
-    from ..figures.lobes import blinn_exponent_for_phong
-
     return float(blinn_exponent_for_phong(float(shininess), blinn_match))
 
 

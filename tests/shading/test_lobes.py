@@ -1,26 +1,23 @@
-"""The polar lobes match the lecture's closed forms; the figures are written and valid."""
+"""The lobes in the plane of incidence match the lecture's closed forms; Blinn's exponent matched to Phong's."""
 import math
-import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
 
 from inei.errors import InputError
-from inei.figures.lobes import (
+from inei.shading.lobes import (
     NORMAL_2D,
+    blinn_exponent_for_phong,
     blinn_lobe,
     direction_2d,
     half_vector,
     half_vector_lobe,
-    highlight_images,
-    highlight_shapes,
     incidence_vectors,
+    lobe_mismatch,
     phong_lobe,
-    plot_lobes,
     reflect,
 )
 
-PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 INCIDENCES = (0.0, 30.0, 60.0, 89.0)
 SHININESS = (1.0, 5.0, 20.0, 100.0)
 
@@ -117,60 +114,36 @@ def test_bad_lobe_arguments(arguments, field):
         assert caught.value.field == field
 
 
-def test_plot_lobes_png(tmp_path):
-    out = plot_lobes(tmp_path / "lobes.png", shininess=(5, 50), incidence=(0, 45), n_samples=91)
-    data = out.read_bytes()
-    assert data.startswith(PNG_SIGNATURE) and len(data) > 10_000
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["lobes.png"]  # no temporary left
+# --- Blinn's exponent matched to Phong's: the 4n rule and the L2 fit ------------------------
+
+@pytest.mark.parametrize("n", [0.0, 1.0, 12.5, 100.0])
+def test_rule_is_four_times(n):
+    assert blinn_exponent_for_phong(n, "rule") == 4.0 * n
 
 
-def test_plot_lobes_svg_is_valid(tmp_path):
-    out = plot_lobes(tmp_path / "lobes.svg", shininess=(20,), incidence=(30,), blinn_match="rule", n_samples=91)
-    root = ET.parse(out).getroot()
-    assert root.tag.endswith("svg")
-    assert len(list(root.iter())) > 50
+@pytest.mark.parametrize("n", [20.0, 50.0])
+@pytest.mark.parametrize("theta_in", [0.0, 30.0, 45.0])
+def test_fit_is_near_four_n(n, theta_in):
+    fitted = blinn_exponent_for_phong(n, "fit", theta_in_deg=theta_in)
+    assert fitted == pytest.approx(4.0 * n, rel=0.05)
 
 
-def test_plot_lobes_unknown_format(tmp_path):
-    with pytest.raises(InputError):
-        plot_lobes(tmp_path / "lobes.jpg")
-    assert list(tmp_path.iterdir()) == []
+@pytest.mark.parametrize("n,theta_in", [(5.0, 30.0), (20.0, 30.0), (100.0, 60.0)])
+def test_fit_minimises_the_mismatch(n, theta_in):
+    fitted = blinn_exponent_for_phong(n, "fit", theta_in_deg=theta_in)
+    best = lobe_mismatch(n, fitted, theta_in)
+    for factor in (0.99, 1.01, 0.9, 1.1):
+        assert lobe_mismatch(n, fitted * factor, theta_in) > best
+    assert best < lobe_mismatch(n, 4.0 * n, theta_in)  # the fit beats the rule
 
 
-def _half_maximum_extent(term):
-    rows, columns = np.nonzero(term >= 0.5 * term.max())
-    return rows.max() - rows.min() + 1, columns.max() - columns.min() + 1
+def test_mismatch_is_zero_for_identical_lobes():
+    # at normal incidence and shininess 0 both lobes are the constant 1
+    assert lobe_mismatch(0.0, 0.0, 0.0) == 0.0
+    assert blinn_exponent_for_phong(0.0, "fit") == 0.0
 
 
-def test_highlight_images_plane():
-    images = highlight_images(20.0, surface="plane", size=(90, 120))
-    assert images.phong.shape == images.blinn.shape == (90, 120)
-    assert images.n_blinn == 80.0  # rule by default
-    # the mirror direction is seen somewhere: both peaks are near 1
-    assert 0.95 < images.phong.max() <= 1.0
-    assert 0.95 < images.blinn.max() <= 1.0
-    # Blinn's highlight is stretched toward the viewer (taller than wide), Phong's is not
-    blinn_height, blinn_width = _half_maximum_extent(images.blinn)
-    phong_height, phong_width = _half_maximum_extent(images.phong)
-    assert blinn_height / blinn_width > 2.0
-    assert phong_height / phong_width < 1.5
-    assert blinn_height / blinn_width > 2 * (phong_height / phong_width)
-
-
-def test_highlight_images_sphere():
-    images = highlight_images(10.0, surface="sphere", blinn_match=None, size=(60, 80))
-    assert images.mask.any() and not images.mask.all()
-    assert images.n_blinn == 10.0
-    for term in (images.phong, images.blinn, images.diffuse):
-        assert np.all(term[~images.mask] == 0.0)
-        assert np.all((term >= 0.0) & (term <= 1.0))
-
-
-def test_highlight_images_bad_surface():
-    with pytest.raises(InputError):
-        highlight_images(surface="torus")
-
-
-def test_highlight_shapes_writes_png(tmp_path):
-    out = highlight_shapes(tmp_path / "highlights.png", 20.0, size=(45, 60))
-    assert out.read_bytes().startswith(PNG_SIGNATURE)
+def test_bad_method():
+    with pytest.raises(InputError) as caught:
+        blinn_exponent_for_phong(10.0, "exact")
+    assert caught.value.field == "method"
