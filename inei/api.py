@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Callable, Optional, Union
 
 from .errors import InputError
-from .image import RenderResult
+from .result import RenderResult
 from .scene.build import RenderSettings, Scene, build_scene
 
 # Overrides that are render settings, with the values each may take.

@@ -24,6 +24,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from .errors import InputError
+from .image import encode_8bit
 
 DIFFERENCE_MODES = ("rms", "luminance")
 REC709_LUMINANCE = np.array([0.2126, 0.7152, 0.0722])  # Y of linear Rec. 709 / sRGB primaries
@@ -145,8 +146,6 @@ def compare_images(
     -------
     Comparison
     """
-    from .io.images import encode_8bit
-
     a = _check_image_array(a, labels[0])
     b = _check_image_array(b, labels[1])
     check_same_shape(a, b, labels[0], labels[1])
@@ -182,7 +181,7 @@ def compare_images(
 
 
 def _rendered_image(result: Any, path: Path) -> np.ndarray:
-    """The linear (H, W, 3) image of a render: a :class:`inei.image.RenderResult` or an array."""
+    """The linear (H, W, 3) image of a render: a :class:`inei.result.RenderResult` or an array."""
     if isinstance(result, np.ndarray):
         return result
     for attribute in ("image", "rgb"):

@@ -1,91 +1,67 @@
-"""Rendered images: the linear float result, its term buffers (AOVs), and saving them."""
-from __future__ import annotations
+"""Linear float images and their 8-bit encoding: the sRGB transfer function, clipping, rounding.
 
-import io
-from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Optional
+Images in memory are float arrays of shape (H, W, 3) (or (H, W) for one channel, (H, W, 4)
+with alpha), linear values, row 0 at the top: what every integrator returns and what
+:mod:`inei.io.images` reads and writes. An 8-bit file stores :func:`encode_8bit` of them,
+``"clamp"`` (OpenGL's framebuffer values) or ``"srgb"`` (for display). No I/O here; the
+result of :func:`inei.render`, which saves itself, is :class:`inei.result.RenderResult`.
+"""
+from __future__ import annotations
 
 import numpy as np
 
-IMAGE_SUFFIXES = (".png", ".exr", ".npy")
+# IEC 61966-2-1 (sRGB) transfer function
+SRGB_LINEAR_THRESHOLD = 0.0031308
+SRGB_ENCODED_THRESHOLD = 0.04045
+SRGB_LINEAR_SLOPE = 12.92
+SRGB_GAMMA = 2.4
+SRGB_OFFSET = 0.055
+
+PNG_ENCODINGS = ("clamp", "srgb")
+EIGHT_BIT_MAX = 255
 
 
-@dataclass
-class RenderResult:
-    """What :func:`inei.render` returns.
+# --- sRGB transfer function -------------------------------------------------------------
 
-    Attributes
-    ----------
-    image : (H, W, 3) float32
-        Linear RGB.
-    aovs : dict of str to (H, W) or (H, W, 3) float32
-        Term buffers; see :mod:`inei.integrators.local` for the local model's names.
-    encoding : {"clamp", "srgb"}
-        How :meth:`save` writes PNG by default.
-    spp : int
-        Samples per pixel actually rendered.
-    interrupted : bool
-        True when Ctrl-C stopped a progressive render early.
-    seconds : float
-        Wall time of the render.
+def srgb_encode(linear: np.ndarray) -> np.ndarray:
+    """Linear [0, 1] values to sRGB-encoded [0, 1] values (IEC 61966-2-1).
+
+    ``12.92 x`` below 0.0031308, ``1.055 x^(1/2.4) - 0.055`` above. Input is clipped to [0, 1].
     """
+    x = np.clip(np.asarray(linear, dtype=np.float64), 0.0, 1.0)
+    return np.where(
+        x <= SRGB_LINEAR_THRESHOLD,
+        SRGB_LINEAR_SLOPE * x,
+        (1.0 + SRGB_OFFSET) * np.power(x, 1.0 / SRGB_GAMMA) - SRGB_OFFSET,
+    )
 
-    image: np.ndarray
-    aovs: dict = field(default_factory=dict)
-    encoding: str = "srgb"
-    spp: int = 1
-    interrupted: bool = False
-    seconds: float = 0.0
 
-    def save(self, path, encoding: Optional[str] = None) -> Path:
-        """Write the image by suffix: ``.png`` (8-bit, ``encoding``), ``.exr`` (float, with AOVs) or ``.npy``."""
-        from .io.files import atomic_write
-        from .io.images import write_exr, write_png
+def srgb_decode(encoded: np.ndarray) -> np.ndarray:
+    """sRGB-encoded [0, 1] values to linear [0, 1] values; the inverse of :func:`srgb_encode`."""
+    v = np.clip(np.asarray(encoded, dtype=np.float64), 0.0, 1.0)
+    return np.where(
+        v <= SRGB_ENCODED_THRESHOLD,
+        v / SRGB_LINEAR_SLOPE,
+        np.power((v + SRGB_OFFSET) / (1.0 + SRGB_OFFSET), SRGB_GAMMA),
+    )
 
-        path = Path(path)
-        suffix = path.suffix.lower()
-        if suffix == ".png":
-            return write_png(path, self.image, encoding or self.encoding)
-        if suffix == ".exr":
-            return write_exr(path, self.image, channels=self.aovs)
-        if suffix == ".npy":
-            with atomic_write(path) as temp:
-                with open(temp, "wb") as handle:
-                    np.save(handle, self.image)
-            return path
-        raise ValueError(f"cannot write {path.name}: the suffix must be one of {', '.join(IMAGE_SUFFIXES)}")
 
-    def save_aovs(self, directory) -> list[Path]:
-        """Write every term buffer as ``directory/NAME.exr``; returns the paths."""
-        from .io.images import write_exr
+# --- 8-bit encoding ------------------------------------------------------------------
 
-        directory = Path(directory)
-        directory.mkdir(parents=True, exist_ok=True)
-        written = []
-        for name, buffer in self.aovs.items():
-            buffer = np.asarray(buffer, dtype=np.float32)
-            rgb = buffer if buffer.ndim == 3 else np.repeat(buffer[..., None], 3, axis=2)
-            written.append(write_exr(directory / f"{name}.exr", np.nan_to_num(rgb, posinf=0.0)))
-        return written
+def encode_8bit(image: np.ndarray, encoding: str = "srgb") -> np.ndarray:
+    """Linear float values to uint8 as :func:`inei.io.images.write_png` stores them.
 
-    def to_8bit(self, encoding: Optional[str] = None) -> np.ndarray:
-        from .io.images import encode_8bit
-
-        return encode_8bit(self.image, encoding or self.encoding)
-
-    def _repr_png_(self) -> bytes:
-        """Inline display in Jupyter."""
-        from PIL import Image
-
-        buffer = io.BytesIO()
-        Image.fromarray(self.to_8bit()).save(buffer, format="PNG")
-        return buffer.getvalue()
-
-    def term_sum(self) -> np.ndarray:
-        """emission + global ambient + every light's ambient, diffuse and specular buffer."""
-        total = np.zeros_like(self.image, dtype=np.float64)
-        for name, buffer in self.aovs.items():
-            if name == "emission" or name == "global_ambient" or name.endswith((".ambient", ".diffuse", ".specular")):
-                total += buffer
-        return total
+    ``"clamp"``: clip to [0, 1], then round(x 255). ``"srgb"``: clip, sRGB-encode, then round.
+    Rounding is half up (0.5 -> 128). NaN becomes 0. An alpha channel (the 4th) is never
+    sRGB-encoded.
+    """
+    if encoding not in PNG_ENCODINGS:
+        raise ValueError(f"encoding must be one of {PNG_ENCODINGS}, got {encoding!r}")
+    values = np.nan_to_num(np.asarray(image, dtype=np.float64), nan=0.0)
+    values = np.clip(values, 0.0, 1.0)
+    if encoding == "srgb":
+        if values.ndim == 3 and values.shape[2] == 4:
+            values = np.concatenate([srgb_encode(values[..., :3]), values[..., 3:]], axis=2)
+        else:
+            values = srgb_encode(values)
+    return np.floor(values * EIGHT_BIT_MAX + 0.5).astype(np.uint8)

@@ -18,7 +18,7 @@ import pytest
 
 from inei import api, gallery
 from inei.errors import InputError
-from inei.image import RenderResult
+from inei.result import RenderResult
 
 from conftest import EXAMPLES
 

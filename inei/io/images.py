@@ -1,7 +1,8 @@
 """Image files: read any supported image as linear float RGB, write PNG and OpenEXR.
 
 Images in memory are float arrays of shape (H, W, 3) (or (H, W) for one channel), linear
-values, row 0 at the top. Writers are atomic (:func:`inei.io.files.atomic_write`).
+values, row 0 at the top (:mod:`inei.image`, which also owns the 8-bit encoding that PNG
+files store). Writers are atomic (:func:`inei.io.files.atomic_write`).
 
 Readers are registered by suffix in :data:`READERS`:
 
@@ -28,48 +29,15 @@ from typing import Callable
 import numpy as np
 
 from ..errors import InputError
+from ..image import EIGHT_BIT_MAX, encode_8bit, srgb_decode
 from .files import atomic_write
 
-# IEC 61966-2-1 (sRGB) transfer function
-SRGB_LINEAR_THRESHOLD = 0.0031308
-SRGB_ENCODED_THRESHOLD = 0.04045
-SRGB_LINEAR_SLOPE = 12.92
-SRGB_GAMMA = 2.4
-SRGB_OFFSET = 0.055
-
-PNG_ENCODINGS = ("clamp", "srgb")
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 PNG_CHANNELS_BY_COLOUR_TYPE = {0: 1, 2: 3, 4: 2, 6: 4}  # grey, RGB, grey+alpha, RGBA
-EIGHT_BIT_MAX = 255
 SIXTEEN_BIT_MAX = 65535
 
 RGB_CHANNELS = ("R", "G", "B")
 EXR_COMPRESSION_NAME = "ZIP_COMPRESSION"
-
-
-# --- sRGB transfer function -------------------------------------------------------------
-
-def srgb_encode(linear: np.ndarray) -> np.ndarray:
-    """Linear [0, 1] values to sRGB-encoded [0, 1] values (IEC 61966-2-1).
-
-    ``12.92 x`` below 0.0031308, ``1.055 x^(1/2.4) - 0.055`` above. Input is clipped to [0, 1].
-    """
-    x = np.clip(np.asarray(linear, dtype=np.float64), 0.0, 1.0)
-    return np.where(
-        x <= SRGB_LINEAR_THRESHOLD,
-        SRGB_LINEAR_SLOPE * x,
-        (1.0 + SRGB_OFFSET) * np.power(x, 1.0 / SRGB_GAMMA) - SRGB_OFFSET,
-    )
-
-
-def srgb_decode(encoded: np.ndarray) -> np.ndarray:
-    """sRGB-encoded [0, 1] values to linear [0, 1] values; the inverse of :func:`srgb_encode`."""
-    v = np.clip(np.asarray(encoded, dtype=np.float64), 0.0, 1.0)
-    return np.where(
-        v <= SRGB_ENCODED_THRESHOLD,
-        v / SRGB_LINEAR_SLOPE,
-        np.power((v + SRGB_OFFSET) / (1.0 + SRGB_OFFSET), SRGB_GAMMA),
-    )
 
 
 # --- writers ---------------------------------------------------------------------------
@@ -81,25 +49,6 @@ def _check_image(image, name: str = "image") -> np.ndarray:
             raise ValueError(f"{name} must not be empty, got shape {array.shape}")
         return array
     raise ValueError(f"{name} must have shape (H, W), (H, W, 3) or (H, W, 4), got {array.shape}")
-
-
-def encode_8bit(image: np.ndarray, encoding: str = "srgb") -> np.ndarray:
-    """Linear float values to uint8 as :func:`write_png` stores them.
-
-    ``"clamp"``: clip to [0, 1], then round(x 255). ``"srgb"``: clip, sRGB-encode, then round.
-    Rounding is half up (0.5 -> 128). NaN becomes 0. An alpha channel (the 4th) is never
-    sRGB-encoded.
-    """
-    if encoding not in PNG_ENCODINGS:
-        raise ValueError(f"encoding must be one of {PNG_ENCODINGS}, got {encoding!r}")
-    values = np.nan_to_num(np.asarray(image, dtype=np.float64), nan=0.0)
-    values = np.clip(values, 0.0, 1.0)
-    if encoding == "srgb":
-        if values.ndim == 3 and values.shape[2] == 4:
-            values = np.concatenate([srgb_encode(values[..., :3]), values[..., 3:]], axis=2)
-        else:
-            values = srgb_encode(values)
-    return np.floor(values * EIGHT_BIT_MAX + 0.5).astype(np.uint8)
 
 
 def write_png(path: str | os.PathLike, image: np.ndarray, encoding: str = "srgb") -> Path:

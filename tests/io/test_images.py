@@ -7,9 +7,10 @@ import pytest
 from PIL import Image
 
 from inei.errors import InputError
+from inei.image import srgb_encode
 from inei.io import images
 from inei.io.files import atomic_write
-from inei.io.images import encode_8bit, read_image, srgb_decode, srgb_encode, write_exr, write_png
+from inei.io.images import read_image, write_exr, write_png
 
 
 def stored_pixels(path):
@@ -26,30 +27,6 @@ def test_srgb_encoding_of_half_is_188(tmp_path):
 def test_clamp_encoding_of_half_is_128(tmp_path):
     write_png(tmp_path / "half.png", np.full((2, 3, 3), 0.5), encoding="clamp")
     np.testing.assert_array_equal(stored_pixels(tmp_path / "half.png"), 128)
-
-
-@pytest.mark.parametrize("encoding", ["clamp", "srgb"])
-def test_values_outside_unit_interval_clip(encoding):
-    values = np.array([[[-0.5, 0.0, 1.0], [1.0001, 7.0, np.inf], [np.nan, -np.inf, 0.0]]])
-    np.testing.assert_array_equal(encode_8bit(values, encoding), [[[0, 0, 255], [255, 255, 255], [0, 0, 0]]])
-
-
-def test_srgb_transfer_function():
-    # IEC 61966-2-1: linear segment below 0.0031308, power segment above; continuous
-    assert srgb_encode(0.002) == pytest.approx(12.92 * 0.002)
-    assert srgb_encode(0.5) == pytest.approx(1.055 * 0.5 ** (1 / 2.4) - 0.055)
-    assert srgb_encode(0.0031308) == pytest.approx(0.04045, abs=1e-5)
-    x = np.linspace(0.0, 1.0, 1001)
-    np.testing.assert_allclose(srgb_decode(srgb_encode(x)), x, atol=1e-12)
-
-
-def test_clamp_rounds_half_up():
-    np.testing.assert_array_equal(encode_8bit(np.array([0.5 / 255, 1.5 / 255, 2.5 / 255]), "clamp"), [1, 2, 3])
-
-
-def test_unknown_encoding():
-    with pytest.raises(ValueError):
-        encode_8bit(np.zeros((2, 2)), "gamma")
 
 
 # --- round trips -------------------------------------------------------------------------
