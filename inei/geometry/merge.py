@@ -6,7 +6,6 @@ from functools import cached_property
 
 import numpy as np
 
-from ..materials import Material
 from .mesh import face_normals
 
 
@@ -24,7 +23,8 @@ class MergedGeometry:
         Index into ``materials``.
     face_objects : (F,) int32
         Index of the object each face came from.
-    materials : list of Material
+    materials : list
+        The meshes' materials, each once (by identity); empty when there are no objects.
     """
 
     positions: np.ndarray
@@ -47,7 +47,7 @@ class MergedGeometry:
 def merge_objects(objects) -> MergedGeometry:
     """Concatenate the meshes of ``objects`` (each with ``.mesh``), sharing equal materials."""
     positions, normals, faces, face_materials, face_objects = [], [], [], [], []
-    materials: list[Material] = []
+    materials: list = []
     material_index: dict[int, int] = {}
     vertex_offset = 0
     for object_index, scene_object in enumerate(objects):
@@ -68,7 +68,7 @@ def merge_objects(objects) -> MergedGeometry:
     if not objects:
         empty3 = np.zeros((0, 3))
         return MergedGeometry(empty3, empty3, np.zeros((0, 3), np.int32), np.zeros(0, np.int32),
-                              np.zeros(0, np.int32), [Material()])
+                              np.zeros(0, np.int32), [])
     return MergedGeometry(
         positions=np.concatenate(positions), normals=np.concatenate(normals),
         faces=np.concatenate(faces).astype(np.int32),

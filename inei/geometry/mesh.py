@@ -6,7 +6,7 @@ from typing import Optional
 
 import numpy as np
 
-from ..materials import Material
+from ..materials import Material  # the default of ``materials`` only: scene building relies on it for primitives
 
 
 def face_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -34,7 +34,8 @@ class TriangleMesh:
     face_materials : (F,) int32
         Index into ``materials`` per face.
     materials : list of Material
-        Materials the faces refer to (at least one).
+        Materials the faces refer to (at least one). The default, one ``Material()``, is
+        what primitives carry into scene building; the loaders give their own.
     name : str
         Name for messages.
     """

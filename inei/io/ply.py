@@ -29,6 +29,7 @@ from ..errors import InputError
 from .files import read_input_bytes
 from ..geometry.mesh import TriangleMesh
 from ..geometry.polygons import triangulate_polygons
+from ..materials import Material
 
 PLY_TYPES = {
     "char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1",
@@ -378,4 +379,4 @@ def load_ply(path: str | PathLike, strict_materials: bool = False) -> TriangleMe
         if u in vertex and v in vertex and not isinstance(vertex[u], tuple):
             uvs = np.stack([vertex[u], vertex[v]], axis=1)
             break
-    return TriangleMesh(positions, faces, normals, uvs, name=file.stem)
+    return TriangleMesh(positions, faces, normals, uvs, materials=[Material()], name=file.stem)
