@@ -197,8 +197,21 @@ def _build(box_min, box_max, centroid):
 
 
 @njit(cache=True, parallel=True)
-def _triangle_records(positions, faces, order):
-    """(v0, e1, e2) per triangle in leaf order."""
+def triangle_records(positions, faces, order):
+    """The triangles as the ray queries read them: first corner and two edges, in ``order``.
+
+    Parameters
+    ----------
+    positions : (V, 3) float64
+    faces : (F, 3) int64
+    order : (T,) int64
+        Face index of each record: a BVH's leaf order, or ``arange(F)`` (face order, as Embree keeps).
+
+    Returns
+    -------
+    (T, 3, 3) float64
+        Per record ``v0``, ``e1 = v1 - v0`` and ``e2 = v2 - v0`` of face ``order[i]``.
+    """
     n = order.shape[0]
     triangles = np.empty((n, 3, 3))
     for i in prange(n):
@@ -262,7 +275,7 @@ class BVH:
         box_min, box_max, centroid = _triangle_boxes(positions, faces)
         bounds, child, count, order, _ = _build(box_min, box_max, centroid)
         return cls(BVHArrays(conservative_float32(bounds), child, count,
-                             _triangle_records(positions, faces, order).astype(NODE_DTYPE)), order)
+                             triangle_records(positions, faces, order).astype(NODE_DTYPE)), order)
 
     @property
     def node_count(self) -> int:

@@ -23,7 +23,7 @@ from ..bsdf import EMISSION, pack_materials
 from ..emitters import EmitterArrays, pack_emitters
 from ..errors import InputError
 from ..geometry import embree
-from ..geometry.bvh import BVH, BVHArrays, NODE_DTYPE, _triangle_records
+from ..geometry.bvh import BVH, BVHArrays, NODE_DTYPE, triangle_records as _triangle_records
 from ..geometry.merge import merge_objects
 from ..geometry.topology import subsurface_problem
 
