@@ -16,7 +16,6 @@ from ..errors import InputError
 FLOAT = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
 FLOAT_TOKEN = re.compile(FLOAT)
 NON_FINITE_TOKEN = re.compile(r"[+-]?(?:nan|inf(?:inity)?|\d*\.?\d*#(?:inf|ind|qnan|snan)\w*)", re.IGNORECASE)
-INTEGER_TOKEN = re.compile(r"[+-]?\d+")
 
 BOMS = (  # longest first: the UTF-32 LE mark begins with the UTF-16 LE one
     (codecs.BOM_UTF32_LE, "utf-32-le"),

@@ -298,9 +298,6 @@ LightSpec = Annotated[
     Field(discriminator="type"),
 ]
 
-PRIMITIVES = ("sphere", "plane", "box", "teapot")
-
-
 class ObjectSpec(Strict):
     mesh: Optional[str] = None
     primitive: Optional[Literal["sphere", "plane", "box", "teapot"]] = None
