@@ -2,7 +2,7 @@
 import os as _os
 
 # numba's OpenMP workers otherwise spin while they wait, taking a busy machine's cores from
-# the main thread (measured: raster and frame times halve under load). A caller's setting wins.
+# the main thread (the effect is in docs/performance.md). A caller's setting wins.
 _os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 from . import _numba_cache  # noqa: E402,F401  (kernel cache stamps cover the whole package: before any @njit)

@@ -1,9 +1,9 @@
 """The one entry point for scripts, notebooks, the CLI, the gallery and batch jobs.
 
 >>> import inei
->>> scene = inei.load_scene("examples/sphere_lights.toml")     # doctest: +SKIP
+>>> scene = inei.load_scene("examples/phong_vs_blinn.toml")    # doctest: +SKIP
 >>> result = inei.render(scene, spp=4, specular="phong")        # doctest: +SKIP
->>> result.image.shape, result.save("sphere.png")               # doctest: +SKIP
+>>> result.image.shape, result.save("phong.png")                # doctest: +SKIP
 """
 from __future__ import annotations
 

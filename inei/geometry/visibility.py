@@ -9,15 +9,13 @@ Two interchangeable methods give the same :class:`Hits`:
     ray casting with Embree through ``embreex`` (:class:`RayCaster`).
 
 They agree on the face of all but a few samples on silhouettes and shared edges, where
-each resolves the tie its own way.
+each resolves the tie its own way. On a full frame of camera rays rasterising is several
+times faster than Embree, even with Embree's rays split over threads (figures in
+``docs/performance.md``, from ``bench/local_kernels.py``).
 
-Measured on this project's 2-core machine (1024×1024, 1 sample per pixel, a UV sphere of
-about 100k triangles filling most of the frame; ``bench/local_kernels.py``): rasterisation
-about 19 ms on both cores (28 ms of CPU on one: 17 z-buffer, 11 exact hits); Embree about
-158 ms in one ``run`` call and about 90 ms split over two threads, plus about 50 ms to
-build its scene.
-
-:class:`RayCaster` is also the intersector for arbitrary rays (the path tracer's).
+:class:`RayCaster` also answers batches of arbitrary rays from Python (nearest hit,
+occlusion); the integrators that trace rays beyond the camera's (path, Whitted, AO) do so
+inside compiled code instead, through :mod:`inei.geometry.embree` or :mod:`inei.geometry.bvh`.
 """
 from __future__ import annotations
 
@@ -181,8 +179,7 @@ class RayCaster:
     Embree works in float32. Rays start at t = 0 (offset origins off surfaces yourself).
     One ``EmbreeScene.run`` call is single-threaded, but embreex releases the GIL while it
     traces, so calls with more than ``RAYS_PER_CHUNK`` rays are split into chunks traced on
-    a pool of ``threads`` threads: on 2 cores that measured 1.7× faster (1M camera rays:
-    about 158 ms → 90 ms).
+    a pool of ``threads`` threads (the speed-up on 2 cores is in ``docs/performance.md``).
 
     Parameters
     ----------

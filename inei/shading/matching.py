@@ -30,7 +30,7 @@ from .reference import resolve_specular_model
 
 BLINN_MATCH_METHODS = ("none", "rule", "fit")
 NO_MATCH = "none"
-MATCH_CACHE_SIZE = 1024  # distinct (K_shi, method) pairs remembered (a fit costs about 10 ms)
+MATCH_CACHE_SIZE = 1024  # distinct (K_shi, method) pairs remembered: a fit is slow (docs/performance.md)
 
 
 @lru_cache(maxsize=MATCH_CACHE_SIZE)
