@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry import embree
-from ..geometry.bvh import BVH, BVHArrays, NODE_DTYPE, _triangle_records
+from ..geometry.bvh import BVH, BVHArrays, NODE_DTYPE, triangle_records as _triangle_records
 from ..geometry.merge import merge_objects
 from ..geometry.topology import subsurface_problem
 from ..lights import LightTable, MeshEmitter, pack_lights
