@@ -14,7 +14,7 @@ from typing import Callable, Optional, Union
 
 from .errors import InputError
 from .result import RenderResult
-from .scene.build import RenderSettings, Scene, build_scene
+from .scene.build import RenderSettings, Scene
 
 # Overrides that are render settings, with the values each may take.
 _SETTING_CHOICES = {
@@ -30,10 +30,9 @@ _POSITIVE_INTEGERS = ("spp", "width", "height")
 
 def load_scene(path: Union[str, Path]) -> Scene:
     """Read, validate and build a TOML scene file."""
-    from .io.scene_file import read_scene_spec
+    from .io.scene_file import load_scene as load_scene_file
 
-    path = Path(path)
-    return build_scene(read_scene_spec(path), path)
+    return load_scene_file(path)
 
 
 def apply_overrides(scene: Scene, **overrides) -> Scene:

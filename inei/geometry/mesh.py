@@ -6,7 +6,6 @@ from typing import Optional
 
 import numpy as np
 
-from ..materials import Material  # the default of ``materials`` only: scene building relies on it for primitives
 
 
 def face_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -34,8 +33,8 @@ class TriangleMesh:
     face_materials : (F,) int32
         Index into ``materials`` per face.
     materials : list of Material
-        Materials the faces refer to (at least one). The default, one ``Material()``, is
-        what primitives carry into scene building; the loaders give their own.
+        Materials the faces refer to. Empty for a bare shape (a primitive): a scene
+        object without materials is given the default ``Material()``.
     name : str
         Name for messages.
     """
@@ -45,7 +44,7 @@ class TriangleMesh:
     normals: Optional[np.ndarray] = None
     uvs: Optional[np.ndarray] = None
     face_materials: Optional[np.ndarray] = None
-    materials: list = field(default_factory=lambda: [Material()])
+    materials: list = field(default_factory=list)
     name: str = "mesh"
 
     def __post_init__(self):

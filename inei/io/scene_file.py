@@ -1,4 +1,8 @@
-"""Reading scene files: TOML text -> validated :class:`~inei.scene.schema.SceneSpec`."""
+"""Reading scene files: TOML text -> validated :class:`~inei.scene.schema.SceneSpec` -> built scene.
+
+Scene building itself reads no files: :class:`SceneFolder` gives it the meshes and environment
+maps a scene names, relative to the scene file's folder.
+"""
 from __future__ import annotations
 
 import tomllib
@@ -7,7 +11,11 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from ..errors import InputError
+from ..geometry.mesh import TriangleMesh
+from ..scene.build import Scene, build_scene
 from ..scene.schema import SceneSpec
+from .envmap import read_envmap
+from .meshes import load_mesh
 
 # pydantic appends the union member's tag to the location; these are not field names.
 _UNION_TAGS = {"directional", "point", "spot", "rect", "disk", "sphere", "sky", "gradient_sky", "sun", "envmap",
@@ -52,3 +60,31 @@ def read_scene_spec(path) -> SceneSpec:
         return SceneSpec.model_validate(data)
     except ValidationError as error:
         raise validation_error_line(path, error) from None
+
+
+class SceneFolder:
+    """The files a scene names, read relative to its folder (:class:`inei.scene.build.Resources`)."""
+
+    def __init__(self, folder):
+        self.folder = Path(folder)
+
+    def mesh(self, path: str) -> TriangleMesh:
+        mesh_path = self.folder / path
+        if not mesh_path.is_file():
+            raise InputError(None, None, f"file not found: {path}")
+        return load_mesh(mesh_path, strict_materials=True)
+
+    def environment_map(self, path: str):
+        map_path = self.folder / path
+        if not map_path.is_file():
+            raise InputError(None, "path", f"environment map not found: {map_path}")
+        try:
+            return str(map_path), read_envmap(str(map_path))
+        except InputError as error:
+            raise InputError(None, "path", f"{map_path}: {error.problem}") from None
+
+
+def load_scene(path) -> Scene:
+    """Read, validate and build a TOML scene file."""
+    path = Path(path)
+    return build_scene(read_scene_spec(path), SceneFolder(path.parent), path)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Optional
+from typing import Optional, Protocol
 
 import numpy as np
 
@@ -15,6 +15,21 @@ from ..lights import (DirectionalLight, DiskLight, EnvironmentMap, GradientSky, 
                       SphereLight, SpotLight, SunLight, UniformSky)
 from ..materials import Material, Subsurface
 from . import schema
+
+
+class Resources(Protocol):
+    """Where scene building gets the files a scene refers to (meshes, environment maps).
+
+    Scene building does no file I/O itself: :mod:`inei.io.scene_file` passes one that reads
+    files relative to the scene file's folder. Paths are as written in the scene; a problem
+    raises :class:`~inei.errors.InputError` whose field is the key that named the file.
+    """
+
+    def mesh(self, path: str) -> TriangleMesh:
+        """The mesh file at ``path``, with its own materials."""
+
+    def environment_map(self, path: str) -> tuple[str, np.ndarray]:
+        """(where it was found, the (H, W, 3) float32 linear radiance image) of the map at ``path``."""
 
 
 @dataclass(frozen=True)
@@ -52,11 +67,18 @@ class RenderSettings:
 
 @dataclass
 class SceneObject:
-    """One object: its world-space mesh and how its normals are used."""
+    """One object: its world-space mesh and how its normals are used.
+
+    A mesh without materials (a bare primitive) is given the default ``Material()``.
+    """
 
     mesh: TriangleMesh
     smooth: bool = True
     name: str = ""
+
+    def __post_init__(self):
+        if not self.mesh.materials:
+            self.mesh = replace(self.mesh, materials=[Material()])
 
 
 @dataclass
@@ -139,36 +161,28 @@ def _sun(spec) -> SunLight:
     return SunLight(spec.direction, spec.angular_diameter, _scaled(radiance, spec.intensity))
 
 
-def _environment_map(spec, base_dir: Path) -> EnvironmentMap:
-    from ..io.envmap import read_envmap
-
-    path = Path(base_dir) / spec.path
-    if not path.is_file():
-        raise InputError(None, "path", f"environment map not found: {path}")
-    try:
-        image = read_envmap(str(path))
-    except InputError as error:
-        raise InputError(None, "path", f"{path}: {error.problem}") from None
-    return EnvironmentMap(str(path), spec.intensity, spec.rotation, image)
+def _environment_map(spec, resources: Resources) -> EnvironmentMap:
+    source, image = resources.environment_map(spec.path)
+    return EnvironmentMap(source, spec.intensity, spec.rotation, image)
 
 
 # The path tracer's lights, by the ``type`` of their ``[[lights]]`` entry.
 EMITTER_BUILDERS = {
-    "rect": lambda spec, base_dir: RectLight(spec.position, spec.normal, tuple(spec.size),
+    "rect": lambda spec, resources: RectLight(spec.position, spec.normal, tuple(spec.size),
                                              _scaled(spec.radiance, spec.intensity), spec.two_sided),
-    "disk": lambda spec, base_dir: DiskLight(spec.position, spec.normal, spec.radius,
+    "disk": lambda spec, resources: DiskLight(spec.position, spec.normal, spec.radius,
                                              _scaled(spec.radiance, spec.intensity)),
-    "sphere": lambda spec, base_dir: SphereLight(spec.position, spec.radius, _scaled(spec.radiance, spec.intensity)),
-    "sky": lambda spec, base_dir: UniformSky(_scaled(spec.radiance, spec.intensity)),
-    "gradient_sky": lambda spec, base_dir: GradientSky(_scaled(spec.zenith, spec.intensity),
+    "sphere": lambda spec, resources: SphereLight(spec.position, spec.radius, _scaled(spec.radiance, spec.intensity)),
+    "sky": lambda spec, resources: UniformSky(_scaled(spec.radiance, spec.intensity)),
+    "gradient_sky": lambda spec, resources: GradientSky(_scaled(spec.zenith, spec.intensity),
                                                        _scaled(spec.horizon, spec.intensity),
                                                        _scaled(spec.ground, spec.intensity), spec.up),
-    "sun": lambda spec, base_dir: _sun(spec),
+    "sun": lambda spec, resources: _sun(spec),
     "envmap": _environment_map,
 }
 
 
-def build_emitter(spec, base_dir, file, field_name: str):
+def build_emitter(spec, resources: Resources, file, field_name: str):
     """The path-tracer light of a ``[[lights]]`` entry that is not a local light.
 
     Raises
@@ -181,7 +195,7 @@ def build_emitter(spec, base_dir, file, field_name: str):
     if builder is None:
         raise InputError(file, f"{field_name}.type", f"unknown light type {spec.type!r}")
     try:
-        return builder(spec, base_dir)
+        return builder(spec, resources)
     except InputError as error:   # a description's own check names the parameter, not the file
         raise InputError(file, f"{field_name}.{error.field}" if error.field else field_name, error.problem) from None
 
@@ -236,15 +250,15 @@ def flat_normals(mesh: TriangleMesh) -> TriangleMesh:
     return TriangleMesh(positions, faces, normals, uvs, mesh.face_materials, list(mesh.materials), mesh.name)
 
 
-def build_object(index: int, spec: schema.ObjectSpec, materials: dict, base_dir: Path, file) -> SceneObject:
+def build_object(index: int, spec: schema.ObjectSpec, materials: dict, resources: Resources, file) -> SceneObject:
     field_name = f"objects[{index}]"
     if spec.mesh is not None:
-        from ..io.meshes import load_mesh
-
-        mesh_path = base_dir / spec.mesh
-        if not mesh_path.is_file():
-            raise InputError(file, f"{field_name}.mesh", f"file not found: {spec.mesh}")
-        mesh = load_mesh(mesh_path, strict_materials=True)
+        try:
+            mesh = resources.mesh(spec.mesh)
+        except InputError as error:
+            if error.file is not None:   # a problem inside the mesh file: its own line
+                raise
+            raise InputError(file, f"{field_name}.mesh", error.problem) from None
         name = spec.name or Path(spec.mesh).stem
     else:
         mesh = build_primitive(spec)
@@ -267,10 +281,12 @@ def build_object(index: int, spec: schema.ObjectSpec, materials: dict, base_dir:
     return SceneObject(mesh=mesh, smooth=smooth, name=name)
 
 
-def build_scene(spec: schema.SceneSpec, path: Optional[Path] = None) -> Scene:
-    """Build a :class:`Scene` from a validated description; relative paths are resolved from ``path``."""
+def build_scene(spec: schema.SceneSpec, resources: Resources, path: Optional[Path] = None) -> Scene:
+    """Build a :class:`Scene` from a validated description.
+
+    ``resources`` provides the files the scene names; ``path`` is the scene file, for messages.
+    """
     file = str(path) if path is not None else "<scene>"
-    base_dir = Path(path).parent if path is not None else Path.cwd()
     materials = {name: build_material(name, m, spec.materials, file) for name, m in spec.materials.items()}
     render = spec.render
     settings = RenderSettings(
@@ -290,8 +306,8 @@ def build_scene(spec: schema.SceneSpec, path: Optional[Path] = None) -> Scene:
         if light.type in ("directional", "point", "spot"):
             lights.append(build_local_light(light))
         else:
-            emitters.append(build_emitter(light, base_dir, file, f"lights[{index}]"))
-    objects = [build_object(i, o, materials, base_dir, file) for i, o in enumerate(spec.objects)]
+            emitters.append(build_emitter(light, resources, file, f"lights[{index}]"))
+    objects = [build_object(i, o, materials, resources, file) for i, o in enumerate(spec.objects)]
     from ..geometry.topology import subsurface_problem
 
     for index, scene_object in enumerate(objects):
