@@ -96,10 +96,14 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
         Any render setting (``spp``, ``specular``, ``convention``, ``shading``,
         ``integrator``, ``seed``, ``max_depth``, ``blinn_match`` ...) and ``width`` / ``height``.
     """
+    from .integrators.settings import warn_unused_settings
+
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
     scene = with_matched_blinn_exponents(apply_overrides(scene, **overrides))
     settings = scene.settings
+    given = scene.given_settings | {k for k, v in overrides.items() if v is not None and k not in ("width", "height")}
+    warn_unused_settings(settings.integrator, given, str(scene.path) if scene.path else None)
     started = time.perf_counter()
     if settings.integrator == "local":
         from .integrators.local import render_local

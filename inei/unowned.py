@@ -32,16 +32,23 @@ def unowned(array):
 
 
 def unowned_fields(bundle):
-    """``bundle``, a NamedTuple of arrays, rebuilt from :func:`unowned` views of its array fields."""
+    """``bundle``, a NamedTuple of arrays (and of such NamedTuples), rebuilt from :func:`unowned` views."""
+
+
+def _unowned_field(name, field_type) -> str:
+    if isinstance(field_type, types.Array):
+        return f"unowned(bundle.{name})"
+    if isinstance(field_type, types.BaseNamedTuple):
+        return f"unowned_fields(bundle.{name})"
+    return f"bundle.{name}"
 
 
 @overload(unowned_fields, inline="always")
 def _unowned_fields(bundle):
     if not isinstance(bundle, types.BaseNamedTuple):
         return None
-    fields = ", ".join(f"unowned(bundle.{name})" if isinstance(field_type, types.Array) else f"bundle.{name}"
-                       for name, field_type in zip(bundle.fields, bundle.types))
-    namespace = {"bundle_class": bundle.instance_class, "unowned": unowned}
+    fields = ", ".join(_unowned_field(name, field_type) for name, field_type in zip(bundle.fields, bundle.types))
+    namespace = {"bundle_class": bundle.instance_class, "unowned": unowned, "unowned_fields": unowned_fields}
     exec(f"def implementation(bundle):\n    return bundle_class({fields})\n", namespace)
     return namespace["implementation"]
 

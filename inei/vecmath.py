@@ -157,3 +157,9 @@ def to_world(local, n):
 def row3(array, i):
     """Row ``i`` of an (N, 3) array as a 3-tuple."""
     return (array[i, 0], array[i, 1], array[i, 2])
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def vec3(array):
+    """A (3,) array as a 3-tuple."""
+    return (array[0], array[1], array[2])

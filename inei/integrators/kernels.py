@@ -17,7 +17,7 @@ from ..geometry.bvh import NO_HIT, TRAVERSAL_STACK_SIZE, any_hit, closest_hit
 from ..geometry.embree import embree_any_hit, embree_closest_hit, new_ray_record
 from ..lights.dispatch import intersect_shape, shape_at, shape_count
 from ..sampling import SAMPLER_STATE
-from ..unowned import keep_alive, unowned  # noqa: F401  (the integrators take them from here)
+from ..unowned import unowned
 from ..vecmath import FASTMATH, add, dot, neg, normalize, scale
 
 NO_SHAPE = -1
@@ -32,20 +32,6 @@ BVHTracer.__doc__ = """Triangle queries by numba's BVH (:mod:`inei.geometry.bvh`
 :class:`~inei.geometry.bvh.BVHArrays` (a flat tuple, as parallel kernels need), whose leaf
 order is the order of the kernel's ``triangles`` array."""
 
-
-def unowned_tracer(tracer):
-    """``tracer`` with unowned views of its arrays (see :func:`unowned`)."""
-
-
-@overload(unowned_tracer, inline="always")
-def _unowned_tracer(tracer):
-    if _is_embree(tracer):
-        return lambda tracer: tracer
-
-    def bvh_impl(tracer):
-        return BVHTracer(unowned(tracer.node_bounds), unowned(tracer.node_child), unowned(tracer.node_count),
-                         unowned(tracer.triangles))
-    return bvh_impl
 
 
 @njit(cache=True)

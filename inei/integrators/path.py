@@ -50,29 +50,37 @@ emission + direct + indirect = emission + diffuse + specular = the image.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from typing import Callable, Optional
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
+from numba.extending import overload
 
 from ..materials.bsdf import ABSORBED, DIELECTRIC_TRANSMISSION, eval_bsdf, has_smooth_component, sample_bsdf
 from ..lights.dispatch import (SHADOW_RAY_SHRINK, infinite_at, infinite_count, infinite_emission, light_count, mesh_pdf,
                                sample_light, shape_emission, shape_pdf)
-from ..sampling import next_float, power_heuristic, qmc_1d, qmc_2d, sample_henyey_greenstein, seed_state
-from ..unowned import unowned_fields
-from ..vecmath import FASTMATH, add, dot, length, max3, mul, neg, row3, scale, sub, to_world
-from .kernels import (camera_ray, flip_to, intersect_scene, keep_alive, new_tile_scratch, occluded, offset_origin,
-                      surface_at, unowned, unowned_scratch, unowned_tracer)
-from .packed import pack_scene
-from .progressive import Progressive, resolve_budget
+from ..sampling import next_float, power_heuristic, qmc_1d, qmc_2d, sample_henyey_greenstein
+from ..vecmath import FASTMATH, add, dot, length, max3, mul, neg, row3, scale, sub, to_world, vec3
+from .kernels import flip_to, intersect_scene, occluded, offset_origin, surface_at
 from .result import IntegratorResult
+from .tiles import new_sample_scratch, render_progressive, settings_of_type, trace_sample
 
 RR_DEPTH = 5                   # Russian roulette from this many bounces on (Mitsuba's rr_depth)
 QMC_BOUNCES = 1                # the first bounce draws Owen-scrambled Sobol' numbers, later ones PCG32
 DIMENSIONS_PER_BOUNCE = 4      # light choice, light point (2D), component choice, direction (2D)
 RR_MAX_SURVIVAL = 0.95
 AOV_NAMES = ("emission", "direct", "indirect", "diffuse", "specular", "albedo", "normal")
-AOV_CHANNELS = 3 * len(AOV_NAMES)
+# What free flight in a medium ends with
+SCATTERED, REACHED_BOUNDARY, PATH_ENDS = 0, 1, 2
+
+PathSettings = namedtuple("PathSettings", ["max_depth", "background"])
+PathSettings.__doc__ = """The path tracer's settings: ``max_depth`` path segments; ``background``, a (3,) RGB
+array, seen by camera rays (and rays after only delta bounces) that escape a scene without lights at infinity.
+(Fields are scalars or arrays: a tuple inside a NamedTuple cannot cross into a parallel region.)"""
+PathVertex = namedtuple("PathVertex", ["p", "n", "pdf", "delta"])
+PathVertex.__doc__ = """The previous scattering vertex, for the MIS weight of emission found by BSDF sampling:
+its point, normal, the density with which it sampled the ray, and whether that was a delta lobe."""
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
@@ -135,142 +143,163 @@ def _first_hit_albedo(mats, m):
     return (min(total[0], 1.0), min(total[1], 1.0), min(total[2], 1.0))
 
 
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _add(sums, c, bounces, share):
+    """(L, emitted, direct, diffuse) with contribution ``c``, which scattered ``bounces`` times, added."""
+    L, emitted, direct, diffuse = sums
+    emitted, direct, diffuse = _record(c, bounces, share, emitted, direct, diffuse)
+    return add(L, c), emitted, direct, diffuse
+
+
 @njit(fastmath=FASTMATH, cache=True)
-def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_light, mats, lights, o, d, state, stack,
-               words, floats, max_depth, background, epsilon):
+def _free_flight(mats, medium, o, d, t, throughput, depth, max_depth, state):
+    """Through a medium to a scattering event or to the boundary at distance ``t``.
+
+    A channel c is chosen with probability w_c ∝ throughput_c, then t ∼ σ_t,c exp(−σ_t,c t).
+    Returns ``(event, o, d, throughput)``: SCATTERED (o, d the scattered ray), REACHED_BOUNDARY
+    or PATH_ENDS (leaked out of the mesh numerically, or no segments left).
+    """
+    if t == np.inf:
+        return PATH_ENDS, o, d, throughput
+    weights = _channel_weights(throughput)
+    u_channel = next_float(state)
+    channel = 0 if u_channel < weights[0] else (1 if u_channel < weights[0] + weights[1] else 2)
+    sigma_t = row3(mats.sigma_t, medium)
+    t_scatter = -math.log(1.0 - next_float(state)) / sigma_t[channel]
+    if t_scatter < t:
+        # Scattering event: throughput ⊗= σ_s T(t) / p(t), p(t) = Σ_c w_c σ_t,c T_c(t)
+        transmittance = (math.exp(-sigma_t[0] * t_scatter), math.exp(-sigma_t[1] * t_scatter),
+                         math.exp(-sigma_t[2] * t_scatter))
+        pdf = dot(weights, mul(sigma_t, transmittance))
+        throughput = scale(mul(throughput, mul(row3(mats.sigma_s, medium), transmittance)), 1.0 / pdf)
+        if depth + 1 >= max_depth:
+            return PATH_ENDS, o, d, throughput
+        # Henyey–Greenstein phase function, sampled exactly (weight 1)
+        o = add(o, scale(d, t_scatter))
+        d = to_world(sample_henyey_greenstein(next_float(state), next_float(state), mats.anisotropy[medium]), d)
+        return SCATTERED, o, d, throughput
+    # Reached the boundary: throughput ⊗= T(d) / P(t > d), P = Σ_c w_c T_c(d)
+    transmittance = (math.exp(-sigma_t[0] * t), math.exp(-sigma_t[1] * t), math.exp(-sigma_t[2] * t))
+    return REACHED_BOUNDARY, o, d, scale(mul(throughput, transmittance), 1.0 / dot(weights, transmittance))
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def _escaped(lights, d, throughput, previous, selection, specular_chain, background, depth, share, sums):
+    """The lights at infinity seen along the escaping ray ``d`` (MIS-weighted), or the background."""
+    if infinite_count(lights) > 0:
+        for k in range(infinite_count(lights)):
+            e = infinite_at(lights, k)
+            Le, pdf_light = infinite_emission(lights, e, d, previous.n)
+            w = 1.0 if previous.delta else power_heuristic(previous.pdf, selection * pdf_light)
+            sums = _add(sums, scale(mul(throughput, Le), w), depth, share)
+    elif specular_chain:
+        sums = _add(sums, mul(throughput, background), depth, share)
+    return sums
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def _next_event(scene, m, p, ng, ns, nf, wo, throughput, share, depth, selection, state, rays):
+    """Next-event estimation: one light chosen uniformly, one point on it, one shadow ray.
+
+    Returns the MIS-weighted contribution and the diffuse lobe's share of it (zero if none).
+    """
+    lights, mats = scene.lights, scene.materials
+    light_total = light_count(lights)
+    zero = (0.0, 0.0, 0.0)
+    e = min(int(_uniform_1d(state, depth, 0) * light_total), light_total - 1)
+    u1, u2 = _uniform_2d(state, depth, 1)
+    wi, distance, Li, pdf_light, delta_light = sample_light(lights, scene.triangles,
+                                                            scene.surfaces.geometric_normals, e, p, nf, u1, u2)
+    if pdf_light <= 0.0 or max3(Li) <= 0.0:
+        return zero, share
+    f, f_diffuse, pdf_bsdf = eval_bsdf(mats, m, ns, ng, wo, wi)
+    if max3(f) <= 0.0:
+        return zero, share
+    # Aim from the offset origin at the sampled light point itself
+    origin = offset_origin(p, ng, wi, scene.epsilon)
+    shadow_direction, t_max = wi, np.inf
+    if distance < np.inf:
+        to_light_point = sub(add(p, scale(wi, distance)), origin)
+        span = length(to_light_point)
+        shadow_direction = scale(to_light_point, 1.0 / span)
+        t_max = span * (1.0 - SHADOW_RAY_SHRINK)
+    if occluded(scene.tracer, lights, origin, shadow_direction, t_max, rays[0], rays[1], rays[2]):
+        return zero, share
+    pdf_choice = selection * pdf_light
+    w = 1.0 if delta_light else power_heuristic(pdf_choice, pdf_bsdf)
+    c = scale(mul(mul(throughput, f), Li), abs(dot(nf, wi)) * w / pdf_choice)
+    return c, (_ratio(f_diffuse, f) if depth == 0 else share)
+
+
+@njit(fastmath=FASTMATH, cache=True)
+def trace_path(scene, settings, o, d, state, rays):
     """Radiance arriving at ``o`` from direction −``d`` along one sampled path.
 
-    ``tracer`` answers triangle queries (:mod:`inei.integrators.kernels`); ``triangles``,
-    ``geometric_normals``, ``normals``, ``tri_material`` and ``tri_light`` are the per-triangle arrays of
-    :class:`~inei.integrators.packed.SurfaceArrays`; ``state`` the random stream;
-    ``stack``, ``words``, ``floats`` scratch space of the ray queries.
-
-    Returns ``(L, emitted, direct, diffuse, albedo, normal)``: the estimate and its terms
-    (see the module docstring), all 3-tuples.
+    ``scene`` is the :class:`~inei.integrators.tiles.SceneArrays`, ``settings`` the
+    :data:`PathSettings`, ``state`` the random stream and ``rays`` the scratch space of the
+    ray queries. Returns ``(L, emitted, direct, diffuse, albedo, normal)``: the estimate and
+    its terms (see the module docstring), all 3-tuples.
     """
-    zero = (0.0, 0.0, 0.0)
-    L = zero
-    emitted, direct, diffuse = zero, zero, zero
+    zero, one = (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)
+    sums = (zero, zero, zero, zero)          # L, emitted, direct, diffuse
     albedo, normal = zero, zero
-    if max_depth <= 0:
-        return L, emitted, direct, diffuse, albedo, normal
-    throughput = (1.0, 1.0, 1.0)
-    share = (1.0, 1.0, 1.0)          # diffuse lobe's share of the throughput after the first vertex
-    eta_product = 1.0
-    prev_pdf, prev_delta = 0.0, True
-    prev_p, prev_n = o, (0.0, 0.0, 1.0)
-    specular_chain = True
-    medium = -1
-    depth = 0
-    light_total = light_count(lights)
-    selection = 1.0 / light_total if light_total > 0 else 0.0
-    while True:
-        t, tri, u, v, shape = intersect_scene(tracer, lights, o, d, np.inf, stack, words, floats)
+    mats, lights, surfaces = scene.materials, scene.lights, scene.surfaces
+    max_depth = settings.max_depth
+    throughput, share, eta_product = one, one, 1.0   # share: the diffuse lobe's part after the first vertex
+    previous = PathVertex(o, (0.0, 0.0, 1.0), 0.0, True)   # a camera ray: emission it finds has MIS weight 1
+    specular_chain, medium, depth = True, -1, 0
+    selection = 1.0 / light_count(lights) if light_count(lights) > 0 else 0.0
+    while depth < max_depth:
+        t, tri, u, v, shape = intersect_scene(scene.tracer, lights, o, d, np.inf, rays[0], rays[1], rays[2])
 
         # Inside a medium: free flight to a scattering event or to the boundary
         if medium >= 0:
-            if t == np.inf:
-                break   # leaked out of a closed mesh (numerically): give up the path
-            # A channel c with probability w_c ∝ throughput_c, then t ∼ σ_t,c exp(−σ_t,c t)
-            weights = _channel_weights(throughput)
-            u_channel = next_float(state)
-            channel = 0 if u_channel < weights[0] else (1 if u_channel < weights[0] + weights[1] else 2)
-            sigma_t = row3(mats.sigma_t, medium)
-            t_scatter = -math.log(1.0 - next_float(state)) / sigma_t[channel]
-            if t_scatter < t:
-                # Scattering event: throughput ⊗= σ_s T(t) / p(t), p(t) = Σ_c w_c σ_t,c T_c(t)
-                transmittance = (math.exp(-sigma_t[0] * t_scatter), math.exp(-sigma_t[1] * t_scatter),
-                                 math.exp(-sigma_t[2] * t_scatter))
-                pdf = dot(weights, mul(sigma_t, transmittance))
-                sigma_s = row3(mats.sigma_s, medium)
-                throughput = scale(mul(throughput, mul(sigma_s, transmittance)), 1.0 / pdf)
-                if depth + 1 >= max_depth:
-                    break
-                # Henyey–Greenstein phase function, sampled exactly (weight 1)
-                o = add(o, scale(d, t_scatter))
-                d = to_world(sample_henyey_greenstein(next_float(state), next_float(state),
-                                                      mats.anisotropy[medium]), d)
-                prev_delta = True
+            event, o, d, throughput = _free_flight(mats, medium, o, d, t, throughput, depth, max_depth, state)
+            if event == PATH_ENDS:
+                break
+            if event == SCATTERED:
+                previous = PathVertex(previous.p, previous.n, previous.pdf, True)
                 depth += 1
                 if depth >= RR_DEPTH:
                     survives, throughput = _russian_roulette(throughput, eta_product, state)
                     if not survives:
                         break
                 continue
-            # Reached the boundary: throughput ⊗= T(d) / P(t > d), P = Σ_c w_c T_c(d)
-            transmittance = (math.exp(-sigma_t[0] * t), math.exp(-sigma_t[1] * t), math.exp(-sigma_t[2] * t))
-            throughput = scale(mul(throughput, transmittance), 1.0 / dot(weights, transmittance))
 
         # Escaped: the lights at infinity, or the background
         if t == np.inf:
-            if infinite_count(lights) > 0:
-                for k in range(infinite_count(lights)):
-                    e = infinite_at(lights, k)
-                    Le, pdf_light = infinite_emission(lights, e, d, prev_n)
-                    w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * pdf_light)
-                    c = scale(mul(throughput, Le), w)
-                    L = add(L, c)
-                    emitted, direct, diffuse = _record(c, depth, share, emitted, direct, diffuse)
-            elif specular_chain:
-                c = mul(throughput, background)
-                L = add(L, c)
-                emitted, direct, diffuse = _record(c, depth, share, emitted, direct, diffuse)
+            sums = _escaped(lights, d, throughput, previous, selection, specular_chain, vec3(settings.background),
+                            depth, share, sums)
             break
 
         # An analytic area light: its emission, then the path ends (it does not reflect)
         if shape >= 0:
             x = add(o, scale(d, t))
-            Le = shape_emission(lights, shape, x, d)
-            w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * shape_pdf(lights, shape, prev_p, x, d))
-            c = scale(mul(throughput, Le), w)
-            L = add(L, c)
-            emitted, direct, diffuse = _record(c, depth, share, emitted, direct, diffuse)
+            pdf_light = selection * shape_pdf(lights, shape, previous.p, x, d)
+            w = 1.0 if previous.delta else power_heuristic(previous.pdf, pdf_light)
+            sums = _add(sums, scale(mul(throughput, shape_emission(lights, shape, x, d)), w), depth, share)
             break
 
-        p, ng, ns = surface_at(triangles, geometric_normals, normals, tri, u, v)
-        m = tri_material[tri]
+        p, ng, ns = surface_at(scene.triangles, surfaces.geometric_normals, surfaces.normals, tri, u, v)
+        m = surfaces.material[tri]
         wo = neg(d)
         nf = flip_to(ns, wo)
         if depth == 0:
-            albedo = _first_hit_albedo(mats, m)
-            normal = nf
+            albedo, normal = _first_hit_albedo(mats, m), nf
 
         # Emission of a front-facing emissive triangle
-        e_tri = tri_light[tri]
+        e_tri = surfaces.light[tri]
         if e_tri >= 0 and dot(d, ng) < 0.0:
-            Le = row3(mats.emission, m)
-            w = 1.0 if prev_delta else power_heuristic(prev_pdf, selection * mesh_pdf(lights, e_tri, prev_p, p, d, ng))
-            c = scale(mul(throughput, Le), w)
-            L = add(L, c)
-            emitted, direct, diffuse = _record(c, depth, share, emitted, direct, diffuse)
-
+            pdf_light = selection * mesh_pdf(lights, e_tri, previous.p, p, d, ng)
+            w = 1.0 if previous.delta else power_heuristic(previous.pdf, pdf_light)
+            sums = _add(sums, scale(mul(throughput, row3(mats.emission, m)), w), depth, share)
         if depth + 1 >= max_depth:
             break
 
         # Next-event estimation: one light, one shadow ray
-        if light_total > 0 and has_smooth_component(mats, m):
-            e = min(int(_uniform_1d(state, depth, 0) * light_total), light_total - 1)
-            u1, u2 = _uniform_2d(state, depth, 1)
-            wi, distance, Li, pdf_light, delta_light = sample_light(lights, triangles, geometric_normals, e, p, nf, u1, u2)
-            if pdf_light > 0.0 and max3(Li) > 0.0:
-                f, f_diffuse, pdf_bsdf = eval_bsdf(mats, m, ns, ng, wo, wi)
-                if max3(f) > 0.0:
-                    # Aim from the offset origin at the sampled light point itself
-                    origin = offset_origin(p, ng, wi, epsilon)
-                    shadow_direction, t_max = wi, np.inf
-                    if distance < np.inf:
-                        to_light_point = sub(add(p, scale(wi, distance)), origin)
-                        span = length(to_light_point)
-                        shadow_direction = scale(to_light_point, 1.0 / span)
-                        t_max = span * (1.0 - SHADOW_RAY_SHRINK)
-                    if not occluded(tracer, lights, origin, shadow_direction, t_max, stack, words, floats):
-                        pdf_choice = selection * pdf_light
-                        w = 1.0 if delta_light else power_heuristic(pdf_choice, pdf_bsdf)
-                        k = abs(dot(nf, wi)) * w / pdf_choice
-                        c = scale(mul(mul(throughput, f), Li), k)
-                        L = add(L, c)
-                        nee_share = _ratio(f_diffuse, f) if depth == 0 else share
-                        emitted, direct, diffuse = _record(c, depth + 1, nee_share, emitted, direct, diffuse)
+        if selection > 0.0 and has_smooth_component(mats, m):
+            c, nee_share = _next_event(scene, m, p, ng, ns, nf, wo, throughput, share, depth, selection, state, rays)
+            sums = _add(sums, c, depth + 1, nee_share)
 
         # BSDF sampling: the next direction
         uc = _uniform_1d(state, depth, 2)
@@ -283,12 +312,10 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
         throughput = mul(throughput, weight)
         if kind == DIELECTRIC_TRANSMISSION and mats.has_medium[m]:
             medium = m if dot(wi, ng) < 0.0 else -1
-        if not delta:
-            specular_chain = False
+        specular_chain = specular_chain and delta
         eta_product *= eta
-        prev_pdf, prev_delta, prev_p, prev_n = pdf, delta, p, nf
-        o = offset_origin(p, ng, wi, epsilon)
-        d = wi
+        previous = PathVertex(p, nf, pdf, delta)
+        o, d = offset_origin(p, ng, wi, scene.epsilon), wi
         depth += 1
 
         # Russian roulette
@@ -296,63 +323,33 @@ def trace_path(tracer, triangles, geometric_normals, normals, tri_material, tri_
             survives, throughput = _russian_roulette(throughput, eta_product, state)
             if not survives:
                 break
+    L, emitted, direct, diffuse = sums
     return L, emitted, direct, diffuse, albedo, normal
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
-def _finite(c):
-    return math.isfinite(c[0]) and math.isfinite(c[1]) and math.isfinite(c[2])
+@overload(trace_sample, inline="always")
+def _trace_path_sample(settings, scene, o, d, state, rays, scratch):
+    if not settings_of_type(settings, PathSettings):
+        return None
+
+    def path_sample(settings, scene, o, d, state, rays, scratch):
+        L, emitted, direct, diffuse, albedo, normal = trace_path(scene, settings, o, d, state, rays)
+        indirect = sub(sub(L, emitted), direct)
+        specular = sub(sub(L, emitted), diffuse)
+        return L, (emitted, direct, indirect, diffuse, specular, albedo, normal)
+    return path_sample
 
 
-@njit(fastmath=FASTMATH, cache=True, parallel=True)
-def _render_tiles(tiles, sample_start, sample_count, seed, camera, width, height, tracer, triangles,
-                  geometric_normals, normals, tri_material, tri_light, mats, lights, max_depth, background, epsilon,
-                  accumulator, terms, want_terms):
-    for k in prange(tiles.shape[0]):
-        # Views without reference counts for the hot loop (see kernels.unowned), scratch included
-        tile_tracer = unowned_tracer(tracer)
-        tile_lights = unowned_fields(lights)
-        tile_triangles, tile_normals = unowned(triangles), unowned(normals)
-        tile_geometric = unowned(geometric_normals)
-        tile_material, tile_light, tile_mats = unowned(tri_material), unowned(tri_light), unowned_fields(mats)
-        scratch = new_tile_scratch()
-        state, stack, words, floats = unowned_scratch(scratch)
-        x0, y0, x1, y1 = tiles[k, 0], tiles[k, 1], tiles[k, 2], tiles[k, 3]
-        for y in range(y0, y1):
-            for x in range(x0, x1):
-                pixel = y * width + x
-                total = (0.0, 0.0, 0.0)
-                s_emitted, s_direct, s_diffuse = total, total, total
-                s_albedo, s_normal = total, total
-                for s in range(sample_start, sample_start + sample_count):
-                    seed_state(state, seed, pixel, s)
-                    jitter_x, jitter_y = qmc_2d(state, 0)
-                    o, d = camera_ray(camera, x, y, jitter_x, jitter_y, width, height)
-                    L, emitted, direct, diffuse, albedo, normal = trace_path(
-                        tile_tracer, tile_triangles, tile_geometric, tile_normals, tile_material, tile_light,
-                        tile_mats, tile_lights,
-                        o, d, state, stack, words, floats, max_depth, background, epsilon)
-                    if not (_finite(L) and _finite(emitted) and _finite(direct) and _finite(diffuse)):
-                        continue   # a numerically failed sample counts as black
-                    total = add(total, L)
-                    if want_terms:
-                        s_emitted = add(s_emitted, emitted)
-                        s_direct = add(s_direct, direct)
-                        s_diffuse = add(s_diffuse, diffuse)
-                        s_albedo = add(s_albedo, albedo)
-                        s_normal = add(s_normal, normal)
-                for c in range(3):
-                    accumulator[y, x, c] += total[c]
-                if want_terms:
-                    for c in range(3):
-                        terms[y, x, c] += s_emitted[c]
-                        terms[y, x, 3 + c] += s_direct[c]
-                        terms[y, x, 6 + c] += total[c] - s_emitted[c] - s_direct[c]
-                        terms[y, x, 9 + c] += s_diffuse[c]
-                        terms[y, x, 12 + c] += total[c] - s_emitted[c] - s_diffuse[c]
-                        terms[y, x, 15 + c] += s_albedo[c]
-                        terms[y, x, 18 + c] += s_normal[c]
-        keep_alive(scratch)
+@overload(new_sample_scratch, inline="always")
+def _path_scratch(settings):
+    if not settings_of_type(settings, PathSettings):
+        return None
+    return lambda settings: (np.empty(0),)
+
+
+def path_settings(settings) -> PathSettings:
+    """The :data:`PathSettings` of a scene's render settings."""
+    return PathSettings(int(settings.max_depth), np.asarray(settings.background, np.float64))
 
 
 def render_path(scene, *, spp: Optional[int] = None, time_budget: Optional[float] = None,
@@ -381,22 +378,5 @@ def render_path(scene, *, spp: Optional[int] = None, time_budget: Optional[float
     IntegratorResult
         ``image`` (H, W, 3) float32 radiance; ``interrupted`` after Ctrl-C.
     """
-    settings = scene.settings
-    spp, time_budget = resolve_budget(settings.spp, spp, time_budget)
-    seed = settings.seed if seed is None else int(seed)
-    packed = pack_scene(scene)
-    width, height = scene.camera.width, scene.camera.height
-    background = tuple(float(c) for c in settings.background)
-
-    def kernel(tiles, start, count, accumulator, terms):
-        _render_tiles(tiles, start, count, seed, packed.camera, width, height, packed.tracer, packed.triangles,
-                      packed.surfaces.geometric_normals, packed.surfaces.normals, packed.surfaces.material, packed.surfaces.light, packed.materials, packed.lights, int(settings.max_depth), background,
-                      packed.scene_scale, accumulator, terms, aovs)
-
-    renderer = Progressive(kernel, width, height, AOV_CHANNELS if aovs else 0)
-    interrupted = renderer.run(spp, time_budget, progress)
-    terms = {}
-    if aovs:
-        terms = {name: renderer.term(3 * k, 3) for k, name in enumerate(AOV_NAMES)}
-    return IntegratorResult(image=renderer.image(), aovs=terms, spp=renderer.samples_per_pixel,
-                            interrupted=interrupted)
+    return render_progressive(scene, path_settings(scene.settings), AOV_NAMES, spp=spp, time_budget=time_budget,
+                              seed=seed, progress=progress, aovs=aovs)

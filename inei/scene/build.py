@@ -94,6 +94,7 @@ class Scene:
     path: Optional[Path] = None
     title: str = ""
     description: str = ""
+    given_settings: frozenset = frozenset()   # the [render] keys the scene file set
 
     def with_settings(self, **changes) -> "Scene":
         """A copy whose render settings have ``changes``."""
@@ -316,4 +317,5 @@ def build_scene(spec: schema.SceneSpec, resources: Resources, path: Optional[Pat
             raise InputError(file, f"objects[{index}]", problem)
     return Scene(camera=camera, settings=settings, lights=lights, emitters=emitters, objects=objects,
                  materials=materials, path=Path(path) if path is not None else None,
+                 given_settings=frozenset(spec.render.model_fields_set),
                  title=spec.title or "", description=spec.description or "")

@@ -216,6 +216,7 @@ def test_whitted_shading_equals_the_reference_where_nothing_shadows():
     """The compiled local terms against inei.shading.shade at random points on a plane."""
     from inei.materials import pack_materials
     from inei.integrators.kernels import BVHTracer, new_scratch
+    from inei.integrators.tiles import SceneArrays
     from inei.integrators.whitted import local_shading
     from inei.geometry.bvh import BVH
     from inei.lights import DirectionalLight, PointLight, SpotLight, pack_lights
@@ -230,7 +231,7 @@ def test_whitted_shading_equals_the_reference_where_nothing_shadows():
               DirectionalLight(direction=(0.2, -1, -0.3), diffuse=0.4, specular=0.3)]
     empty = BVH.build(np.zeros((0, 3)), np.zeros((0, 3), int))
     tracer = BVHTracer(*empty.arrays)
-    stack, words, floats = new_scratch()
+    rays = new_scratch()
     for model in ("phong", "blinn"):
         material = Material(ambient=(0.2, 0.1, 0.3), diffuse=(0.6, 0.5, 0.4), specular=(0.5, 0.6, 0.7),
                             shininess=12, emission=(0.05, 0.0, 0.02), specular_model=model)
@@ -240,8 +241,9 @@ def test_whitted_shading_equals_the_reference_where_nothing_shadows():
             normal = np.array([0.0, 1.0, 0.0])
             eye = np.array([rng.uniform(-3, 3), rng.uniform(0.5, 3), rng.uniform(1, 4)])
             to_eye = (eye - point) / np.linalg.norm(eye - point)
-            ours = local_shading(tracer, pack_lights(lights), mats, 0, tuple(point), tuple(normal), tuple(normal),
-                                 tuple(to_eye), (0.1, 0.1, 0.1), 1e-5, stack, words, floats)
+            scene = SceneArrays(tracer, empty.arrays.triangles, None, mats, pack_lights(lights), None, 1e-5)
+            ours = local_shading(scene, 0, tuple(point), tuple(normal), tuple(normal), tuple(to_eye), (0.1, 0.1, 0.1),
+                                 rays)
             expected = shade(point, normal, eye, material, lights, global_ambient=(0.1, 0.1, 0.1))
             np.testing.assert_allclose(ours, expected, rtol=1e-10, atol=1e-12)
 
