@@ -126,8 +126,11 @@ def _record(c, bounces, share, emitted, direct, diffuse):
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
-def _russian_roulette(throughput, eta_product, state):
-    """(survives, throughput): survival with q = min(max(throughput) η², 0.95), survivors divided by q."""
+def _russian_roulette(depth, throughput, eta_product, state):
+    """(survives, throughput): from RR_DEPTH bounces on, survival with q = min(max(throughput) η², 0.95),
+    survivors divided by q."""
+    if depth < RR_DEPTH:
+        return True, throughput
     q = min(max3(throughput) * eta_product * eta_product, RR_MAX_SURVIVAL)
     if next_float(state) >= q:
         return False, throughput
@@ -190,11 +193,17 @@ def _escaped(lights, d, throughput, previous, selection, specular_chain, backgro
         for k in range(infinite_count(lights)):
             e = infinite_at(lights, k)
             Le, pdf_light = infinite_emission(lights, e, d, previous.n)
-            w = 1.0 if previous.delta else power_heuristic(previous.pdf, selection * pdf_light)
-            sums = _add(sums, scale(mul(throughput, Le), w), depth, share)
+            sums = _found_emission(Le, selection * pdf_light, throughput, previous, depth, share, sums)
     elif specular_chain:
         sums = _add(sums, mul(throughput, background), depth, share)
     return sums
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _found_emission(Le, pdf_light, throughput, previous, depth, share, sums):
+    """Emission ``Le`` that BSDF sampling found, MIS-weighted against light sampling's density ``pdf_light``."""
+    w = 1.0 if previous.delta else power_heuristic(previous.pdf, pdf_light)
+    return _add(sums, scale(mul(throughput, Le), w), depth, share)
 
 
 @njit(fastmath=FASTMATH, cache=True)
@@ -233,18 +242,11 @@ def _next_event(scene, m, p, ng, ns, nf, wo, throughput, share, depth, selection
 
 @njit(fastmath=FASTMATH, cache=True)
 def trace_path(scene, settings, o, d, state, rays):
-    """Radiance arriving at ``o`` from direction −``d`` along one sampled path.
-
-    ``scene`` is the :class:`~inei.integrators.tiles.SceneArrays`, ``settings`` the
-    :data:`PathSettings`, ``state`` the random stream and ``rays`` the scratch space of the
-    ray queries. Returns ``(L, emitted, direct, diffuse, albedo, normal)``: the estimate and
-    its terms (see the module docstring), all 3-tuples.
-    """
+    """Radiance arriving at ``o`` from −``d`` along one sampled path (``scene``: SceneArrays, ``state``:
+    the random stream, ``rays``: ray-query scratch): ``(L, emitted, direct, diffuse, albedo, normal)``."""
     zero, one = (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)
-    sums = (zero, zero, zero, zero)          # L, emitted, direct, diffuse
-    albedo, normal = zero, zero
-    mats, lights, surfaces = scene.materials, scene.lights, scene.surfaces
-    max_depth = settings.max_depth
+    sums, albedo, normal = (zero, zero, zero, zero), zero, zero     # sums: L, emitted, direct, diffuse
+    mats, lights, surfaces, max_depth = scene.materials, scene.lights, scene.surfaces, settings.max_depth
     throughput, share, eta_product = one, one, 1.0   # share: the diffuse lobe's part after the first vertex
     previous = PathVertex(o, (0.0, 0.0, 1.0), 0.0, True)   # a camera ray: emission it finds has MIS weight 1
     specular_chain, medium, depth = True, -1, 0
@@ -260,10 +262,9 @@ def trace_path(scene, settings, o, d, state, rays):
             if event == SCATTERED:
                 previous = PathVertex(previous.p, previous.n, previous.pdf, True)
                 depth += 1
-                if depth >= RR_DEPTH:
-                    survives, throughput = _russian_roulette(throughput, eta_product, state)
-                    if not survives:
-                        break
+                survives, throughput = _russian_roulette(depth, throughput, eta_product, state)
+                if not survives:
+                    break
                 continue
 
         # Escaped: the lights at infinity, or the background
@@ -275,14 +276,12 @@ def trace_path(scene, settings, o, d, state, rays):
         # An analytic area light: its emission, then the path ends (it does not reflect)
         if shape >= 0:
             x = add(o, scale(d, t))
-            pdf_light = selection * shape_pdf(lights, shape, previous.p, x, d)
-            w = 1.0 if previous.delta else power_heuristic(previous.pdf, pdf_light)
-            sums = _add(sums, scale(mul(throughput, shape_emission(lights, shape, x, d)), w), depth, share)
+            sums = _found_emission(shape_emission(lights, shape, x, d), selection * shape_pdf(lights, shape,
+                                   previous.p, x, d), throughput, previous, depth, share, sums)
             break
 
         p, ng, ns = surface_at(scene.triangles, surfaces.geometric_normals, surfaces.normals, tri, u, v)
-        m = surfaces.material[tri]
-        wo = neg(d)
+        m, wo = surfaces.material[tri], neg(d)
         nf = flip_to(ns, wo)
         if depth == 0:
             albedo, normal = _first_hit_albedo(mats, m), nf
@@ -290,9 +289,8 @@ def trace_path(scene, settings, o, d, state, rays):
         # Emission of a front-facing emissive triangle
         e_tri = surfaces.light[tri]
         if e_tri >= 0 and dot(d, ng) < 0.0:
-            pdf_light = selection * mesh_pdf(lights, e_tri, previous.p, p, d, ng)
-            w = 1.0 if previous.delta else power_heuristic(previous.pdf, pdf_light)
-            sums = _add(sums, scale(mul(throughput, row3(mats.emission, m)), w), depth, share)
+            sums = _found_emission(row3(mats.emission, m), selection * mesh_pdf(lights, e_tri, previous.p, p, d, ng),
+                                   throughput, previous, depth, share, sums)
         if depth + 1 >= max_depth:
             break
 
@@ -302,13 +300,11 @@ def trace_path(scene, settings, o, d, state, rays):
             sums = _add(sums, c, depth + 1, nee_share)
 
         # BSDF sampling: the next direction
-        uc = _uniform_1d(state, depth, 2)
-        u1, u2 = _uniform_2d(state, depth, 3)
+        uc, (u1, u2) = _uniform_1d(state, depth, 2), _uniform_2d(state, depth, 3)
         wi, weight, weight_diffuse, pdf, delta, kind, eta = sample_bsdf(mats, m, ns, ng, wo, uc, u1, u2)
         if kind == ABSORBED or max3(weight) <= 0.0:
             break
-        if depth == 0:
-            share = _ratio(weight_diffuse, weight)
+        share = _ratio(weight_diffuse, weight) if depth == 0 else share
         throughput = mul(throughput, weight)
         if kind == DIELECTRIC_TRANSMISSION and mats.has_medium[m]:
             medium = m if dot(wi, ng) < 0.0 else -1
@@ -319,10 +315,9 @@ def trace_path(scene, settings, o, d, state, rays):
         depth += 1
 
         # Russian roulette
-        if depth >= RR_DEPTH:
-            survives, throughput = _russian_roulette(throughput, eta_product, state)
-            if not survives:
-                break
+        survives, throughput = _russian_roulette(depth, throughput, eta_product, state)
+        if not survives:
+            break
     L, emitted, direct, diffuse = sums
     return L, emitted, direct, diffuse, albedo, normal
 
