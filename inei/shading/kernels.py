@@ -23,6 +23,12 @@ SVML-patched llvmlite, and the PyPI wheels are not (``numba -s``: "llvmlite Usin
 Patched LLVM: False"; installing ``intel-cmplr-lib-rt`` changes nothing). Blocks are
 spread over the cores with ``prange``.
 
+The kernels take a handful of named bundles, never loose arrays: the light table, the
+material table, :class:`KernelSettings` (from :class:`ShadingSettings`), :class:`ShadedPoints`,
+and the outputs (the flat beauty, or :class:`TermBuffers`). Each worker, and each light
+within a block, reads what it needs from them before its loops, so that the vectorised
+loops see plain arrays and scalars.
+
 Measured on the project's 2-core machine, 777k points and 8 point lights: the beauty
 kernel about 12 ms (21 ms of CPU on one core); with every term (AOVs) about 130 ms,
 mostly writing the 240 MB of term buffers. ``NUMBA_CPU_FEATURES=<host features>,-prefer-256-bit``
@@ -34,7 +40,7 @@ the kernel runs, plus the packing of a few tiny tables.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Sequence
+from typing import NamedTuple, Optional, Sequence
 
 import numpy as np
 from llvmlite import ir
@@ -45,6 +51,7 @@ from ..lights import LOCAL_LIGHT_TYPES, LightTable, LocalLight, pack_lights
 from ..lights.kinds import DIRECTIONAL, POINT, SPOT  # noqa: F401
 from ..materials import Material, MaterialTable, pack_materials
 from ..lights.falloff import ATTENUATION_DENOMINATOR_FLOOR
+from ..unowned import unowned, unowned_fields
 from .reference import CONVENTIONS, SPECULAR_MODELS
 
 
@@ -185,6 +192,105 @@ class ShadingAOVs:
     attenuation: np.ndarray
 
 
+# --- what the kernels take: named bundles of read-only arrays ----------------------------
+
+class ShadedPoints(NamedTuple):
+    """The points to shade (N of them), flattened and read-only, with the eye.
+
+    Attributes
+    ----------
+    points : (3N,) float32
+        World-space positions: x, y, z of point i at [3i], [3i + 1], [3i + 2].
+    normals : (3N,) float32
+        Normals N as seen from the front, flattened the same way (not necessarily unit).
+    material_ids : (N,) int32
+        Row of each point's (front) material in the MaterialTable.
+    back_facing : (N,) bool, or (1,) when ``has_back_facing`` is False
+        Which points are seen from behind.
+    has_back_facing : bool
+        False: two-sided lighting takes a point as back-facing where N·V < 0.
+    eye : (3,) float32
+        Eye position.
+    """
+
+    points: np.ndarray
+    normals: np.ndarray
+    material_ids: np.ndarray
+    back_facing: np.ndarray
+    has_back_facing: bool
+    eye: np.ndarray
+
+
+class KernelSettings(NamedTuple):
+    """:class:`ShadingSettings` as the kernels take them (see :func:`kernel_settings`).
+
+    Attributes
+    ----------
+    local_viewer : bool
+        V = normalize(eye − P); else V = ``viewer_direction``.
+    viewer_direction : (3,) float32
+        The unit constant V (zero under a local viewer).
+    two_sided : bool
+        Back faces get the flipped normal and the back material.
+    opengl : bool
+        The OpenGL convention: d also weights I_amb, the f rule, and a 180° cutoff means C_spot = 1.
+    clamp : bool
+        Clamp I_tot to [0, 1] (the convention's default resolved).
+    separate_specular : bool
+        With clamping, clamp(clamp(primary) + clamp(secondary)).
+    global_ambient : (3,) float32
+        L_glob.
+    """
+
+    local_viewer: bool
+    viewer_direction: np.ndarray
+    two_sided: bool
+    opengl: bool
+    clamp: bool
+    separate_specular: bool
+    global_ambient: np.ndarray
+
+
+class TermBuffers(NamedTuple):
+    """The AOV kernel's outputs: flat views of a :class:`ShadingAOVs`' arrays, same names.
+
+    (N, 3) arrays as (3N,), (K, N, 3) as (3KN,) and (K, N) as (KN,), float32.
+    """
+
+    beauty: np.ndarray
+    emission: np.ndarray
+    global_ambient: np.ndarray
+    ambient: np.ndarray
+    diffuse: np.ndarray
+    specular: np.ndarray
+    spot: np.ndarray
+    attenuation: np.ndarray
+
+
+class LightConstants(NamedTuple):
+    """One light's constants as float32 scalars, read once per block for the per-point loop.
+
+    Attributes
+    ----------
+    position : (x, y, z)
+        Of a point or spot light.
+    to_light : (x, y, z)
+        The constant L of a directional light: −direction (the table stores the way the light travels).
+    spot_axis : (x, y, z)
+        L_dir of a spot light.
+    spot_exponent, cos_cutoff : float32
+        s_exp and cos(cutoff) (−1: no cone).
+    attenuation : (s_c, s_l, s_q)
+    """
+
+    position: tuple
+    to_light: tuple
+    spot_axis: tuple
+    spot_exponent: float
+    cos_cutoff: float
+    attenuation: tuple
+
+
 # --- vectorisable scalar maths ----------------------------------------------------------
 
 @intrinsic
@@ -290,33 +396,50 @@ def _clamp01(x):
 # --- the per-point, per-light terms -----------------------------------------------------
 
 @njit(**INLINE_OPTIONS)
-def _light_factors(P_x, P_y, P_z, N_x, N_y, N_z, V_x, V_y, V_z, shininess, is_phong, opengl,
-                   is_local, is_spot, position_x, position_y, position_z, to_light_x, to_light_y, to_light_z,
-                   spot_x, spot_y, spot_z, spot_exponent, cos_cutoff, s_c, s_l, s_q):
+def _light_constants(lights, k):
+    """Row ``k`` of the light table as :class:`LightConstants`."""
+    position, direction, attenuation = lights.position, lights.direction, lights.attenuation
+    return LightConstants(
+        position=(position[k, 0], position[k, 1], position[k, 2]),
+        to_light=(-direction[k, 0], -direction[k, 1], -direction[k, 2]),
+        spot_axis=(direction[k, 0], direction[k, 1], direction[k, 2]),
+        spot_exponent=lights.spot_exponent[k], cos_cutoff=lights.cos_cutoff[k],
+        attenuation=(attenuation[k, 0], attenuation[k, 1], attenuation[k, 2]))
+
+
+@njit(**INLINE_OPTIONS)
+def _light_factors(P, N, V, K_shi, is_phong, light, opengl, is_local, is_spot):
     """One light at one point: (C_spot, d, max(N·L, 0), specular factor), all scalars.
 
-    The point is P, its normal N and V; K_shi and the model (Phong or Blinn-Phong). The
-    light is its position, its constant L (directional lights), its spot direction L_dir,
-    s_exp, cos(cutoff) and (s_c, s_l, s_q). The specular factor is max(N·H, 0)^K_shi
-    (Blinn) or max(R·V, 0)^K_shi (Phong), times the f rule (1 if N·L > 0, else 0) for
-    the ``opengl`` convention.
+    P, N and V are (x, y, z) tuples, K_shi and ``is_phong`` (Phong or Blinn-Phong) the
+    material's; ``light`` is a :class:`LightConstants`. The specular factor is
+    max(N·H, 0)^K_shi (Blinn) or max(R·V, 0)^K_shi (Phong), times the f rule (1 if N·L > 0,
+    else 0) for the ``opengl`` convention. d and C_spot are the float32 twins of
+    :func:`inei.lights.falloff.distance_attenuation` and :func:`~inei.lights.falloff.spot_factor`.
     """
+    P_x, P_y, P_z = P
+    N_x, N_y, N_z = N
+    V_x, V_y, V_z = V
     # L and d: toward a positional light with d = 1/(s_c + s_l r + s_q r²), or constant.
     if is_local:
+        position_x, position_y, position_z = light.position
+        s_c, s_l, s_q = light.attenuation
         L_x, L_y, L_z = position_x - P_x, position_y - P_y, position_z - P_z
         r = np.sqrt(L_x * L_x + L_y * L_y + L_z * L_z)
         inverse_r = _f32(1.0) / r if r > _f32(0.0) else _f32(0.0)
         L_x, L_y, L_z = L_x * inverse_r, L_y * inverse_r, L_z * inverse_r
         d = _f32(1.0) / max(s_c + s_l * r + s_q * r * r, _FLOOR)
     else:
-        L_x, L_y, L_z = to_light_x, to_light_y, to_light_z
+        L_x, L_y, L_z = light.to_light
         d = _f32(1.0)
     # C_spot = max(−L·L_dir, 0)^s_exp inside the cone, 0 outside.
     C_spot = _f32(1.0)
     if is_spot:
+        spot_x, spot_y, spot_z = light.spot_axis
+        cos_cutoff = light.cos_cutoff
         cos_to_axis = -(L_x * spot_x + L_y * spot_y + L_z * spot_z)
         inside = cos_to_axis >= cos_cutoff or cos_cutoff <= _f32(-1.0)
-        C_spot = positive_power(cos_to_axis, spot_exponent) if inside else _f32(0.0)
+        C_spot = positive_power(cos_to_axis, light.spot_exponent) if inside else _f32(0.0)
     N_dot_L = N_x * L_x + N_y * L_y + N_z * L_z
     # Phong: R = 2(L·N)N − L; Blinn-Phong: H = (L + V)/|L + V|.
     R_x = _f32(2.0) * N_dot_L * N_x - L_x
@@ -326,7 +449,7 @@ def _light_factors(P_x, P_y, P_z, N_x, N_y, N_z, V_x, V_y, V_z, shininess, is_ph
     H_x, H_y, H_z = L_x + V_x, L_y + V_y, L_z + V_z
     N_dot_H = (N_x * H_x + N_y * H_y + N_z * H_z) * _inverse_length(H_x, H_y, H_z)
     cosine = R_dot_V if is_phong else N_dot_H
-    specular = positive_power(cosine, shininess)
+    specular = positive_power(cosine, K_shi)
     if opengl and not N_dot_L > _f32(0.0):  # the spec's f_i rule
         specular = _f32(0.0)
     return C_spot, d, max(N_dot_L, _f32(0.0)), specular
@@ -350,19 +473,19 @@ SCRATCH_ROWS = 24
 
 
 @njit(**INLINE_OPTIONS)
-def _gather_block(scratch, rows, start, count, points, normals, material_ids, back_facing, has_back_facing,
-                  eye, viewer_direction, local_viewer, two_sided, is_phong, m_shininess):
+def _gather_block(scratch, rows, start, count, shaded, materials, settings):
     """Fill a block's scratch rows with P, N (flipped on back faces), V, K_shi and the model,
     and zero the sums; ``rows`` gets each point's material row (back rows on back faces).
 
     Returns the block's one material row, or -1 if its points have several.
     """
-    material_count = m_shininess.shape[0] // 2
-    eye_x, eye_y, eye_z = eye[0], eye[1], eye[2]
+    eye_x, eye_y, eye_z = shaded.eye[0], shaded.eye[1], shaded.eye[2]
+    viewer_direction = settings.viewer_direction
     fixed_V_x, fixed_V_y, fixed_V_z = viewer_direction[0], viewer_direction[1], viewer_direction[2]
-    block_points = points[3 * start:3 * (start + count)]
-    block_normals = normals[3 * start:3 * (start + count)]
-    block_ids = material_ids[start:start + count]
+    local_viewer = settings.local_viewer
+    block_points = shaded.points[3 * start:3 * (start + count)]
+    block_normals = shaded.normals[3 * start:3 * (start + count)]
+    block_ids = shaded.material_ids[start:start + count]
     # P, the unit N and V.
     for i in range(count):
         P_x, P_y, P_z = block_points[3 * i], block_points[3 * i + 1], block_points[3 * i + 2]
@@ -385,8 +508,10 @@ def _gather_block(scratch, rows, start, count, points, normals, material_ids, ba
             scratch[_VY + i] = fixed_V_y
             scratch[_VZ + i] = fixed_V_z
     # Two-sided lighting: back faces get the flipped normal and the back material's row.
-    if two_sided:
-        block_back_facing = back_facing[start:start + count] if has_back_facing else back_facing
+    if settings.two_sided:
+        has_back_facing = shaded.has_back_facing
+        back_row = materials.back
+        block_back_facing = shaded.back_facing[start:start + count] if has_back_facing else shaded.back_facing
         for i in range(count):
             if has_back_facing:
                 back = block_back_facing[i]
@@ -397,25 +522,26 @@ def _gather_block(scratch, rows, start, count, points, normals, material_ids, ba
             scratch[_NX + i] *= sign
             scratch[_NY + i] *= sign
             scratch[_NZ + i] *= sign
-            rows[i] = block_ids[i] + (material_count if back else 0)
+            rows[i] = back_row[block_ids[i]] if back else block_ids[i]
     else:
         for i in range(count):
             rows[i] = block_ids[i]
     # K_shi and the model; a block of one material (the common case) needs no gathers.
+    shininess, is_phong = materials.shininess, materials.phong
     uniform_row = rows[0]
     for i in range(count):
         if rows[i] != uniform_row:
             uniform_row = -1
     if uniform_row >= 0:
-        shininess = m_shininess[uniform_row]
+        K_shi = shininess[uniform_row]
         phong = _f32(1.0) if is_phong[uniform_row] else _f32(0.0)
         for i in range(count):
-            scratch[_SHININESS + i] = shininess
+            scratch[_SHININESS + i] = K_shi
             scratch[_IS_PHONG + i] = phong
     else:
         for i in range(count):
             row = rows[i]
-            scratch[_SHININESS + i] = m_shininess[row]
+            scratch[_SHININESS + i] = shininess[row]
             scratch[_IS_PHONG + i] = _f32(1.0) if is_phong[row] else _f32(0.0)
     for i in range(_AMBIENT_R, _AMBIENT_R + 9 * BLOCK_SIZE):
         scratch[i] = _f32(0.0)
@@ -423,25 +549,24 @@ def _gather_block(scratch, rows, start, count, points, normals, material_ids, ba
 
 
 @njit(**INLINE_OPTIONS)
-def _accumulate_light(scratch, count, k, is_local, is_spot, opengl, l_position, l_to_light, l_spot_direction,
-                      l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular):
+def _point_factors(scratch, i, light, opengl, is_local, is_spot):
+    """:func:`_light_factors` at the block's point ``i``, read from its scratch rows."""
+    return _light_factors(
+        (scratch[_PX + i], scratch[_PY + i], scratch[_PZ + i]),
+        (scratch[_NX + i], scratch[_NY + i], scratch[_NZ + i]),
+        (scratch[_VX + i], scratch[_VY + i], scratch[_VZ + i]),
+        scratch[_SHININESS + i], scratch[_IS_PHONG + i] > _f32(0.0), light, opengl, is_local, is_spot)
+
+
+@njit(**INLINE_OPTIONS)
+def _accumulate_light(scratch, count, lights, k, opengl, is_local, is_spot):
     """Add light ``k``'s weighted colours to a block's sums (the vectorised loop)."""
-    position_x, position_y, position_z = l_position[k, 0], l_position[k, 1], l_position[k, 2]
-    to_light_x, to_light_y, to_light_z = l_to_light[k, 0], l_to_light[k, 1], l_to_light[k, 2]
-    spot_x, spot_y, spot_z = l_spot_direction[k, 0], l_spot_direction[k, 1], l_spot_direction[k, 2]
-    spot_exponent, cos_cutoff = l_spot_exponent[k], l_cos_cutoff[k]
-    s_c, s_l, s_q = l_attenuation[k, 0], l_attenuation[k, 1], l_attenuation[k, 2]
-    L_amb_r, L_amb_g, L_amb_b = l_ambient[k, 0], l_ambient[k, 1], l_ambient[k, 2]
-    L_diff_r, L_diff_g, L_diff_b = l_diffuse[k, 0], l_diffuse[k, 1], l_diffuse[k, 2]
-    L_spec_r, L_spec_g, L_spec_b = l_specular[k, 0], l_specular[k, 1], l_specular[k, 2]
+    light = _light_constants(lights, k)
+    L_amb_r, L_amb_g, L_amb_b = lights.ambient[k, 0], lights.ambient[k, 1], lights.ambient[k, 2]
+    L_diff_r, L_diff_g, L_diff_b = lights.diffuse[k, 0], lights.diffuse[k, 1], lights.diffuse[k, 2]
+    L_spec_r, L_spec_g, L_spec_b = lights.specular[k, 0], lights.specular[k, 1], lights.specular[k, 2]
     for i in range(count):
-        C_spot, d, N_dot_L, specular = _light_factors(
-            scratch[_PX + i], scratch[_PY + i], scratch[_PZ + i],
-            scratch[_NX + i], scratch[_NY + i], scratch[_NZ + i],
-            scratch[_VX + i], scratch[_VY + i], scratch[_VZ + i],
-            scratch[_SHININESS + i], scratch[_IS_PHONG + i] > _f32(0.0), opengl, is_local, is_spot,
-            position_x, position_y, position_z, to_light_x, to_light_y, to_light_z,
-            spot_x, spot_y, spot_z, spot_exponent, cos_cutoff, s_c, s_l, s_q)
+        C_spot, d, N_dot_L, specular = _point_factors(scratch, i, light, opengl, is_local, is_spot)
         weight = C_spot * d
         ambient_weight = weight if opengl else C_spot
         diffuse_weight = weight * N_dot_L
@@ -458,23 +583,14 @@ def _accumulate_light(scratch, count, k, is_local, is_spot, opengl, l_position, 
 
 
 @njit(**INLINE_OPTIONS)
-def _light_factor_rows(scratch, count, k, is_local, is_spot, opengl, l_position, l_to_light, l_spot_direction,
-                       l_spot_exponent, l_cos_cutoff, l_attenuation):
+def _light_factor_rows(scratch, count, lights, k, opengl):
     """Light ``k``'s factors at a block's points into the _C_SPOT, _D, _N_DOT_L and
     _SPECULAR_FACTOR rows (the vectorised loop of the AOV kernel; one copy for every kind)."""
-    position_x, position_y, position_z = l_position[k, 0], l_position[k, 1], l_position[k, 2]
-    to_light_x, to_light_y, to_light_z = l_to_light[k, 0], l_to_light[k, 1], l_to_light[k, 2]
-    spot_x, spot_y, spot_z = l_spot_direction[k, 0], l_spot_direction[k, 1], l_spot_direction[k, 2]
-    spot_exponent, cos_cutoff = l_spot_exponent[k], l_cos_cutoff[k]
-    s_c, s_l, s_q = l_attenuation[k, 0], l_attenuation[k, 1], l_attenuation[k, 2]
+    light = _light_constants(lights, k)
+    is_local = lights.kind[k] != DIRECTIONAL
+    is_spot = _has_spot_factor(lights.kind[k], light.cos_cutoff, opengl)
     for i in range(count):
-        C_spot, d, N_dot_L, specular = _light_factors(
-            scratch[_PX + i], scratch[_PY + i], scratch[_PZ + i],
-            scratch[_NX + i], scratch[_NY + i], scratch[_NZ + i],
-            scratch[_VX + i], scratch[_VY + i], scratch[_VZ + i],
-            scratch[_SHININESS + i], scratch[_IS_PHONG + i] > _f32(0.0), opengl, is_local, is_spot,
-            position_x, position_y, position_z, to_light_x, to_light_y, to_light_z,
-            spot_x, spot_y, spot_z, spot_exponent, cos_cutoff, s_c, s_l, s_q)
+        C_spot, d, N_dot_L, specular = _point_factors(scratch, i, light, opengl, is_local, is_spot)
         scratch[_C_SPOT + i] = C_spot
         scratch[_D + i] = d
         scratch[_N_DOT_L + i] = N_dot_L
@@ -488,18 +604,15 @@ def _has_spot_factor(kind, cos_cutoff, opengl):
 
 
 @njit(**INLINE_OPTIONS)
-def _accumulate_lights(scratch, count, opengl, l_kind, l_position, l_to_light, l_spot_direction,
-                       l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular):
+def _accumulate_lights(scratch, count, lights, opengl):
     """Σ_k over every light. Lights with a spot factor get their own copy of the loop (its
     power function would cost every other light as much again)."""
-    for k in range(l_kind.shape[0]):
-        if _has_spot_factor(l_kind[k], l_cos_cutoff[k], opengl):
-            _accumulate_light(scratch, count, k, True, True, opengl, l_position, l_to_light, l_spot_direction,
-                              l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular)
+    kind, cos_cutoff = lights.kind, lights.cos_cutoff
+    for k in range(kind.shape[0]):
+        if _has_spot_factor(kind[k], cos_cutoff[k], opengl):
+            _accumulate_light(scratch, count, lights, k, opengl, True, True)
         else:
-            _accumulate_light(scratch, count, k, l_kind[k] != DIRECTIONAL, False, opengl, l_position, l_to_light,
-                              l_spot_direction, l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse,
-                              l_specular)
+            _accumulate_light(scratch, count, lights, k, opengl, kind[k] != DIRECTIONAL, False)
 
 
 @njit(**INLINE_OPTIONS)
@@ -513,18 +626,20 @@ def _total(primary, secondary, clamp, separate_specular):
 
 
 @njit(**INLINE_OPTIONS)
-def _write_totals(scratch, rows, uniform_row, count, start, m_ambient, m_diffuse, m_specular, m_emission,
-                  global_ambient, clamp, separate_specular, out):
+def _write_totals(scratch, rows, uniform_row, count, start, materials, settings, out):
     """I_tot = L_emi + K_amb ⊗ (L_glob + Σ ambient) + K_diff ⊗ Σ diffuse + K_spec ⊗ Σ specular,
     into the block's slice of the flat ``out``."""
+    K_amb, K_diff, K_spec, L_emi = materials.ambient, materials.diffuse, materials.specular, materials.emission
+    L_glob = settings.global_ambient
+    clamp, separate_specular = settings.clamp, settings.separate_specular
     block_out = out[3 * start:3 * (start + count)]
     if uniform_row >= 0:
         row = uniform_row
-        E_r, E_g, E_b = m_emission[row, 0], m_emission[row, 1], m_emission[row, 2]
-        Ka_r, Ka_g, Ka_b = m_ambient[row, 0], m_ambient[row, 1], m_ambient[row, 2]
-        Kd_r, Kd_g, Kd_b = m_diffuse[row, 0], m_diffuse[row, 1], m_diffuse[row, 2]
-        Ks_r, Ks_g, Ks_b = m_specular[row, 0], m_specular[row, 1], m_specular[row, 2]
-        G_r, G_g, G_b = global_ambient[0], global_ambient[1], global_ambient[2]
+        E_r, E_g, E_b = L_emi[row, 0], L_emi[row, 1], L_emi[row, 2]
+        Ka_r, Ka_g, Ka_b = K_amb[row, 0], K_amb[row, 1], K_amb[row, 2]
+        Kd_r, Kd_g, Kd_b = K_diff[row, 0], K_diff[row, 1], K_diff[row, 2]
+        Ks_r, Ks_g, Ks_b = K_spec[row, 0], K_spec[row, 1], K_spec[row, 2]
+        G_r, G_g, G_b = L_glob[0], L_glob[1], L_glob[2]
         for i in range(count):
             block_out[3 * i] = _total(
                 E_r + Ka_r * (G_r + scratch[_AMBIENT_R + i]) + Kd_r * scratch[_DIFFUSE_R + i],
@@ -540,92 +655,86 @@ def _write_totals(scratch, rows, uniform_row, count, start, m_ambient, m_diffuse
             row = rows[i]
             for c in range(3):
                 offset = c * BLOCK_SIZE + i
-                primary = (m_emission[row, c]
-                           + m_ambient[row, c] * (global_ambient[c] + scratch[_AMBIENT_R + offset])
-                           + m_diffuse[row, c] * scratch[_DIFFUSE_R + offset])
-                secondary = m_specular[row, c] * scratch[_SPECULAR_R + offset]
+                primary = (L_emi[row, c] + K_amb[row, c] * (L_glob[c] + scratch[_AMBIENT_R + offset])
+                           + K_diff[row, c] * scratch[_DIFFUSE_R + offset])
+                secondary = K_spec[row, c] * scratch[_SPECULAR_R + offset]
                 block_out[3 * i + c] = _total(primary, secondary, clamp, separate_specular)
 
 
+@njit(**INLINE_OPTIONS)
+def _unowned_inputs(shaded, lights, materials, settings):
+    """The input bundles rebuilt from :func:`~inei.unowned.unowned` views (the kernel's caller
+    keeps the arrays alive).
+
+    Each block and each light takes arrays out of the bundles; taken from the owners, every
+    one would be reference-counted atomically, on counters that both workers share.
+    """
+    return unowned_fields(shaded), unowned_fields(lights), unowned_fields(materials), unowned_fields(settings)
+
+
 @njit(**KERNEL_OPTIONS)
-def _shade_worker(worker, worker_count, points, normals, material_ids, back_facing, has_back_facing, eye,
-                  viewer_direction, local_viewer, two_sided, opengl, clamp, separate_specular, global_ambient,
-                  l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff,
-                  l_attenuation, l_ambient, l_diffuse, l_specular,
-                  is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess, out):
+def _shade_worker(worker, worker_count, shaded, lights, materials, settings, out):
     """One worker's share of the beauty kernel: every worker_count-th block, from ``worker``."""
-    point_count = material_ids.shape[0]
+    shaded, lights, materials, settings = _unowned_inputs(shaded, lights, materials, settings)
+    out = unowned(out)
+    point_count = shaded.material_ids.shape[0]
     block_count = (point_count + BLOCK_SIZE - 1) // BLOCK_SIZE
     scratch = np.empty(SCRATCH_ROWS * BLOCK_SIZE, np.float32)
     rows = np.empty(BLOCK_SIZE, np.int32)
     for block in range(worker, block_count, worker_count):
         start = block * BLOCK_SIZE
         count = min(BLOCK_SIZE, point_count - start)
-        uniform_row = _gather_block(scratch, rows, start, count, points, normals, material_ids, back_facing,
-                                    has_back_facing, eye, viewer_direction, local_viewer, two_sided,
-                                    is_phong, m_shininess)
-        _accumulate_lights(scratch, count, opengl, l_kind, l_position, l_to_light, l_spot_direction,
-                           l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular)
-        _write_totals(scratch, rows, uniform_row, count, start, m_ambient, m_diffuse, m_specular, m_emission,
-                      global_ambient, clamp, separate_specular, out)
+        uniform_row = _gather_block(scratch, rows, start, count, shaded, materials, settings)
+        _accumulate_lights(scratch, count, lights, settings.opengl)
+        _write_totals(scratch, rows, uniform_row, count, start, materials, settings, out)
 
 
 @njit(parallel=True, **KERNEL_OPTIONS)
-def _shade_kernel(points, normals, material_ids, back_facing, has_back_facing, eye, viewer_direction,
-                  local_viewer, two_sided, opengl, clamp, separate_specular, global_ambient,
-                  l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff,
-                  l_attenuation, l_ambient, l_diffuse, l_specular,
-                  is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess, worker_count, out):
-    """Beauty only: I_tot of point i into out[3i:3i + 3] (see shade_points)."""
-    block_count = (material_ids.shape[0] + BLOCK_SIZE - 1) // BLOCK_SIZE
+def _shade_kernel(shaded, lights, materials, settings, worker_count, out):
+    """Beauty only: I_tot of point i into the flat out[3i:3i + 3] (see shade_points)."""
+    block_count = (shaded.material_ids.shape[0] + BLOCK_SIZE - 1) // BLOCK_SIZE
     worker_count = max(1, min(worker_count, block_count))
     for worker in prange(worker_count):
         # np.int64: the prange index is typed int64 here but uint64 inside the parallel
         # region; one type keeps _shade_worker to one compiled (and cached) signature.
-        _shade_worker(np.int64(worker), worker_count, points, normals, material_ids, back_facing, has_back_facing, eye,
-                      viewer_direction, local_viewer, two_sided, opengl, clamp, separate_specular, global_ambient,
-                      l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff,
-                      l_attenuation, l_ambient, l_diffuse, l_specular,
-                      is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess, out)
+        _shade_worker(np.int64(worker), worker_count, shaded, lights, materials, settings, out)
 
 
 @njit(**KERNEL_OPTIONS)
-def _shade_aov_worker(worker, worker_count, points, normals, material_ids, back_facing, has_back_facing, eye,
-                      viewer_direction, local_viewer, two_sided, opengl, clamp, separate_specular, global_ambient,
-                      l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff,
-                      l_attenuation, l_ambient, l_diffuse, l_specular,
-                      is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess,
-                      beauty, emission, global_term, ambient, diffuse, specular, spot, attenuation):
+def _shade_aov_worker(worker, worker_count, shaded, lights, materials, settings, terms):
     """One worker's share of the AOV kernel: every worker_count-th block, from ``worker``."""
-    point_count = material_ids.shape[0]
+    shaded, lights, materials, settings = _unowned_inputs(shaded, lights, materials, settings)
+    terms = unowned_fields(terms)
+    K_amb, K_diff, K_spec, L_emi = materials.ambient, materials.diffuse, materials.specular, materials.emission
+    L_amb, L_diff, L_spec = lights.ambient, lights.diffuse, lights.specular
+    L_glob, opengl = settings.global_ambient, settings.opengl
+    clamp, separate_specular = settings.clamp, settings.separate_specular
+    point_count = shaded.material_ids.shape[0]
     block_count = (point_count + BLOCK_SIZE - 1) // BLOCK_SIZE
     scratch = np.empty(SCRATCH_ROWS * BLOCK_SIZE, np.float32)
     rows = np.empty(BLOCK_SIZE, np.int32)
     for block in range(worker, block_count, worker_count):
         start = block * BLOCK_SIZE
         count = min(BLOCK_SIZE, point_count - start)
-        _gather_block(scratch, rows, start, count, points, normals, material_ids, back_facing,
-                      has_back_facing, eye, viewer_direction, local_viewer, two_sided, is_phong, m_shininess)
+        _gather_block(scratch, rows, start, count, shaded, materials, settings)
         # Here the ambient rows hold the primary sum and the specular rows the secondary.
-        block_emission = emission[3 * start:3 * (start + count)]
-        block_global = global_term[3 * start:3 * (start + count)]
+        block_emission = terms.emission[3 * start:3 * (start + count)]
+        block_global = terms.global_ambient[3 * start:3 * (start + count)]
         for i in range(count):
             row = rows[i]
             for c in range(3):
-                block_emission[3 * i + c] = m_emission[row, c]
-                block_global[3 * i + c] = global_ambient[c] * m_ambient[row, c]
+                block_emission[3 * i + c] = L_emi[row, c]
+                block_global[3 * i + c] = L_glob[c] * K_amb[row, c]
                 scratch[_AMBIENT_R + c * BLOCK_SIZE + i] = block_emission[3 * i + c] + block_global[3 * i + c]
                 scratch[_SPECULAR_R + c * BLOCK_SIZE + i] = _f32(0.0)
-        for k in range(l_kind.shape[0]):
-            _light_factor_rows(scratch, count, k, l_kind[k] != DIRECTIONAL,
-                               _has_spot_factor(l_kind[k], l_cos_cutoff[k], opengl), opengl, l_position,
-                               l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff, l_attenuation)
+        for k in range(lights.kind.shape[0]):
+            _light_factor_rows(scratch, count, lights, k, opengl)
             first = k * point_count + start
-            block_spot = spot[first:first + count]
-            block_attenuation = attenuation[first:first + count]
-            block_ambient = ambient[3 * first:3 * (first + count)]
-            block_diffuse = diffuse[3 * first:3 * (first + count)]
-            block_specular = specular[3 * first:3 * (first + count)]
+            block_spot = terms.spot[first:first + count]
+            block_attenuation = terms.attenuation[first:first + count]
+            block_ambient = terms.ambient[3 * first:3 * (first + count)]
+            block_diffuse = terms.diffuse[3 * first:3 * (first + count)]
+            block_specular = terms.specular[3 * first:3 * (first + count)]
             for i in range(count):
                 row = rows[i]
                 C_spot, d = scratch[_C_SPOT + i], scratch[_D + i]
@@ -635,15 +744,15 @@ def _shade_aov_worker(worker, worker_count, points, normals, material_ids, back_
                 block_attenuation[i] = d
                 for c in range(3):
                     # The reference's LightTerms.weighted_ambient, _diffuse and _specular.
-                    I_amb = m_ambient[row, c] * l_ambient[k, c]
-                    I_diff = scratch[_N_DOT_L + i] * m_diffuse[row, c] * l_diffuse[k, c]
-                    I_spec = scratch[_SPECULAR_FACTOR + i] * m_specular[row, c] * l_specular[k, c]
+                    I_amb = K_amb[row, c] * L_amb[k, c]
+                    I_diff = scratch[_N_DOT_L + i] * K_diff[row, c] * L_diff[k, c]
+                    I_spec = scratch[_SPECULAR_FACTOR + i] * K_spec[row, c] * L_spec[k, c]
                     block_ambient[3 * i + c] = ambient_weight * I_amb
                     block_diffuse[3 * i + c] = weight * I_diff
                     block_specular[3 * i + c] = weight * I_spec
                     scratch[_AMBIENT_R + c * BLOCK_SIZE + i] += ambient_weight * I_amb + weight * I_diff
                     scratch[_SPECULAR_R + c * BLOCK_SIZE + i] += weight * I_spec
-        block_beauty = beauty[3 * start:3 * (start + count)]
+        block_beauty = terms.beauty[3 * start:3 * (start + count)]
         for i in range(count):
             for c in range(3):
                 offset = c * BLOCK_SIZE + i
@@ -652,23 +761,12 @@ def _shade_aov_worker(worker, worker_count, points, normals, material_ids, back_
 
 
 @njit(parallel=True, **KERNEL_OPTIONS)
-def _shade_aov_kernel(points, normals, material_ids, back_facing, has_back_facing, eye, viewer_direction,
-                      local_viewer, two_sided, opengl, clamp, separate_specular, global_ambient,
-                      l_kind, l_position, l_to_light, l_spot_direction, l_spot_exponent, l_cos_cutoff,
-                      l_attenuation, l_ambient, l_diffuse, l_specular,
-                      is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess, worker_count,
-                      beauty, emission, global_term, ambient, diffuse, specular, spot, attenuation):
-    """Beauty and every term (see shade_points_with_aovs). Every output is flat: (N, 3) and
-    (K, N, 3) as (3N,) and (3KN,), (K, N) as (KN,)."""
-    block_count = (material_ids.shape[0] + BLOCK_SIZE - 1) // BLOCK_SIZE
+def _shade_aov_kernel(shaded, lights, materials, settings, worker_count, terms):
+    """Beauty and every term into the flat ``terms`` (see shade_points_with_aovs)."""
+    block_count = (shaded.material_ids.shape[0] + BLOCK_SIZE - 1) // BLOCK_SIZE
     worker_count = max(1, min(worker_count, block_count))
     for worker in prange(worker_count):
-        _shade_aov_worker(np.int64(worker), worker_count, points, normals, material_ids, back_facing,
-                          has_back_facing, eye, viewer_direction, local_viewer, two_sided, opengl, clamp,
-                          separate_specular, global_ambient, l_kind, l_position, l_to_light, l_spot_direction,
-                          l_spot_exponent, l_cos_cutoff, l_attenuation, l_ambient, l_diffuse, l_specular,
-                          is_phong, m_ambient, m_diffuse, m_specular, m_emission, m_shininess,
-                          beauty, emission, global_term, ambient, diffuse, specular, spot, attenuation)
+        _shade_aov_worker(np.int64(worker), worker_count, shaded, lights, materials, settings, terms)
 
 
 # --- entry points ---------------------------------------------------------------------
@@ -688,10 +786,28 @@ def _readonly(value, dtype, shape=None) -> np.ndarray:
     return view
 
 
-def _kernel_arguments(points, normals, material_ids, back_facing, eye, lights: LightTable,
-                      materials: MaterialTable, settings: ShadingSettings, max_material_id=None) -> tuple:
-    """The kernels' common arguments: read-only contiguous float32/int32/bool arrays, the
-    point arrays flattened."""
+def _readonly_table(table):
+    """A table (NamedTuple of arrays) with every field a read-only contiguous array (see _readonly)."""
+    return type(table)(*(_readonly(field, field.dtype) for field in table))
+
+
+def kernel_settings(settings: ShadingSettings) -> KernelSettings:
+    """The settings bundle the kernels take: the defaults resolved, V unit, vectors float32."""
+    viewer_direction = np.zeros(3)
+    if not settings.local_viewer:
+        viewer_direction = np.asarray(settings.viewer_direction, np.float64)
+        length = np.linalg.norm(viewer_direction)
+        viewer_direction = viewer_direction / length if length > 0 else viewer_direction
+    return KernelSettings(
+        local_viewer=bool(settings.local_viewer), viewer_direction=_readonly(viewer_direction, np.float32, (3,)),
+        two_sided=bool(settings.two_sided), opengl=settings.convention == "opengl", clamp=settings.clamps,
+        separate_specular=bool(settings.separate_specular),
+        global_ambient=_readonly(settings.global_ambient, np.float32, (3,)))
+
+
+def _shaded_points(points, normals, material_ids, back_facing, eye, materials: MaterialTable,
+                   max_material_id=None) -> ShadedPoints:
+    """The points bundle, checked against the material table."""
     points = _readonly(points, np.float32).reshape(-1, 3)
     count = len(points)
     normals = _readonly(normals, np.float32, (count, 3))
@@ -709,26 +825,18 @@ def _kernel_arguments(points, normals, material_ids, back_facing, eye, lights: L
     back_facing = _readonly(back_facing if has_back_facing else np.zeros(1), np.bool_).reshape(-1)
     if has_back_facing and len(back_facing) != count:
         raise ValueError(f"back_facing has {len(back_facing)} entries for {count} points")
-    viewer_direction = np.zeros(3)
-    if not settings.local_viewer:
-        viewer_direction = np.asarray(settings.viewer_direction, np.float64)
-        length = np.linalg.norm(viewer_direction)
-        viewer_direction = viewer_direction / length if length > 0 else viewer_direction
-    vector = lambda value: _readonly(value, np.float32, (3,))  # noqa: E731
-    table = lambda array: _readonly(array, array.dtype)  # noqa: E731
-    return (points.reshape(-1), normals.reshape(-1), material_ids, back_facing, has_back_facing,
-            vector(eye), vector(viewer_direction),
-            bool(settings.local_viewer), bool(settings.two_sided), settings.convention == "opengl",
-            settings.clamps, bool(settings.separate_specular), vector(settings.global_ambient),
-            table(lights.kind), table(lights.position),
-            table(np.where((lights.kind == DIRECTIONAL)[:, None], -lights.direction, np.float32(0.0))),
-            table(np.where((lights.kind == SPOT)[:, None], lights.direction, np.float32(0.0))),
-            *(table(getattr(lights, name)) for name in (
-                "spot_exponent", "cos_cutoff", "attenuation", "ambient", "diffuse", "specular")),
-            table(materials.with_specular(settings.specular).phong),
-            *(table(getattr(materials, name)) for name in ("ambient", "diffuse", "specular", "emission",
-                                                           "shininess")),
-            get_num_threads())
+    return ShadedPoints(points=points.reshape(-1), normals=normals.reshape(-1), material_ids=material_ids,
+                        back_facing=back_facing, has_back_facing=has_back_facing,
+                        eye=_readonly(eye, np.float32, (3,)))
+
+
+def _kernel_inputs(points, normals, material_ids, back_facing, eye, lights: LightTable, materials: MaterialTable,
+                   settings: ShadingSettings, max_material_id=None):
+    """(ShadedPoints, LightTable, MaterialTable, KernelSettings), every array read-only and
+    contiguous, the highlight model resolved with ``settings.specular``."""
+    shaded = _shaded_points(points, normals, material_ids, back_facing, eye, materials, max_material_id)
+    return (shaded, _readonly_table(lights), _readonly_table(materials.with_specular(settings.specular)),
+            kernel_settings(settings))
 
 
 def shade_points(points, normals, material_ids, back_facing, eye, lights: LightTable,
@@ -764,14 +872,14 @@ def shade_points(points, normals, material_ids, back_facing, eye, lights: LightT
     (N, 3) float32
         Linear RGB.
     """
-    arguments = _kernel_arguments(points, normals, material_ids, back_facing, eye, lights, materials, settings,
-                                  max_material_id)
-    count = len(arguments[2])
+    shaded, lights, materials, switches = _kernel_inputs(points, normals, material_ids, back_facing, eye, lights,
+                                                         materials, settings, max_material_id)
+    count = len(shaded.material_ids)
     if out is None:
         out = np.empty((count, 3), np.float32)
     elif out.shape != (count, 3) or out.dtype != np.float32 or not out.flags.c_contiguous:
         raise ValueError(f"out must be a contiguous ({count}, 3) float32 array")
-    _shade_kernel(*arguments, out.reshape(-1))
+    _shade_kernel(shaded, lights, materials, switches, get_num_threads(), out.reshape(-1))
     return out
 
 
@@ -796,14 +904,15 @@ def shade_points_with_aovs(points, normals, material_ids, back_facing, eye, ligh
         beauty, emission, global_ambient (N, 3); ambient, diffuse, specular (K, N, 3);
         spot, attenuation (K, N); all float32.
     """
-    arguments = _kernel_arguments(points, normals, material_ids, back_facing, eye, lights, materials, settings)
-    count, light_count = len(arguments[2]), len(lights)
+    shaded, lights, materials, switches = _kernel_inputs(points, normals, material_ids, back_facing, eye, lights,
+                                                         materials, settings)
+    count, light_count = len(shaded.material_ids), len(lights)
     aovs = ShadingAOVs(
         beauty=np.empty((count, 3), np.float32), emission=np.empty((count, 3), np.float32),
         global_ambient=np.empty((count, 3), np.float32),
         ambient=np.empty((light_count, count, 3), np.float32), diffuse=np.empty((light_count, count, 3), np.float32),
         specular=np.empty((light_count, count, 3), np.float32),
         spot=np.empty((light_count, count), np.float32), attenuation=np.empty((light_count, count), np.float32))
-    _shade_aov_kernel(*arguments, *(getattr(aovs, name).reshape(-1) for name in (
-        "beauty", "emission", "global_ambient", "ambient", "diffuse", "specular", "spot", "attenuation")))
+    terms = TermBuffers(*(getattr(aovs, name).reshape(-1) for name in TermBuffers._fields))
+    _shade_aov_kernel(shaded, lights, materials, switches, get_num_threads(), terms)
     return aovs
