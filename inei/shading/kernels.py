@@ -27,12 +27,8 @@ The kernels take a handful of named bundles, never loose arrays: the light table
 material table, :class:`KernelSettings` (from :class:`ShadingSettings`), :class:`ShadedPoints`,
 and the outputs (the flat beauty, or :class:`TermBuffers`). Each worker, and each light
 within a block, reads what it needs from them before its loops, so that the vectorised
-loops see plain arrays and scalars.
-
-Measured on the project's 2-core machine, 777k points and 8 point lights: the beauty
-kernel about 12 ms (21 ms of CPU on one core); with every term (AOVs) about 130 ms,
-mostly writing the 240 MB of term buffers. ``NUMBA_CPU_FEATURES=<host features>,-prefer-256-bit``
-gives 16 lanes and about 15% off the beauty kernel.
+loops see plain arrays and scalars. The AOV kernel's time goes mostly into writing the term
+buffers. Timings: ``docs/performance.md``.
 
 Re-shading with cached visibility is :func:`shade_gbuffer` on a :class:`GBuffer`: only
 the kernel runs, plus the packing of a few tiny tables.
