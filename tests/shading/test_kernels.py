@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from inei.lights import ATTENUATION_PRESETS, DirectionalLight, PointLight, SpotLight
+from inei.lights.falloff import NO_CONE, distance_attenuation, spot_factor
 from inei.materials import Material
 from inei.shading import kernels
 from inei.shading import reference as ref
@@ -222,6 +223,52 @@ def test_positive_power_matches_the_lecture():
                           + [kernels.positive_power(np.float32(v), np.float32(exponent)) for v in x[-4:]])
         expected = ref.positive_power(np.concatenate([x[:50], x[-4:]]).astype(np.float64), exponent)
         np.testing.assert_allclose(actual, expected, rtol=2e-6, atol=1e-7)
+
+
+def test_float32_falloff_matches_the_scalar_falloff():
+    """The kernels' float32 twin of d and C_spot (the AOV buffers) against lights.falloff's
+    scalar functions, over many r, cosines, cutoffs and exponents: no cone, 0^0, r = 0."""
+    rng = np.random.default_rng(17)
+    lights = [SpotLight(position=tuple(rng.uniform(-1, 1, 3)), direction=tuple(rng.normal(size=3)),
+                        spot_exponent=0.0 if k % 5 == 0 else rng.uniform(0.0, 64.0),
+                        spot_cutoff=180.0 if k % 4 == 0 else rng.uniform(1.0, 90.0),
+                        attenuation=(ATTENUATION_PRESETS[rng.choice(list(ATTENUATION_PRESETS))] if k % 3 == 0
+                                     else tuple(rng.uniform(0.0, 1.0, 3))))
+              for k in range(40)]
+    lights += [PointLight(position=tuple(rng.uniform(-1, 1, 3)), attenuation=tuple(rng.uniform(0.0, 1.0, 3)))
+               for _ in range(4)] + [DirectionalLight(direction=tuple(rng.normal(size=3)))]
+    table = kernels.light_table(lights)
+    # Points from 1e-3 to 1e2 away from the origin in every direction, and at every light (r = 0).
+    directions = rng.normal(size=(3000, 3))
+    radii = 10.0 ** rng.uniform(-3.0, 2.0, (3000, 1))
+    points = np.concatenate([directions / np.linalg.norm(directions, axis=1, keepdims=True) * radii,
+                             table.position[:44]]).astype(np.float32)
+    normals = rng.normal(size=points.shape).astype(np.float32)
+    aovs = kernels.shade_points_with_aovs(points, normals, None, None, (0, 0, 5), table,
+                                          kernels.material_table([Material()]))
+    checked = dict(no_cone=0, zero_to_the_zero=0, at_the_light=0)
+    for k, light in enumerate(lights):
+        to_light = table.position[k].astype(np.float64) - points
+        r = np.linalg.norm(to_light, axis=1)
+        L = to_light / np.where(r > 0.0, r, 1.0)[:, None]  # L = 0 at r = 0, as in the kernel
+        if isinstance(light, DirectionalLight):
+            expected_d, expected_spot, keep = np.ones(len(points)), np.ones(len(points)), slice(None)
+        else:
+            s_c, s_l, s_q = table.attenuation[k].astype(np.float64)
+            expected_d = np.array([distance_attenuation(s_c, s_l, s_q, distance) for distance in r])
+            expected_spot, keep = np.ones(len(points)), np.ones(len(points), bool)
+        if isinstance(light, SpotLight):
+            cos_cutoff, exponent = float(table.cos_cutoff[k]), float(table.spot_exponent[k])
+            cos_to_axis = -(L @ table.direction[k].astype(np.float64))
+            expected_spot = np.array([spot_factor(c, cos_cutoff, exponent) for c in cos_to_axis])
+            keep = (np.abs(cos_to_axis - cos_cutoff) > SWITCH_MARGIN) | (cos_cutoff <= NO_CONE)
+            checked["no_cone"] += cos_cutoff <= NO_CONE
+            checked["zero_to_the_zero"] += int(np.sum((exponent == 0.0) & (cos_to_axis < 0.0) & keep))
+            checked["at_the_light"] += int(np.sum(r == 0.0))
+        np.testing.assert_allclose(aovs.attenuation[k][keep], expected_d[keep], rtol=1e-5, err_msg=f"d, light {k}")
+        np.testing.assert_allclose(aovs.spot[k][keep], expected_spot[keep], rtol=2e-5, atol=1e-7,
+                                   err_msg=f"C_spot, light {k}")
+    assert checked["no_cone"] >= 5 and checked["zero_to_the_zero"] >= 100 and checked["at_the_light"] >= 10
 
 
 def test_tables_pack_lights_and_materials():
