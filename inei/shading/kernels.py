@@ -264,7 +264,7 @@ class TermBuffers(NamedTuple):
 
 
 class LightConstants(NamedTuple):
-    """One light's constants as float32 scalars, read once per block for the per-point loop.
+    """One light's constants as float32 scalars, read before the per-point loop over a block.
 
     Attributes
     ----------
