@@ -78,6 +78,9 @@ PathSettings = namedtuple("PathSettings", ["max_depth", "background"])
 PathSettings.__doc__ = """The path tracer's settings: ``max_depth`` path segments; ``background``, a (3,) RGB
 array, seen by camera rays (and rays after only delta bounces) that escape a scene without lights at infinity.
 (Fields are scalars or arrays: a tuple inside a NamedTuple cannot cross into a parallel region.)"""
+ShadingPoint = namedtuple("ShadingPoint", ["p", "ng", "ns", "nf", "wo", "m"])
+ShadingPoint.__doc__ = """The surface point a path scatters at: position, geometric normal, shading normal, shading
+normal turned toward ω_o, ω_o (toward where the path came from) and the material row."""
 PathVertex = namedtuple("PathVertex", ["p", "n", "pdf", "delta"])
 PathVertex.__doc__ = """The previous scattering vertex, for the MIS weight of emission found by BSDF sampling:
 its point, normal, the density with which it sampled the ray, and whether that was a delta lobe."""
@@ -207,10 +210,9 @@ def _found_emission(Le, pdf_light, throughput, previous, depth, share, sums):
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def _next_event(scene, m, p, ng, ns, nf, wo, throughput, share, depth, selection, state, rays):
-    """Next-event estimation: one light chosen uniformly, one point on it, one shadow ray.
-
-    Returns the MIS-weighted contribution and the diffuse lobe's share of it (zero if none).
+def _next_event(scene, here, throughput, share, depth, selection, state, rays):
+    """Next-event estimation at ``here`` (a :data:`ShadingPoint`): one light chosen uniformly, one
+    point on it, one shadow ray. Returns the MIS-weighted contribution and the diffuse lobe's share of it.
     """
     lights, mats = scene.lights, scene.materials
     light_total = light_count(lights)
@@ -218,17 +220,18 @@ def _next_event(scene, m, p, ng, ns, nf, wo, throughput, share, depth, selection
     e = min(int(_uniform_1d(state, depth, 0) * light_total), light_total - 1)
     u1, u2 = _uniform_2d(state, depth, 1)
     wi, distance, Li, pdf_light, delta_light = sample_light(lights, scene.triangles,
-                                                            scene.surfaces.geometric_normals, e, p, nf, u1, u2)
+                                                            scene.surfaces.geometric_normals, e, here.p, here.nf,
+                                                            u1, u2)
     if pdf_light <= 0.0 or max3(Li) <= 0.0:
         return zero, share
-    f, f_diffuse, pdf_bsdf = eval_bsdf(mats, m, ns, ng, wo, wi)
+    f, f_diffuse, pdf_bsdf = eval_bsdf(mats, here.m, here.ns, here.ng, here.wo, wi)
     if max3(f) <= 0.0:
         return zero, share
     # Aim from the offset origin at the sampled light point itself
-    origin = offset_origin(p, ng, wi, scene.epsilon)
+    origin = offset_origin(here.p, here.ng, wi, scene.epsilon)
     shadow_direction, t_max = wi, np.inf
     if distance < np.inf:
-        to_light_point = sub(add(p, scale(wi, distance)), origin)
+        to_light_point = sub(add(here.p, scale(wi, distance)), origin)
         span = length(to_light_point)
         shadow_direction = scale(to_light_point, 1.0 / span)
         t_max = span * (1.0 - SHADOW_RAY_SHRINK)
@@ -236,7 +239,7 @@ def _next_event(scene, m, p, ng, ns, nf, wo, throughput, share, depth, selection
         return zero, share
     pdf_choice = selection * pdf_light
     w = 1.0 if delta_light else power_heuristic(pdf_choice, pdf_bsdf)
-    c = scale(mul(mul(throughput, f), Li), abs(dot(nf, wi)) * w / pdf_choice)
+    c = scale(mul(mul(throughput, f), Li), abs(dot(here.nf, wi)) * w / pdf_choice)
     return c, (_ratio(f_diffuse, f) if depth == 0 else share)
 
 
@@ -296,7 +299,8 @@ def trace_path(scene, settings, o, d, state, rays):
 
         # Next-event estimation: one light, one shadow ray
         if selection > 0.0 and has_smooth_component(mats, m):
-            c, nee_share = _next_event(scene, m, p, ng, ns, nf, wo, throughput, share, depth, selection, state, rays)
+            here = ShadingPoint(p, ng, ns, nf, wo, m)
+            c, nee_share = _next_event(scene, here, throughput, share, depth, selection, state, rays)
             sums = _add(sums, c, depth + 1, nee_share)
 
         # BSDF sampling: the next direction

@@ -49,6 +49,9 @@ MIN_COSINE = 1e-9                        # cosines below this count as grazing
 WhittedSettings = namedtuple("WhittedSettings", ["max_depth", "background", "global_ambient", "two_sided"])
 WhittedSettings.__doc__ = """Whitted's settings: ``max_depth`` mirror or refraction bounces, the ``background``
 of rays that miss and L_glob (``global_ambient``), (3,) RGB arrays, and two-sided lighting."""
+WhittedHit = namedtuple("WhittedHit", ["m", "p", "ng", "ns", "to_eye"])
+WhittedHit.__doc__ = """A hit a Whitted ray spawns more rays from: material row (the back one when two-sided
+lighting sees its back), position, geometric and shading normals, and V (toward the ray's origin)."""
 PendingRays = namedtuple("PendingRays", ["origin", "direction", "weight", "depth", "term"])
 PendingRays.__doc__ = """The stack of rays still to trace (MAX_STACK rows): origins, directions and the weights
 (MAX_STACK, 3) their radiance enters I with, their depths and the first-hit term (LOCAL_TERM …) they add to."""
@@ -118,13 +121,14 @@ def _record(c, depth, term, first_local, first_reflection, first_refraction):
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def _push_secondary(scene, pending, top, m, p, ng, ns, to_eye, w, depth, term):
-    """Push the mirror and refracted rays of a hit (material row ``m``); returns the new stack height.
+def _push_secondary(scene, pending, top, hit, w, depth, term):
+    """Push the mirror and refracted rays of a :data:`WhittedHit`; returns the new stack height.
 
     Glass splits by the Fresnel reflectance F: K_trans F joins the mirror weight, and
     K_trans (1 − F) goes to the refracted ray (none under total internal reflection).
     """
     mats = scene.materials
+    m, p, ng, ns, to_eye = hit
     outside = dot(ng, to_eye) >= 0.0
     ng_side = ng if outside else neg(ng)
     ns_side = ns if outside else neg(ns)
@@ -198,7 +202,7 @@ def trace_whitted(scene, settings, o, d, rays, pending):
 
         # Mirror and refraction: more rays to trace
         if depth < settings.max_depth and top + 2 <= MAX_STACK:
-            top = _push_secondary(scene, pending, top, m, p, ng, ns, to_eye, w, depth, term)
+            top = _push_secondary(scene, pending, top, WhittedHit(m, p, ng, ns, to_eye), w, depth, term)
     return image, first_local, first_reflection, first_refraction, first_normal
 
 
