@@ -1,11 +1,9 @@
-"""Shared test constants: where the repository and the shared assets are."""
+"""Shared test fixtures; the paths themselves are named once, in :mod:`tests.paths`."""
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-ASSETS = ROOT.parent / "shared" / "assets"
-EXAMPLES = ROOT / "examples"
+from tests.paths import ASSETS
 
 
 @pytest.fixture

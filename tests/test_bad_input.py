@@ -7,7 +7,7 @@ from typer.testing import CliRunner
 
 from inei.cli import app
 
-from conftest import ASSETS
+from tests.paths import ASSETS
 
 GOOD = """
 [camera]

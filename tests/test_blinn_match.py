@@ -8,7 +8,7 @@ from inei.figures.lobes import blinn_exponent_for_phong
 from inei.materials import Material
 from inei.shading.matching import match_material, matched_shininess
 
-from conftest import EXAMPLES
+from tests.paths import EXAMPLES
 
 HIGHLIGHT_LEVEL = 0.5  # every channel above this: a highlight pixel (the spheres are blue)
 

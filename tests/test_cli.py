@@ -6,7 +6,7 @@ from typer.testing import CliRunner
 from inei.cli import app
 from inei.io.images import read_image
 
-from conftest import EXAMPLES
+from tests.paths import EXAMPLES
 
 COMMANDS = ["render", "explain", "lobe", "compare", "gallery"]
 

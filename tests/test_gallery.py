@@ -20,7 +20,7 @@ from inei import api, gallery
 from inei.errors import InputError
 from inei.image import RenderResult
 
-from conftest import EXAMPLES
+from tests.paths import EXAMPLES
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",

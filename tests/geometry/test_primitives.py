@@ -1,15 +1,14 @@
 """Built-in primitives: closed forms (areas, normals), topology and orientation."""
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from inei.geometry import primitives
 from inei.geometry.mesh import TriangleMesh
+from tests.paths import ASSETS
 
-TEAPOT_ORIGINAL = (Path(__file__).resolve().parents[2].parent / "shared" / "assets" / "common-3d-test-models"
-                   / "data" / "extracted" / "teaset" / "teapot")
+TEAPOT_ORIGINAL = ASSETS / "common-3d-test-models" / "data" / "extracted" / "teaset" / "teapot"
 
 
 def edge_use(mesh: TriangleMesh) -> np.ndarray:

@@ -1,11 +1,10 @@
 """Golden images of the local model: small float renders of the examples, stored as EXR.
 
-Regenerate after an intended change with ``python tests/integrators/golden.py`` and say why
+Regenerate after an intended change with ``python -m tests.integrators.golden`` and say why
 in the commit message.
 """
-from pathlib import Path
+from tests.paths import EXAMPLES, ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 GOLDEN_DIR = ROOT / "tests" / "data" / "golden"
 # name: (example file, render overrides)
 GOLDEN = {
@@ -22,7 +21,7 @@ def render_golden(name):
     import inei
 
     example, overrides = GOLDEN[name]
-    return inei.render(ROOT / "examples" / example, **overrides).image
+    return inei.render(EXAMPLES / example, **overrides).image
 
 
 def main():

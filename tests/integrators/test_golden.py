@@ -4,7 +4,7 @@ import pytest
 
 from inei.io.images import read_image
 
-from integrators.golden import GOLDEN, GOLDEN_DIR, render_golden
+from tests.integrators.golden import GOLDEN, GOLDEN_DIR, render_golden
 
 # float32 kernels: the same machine code gives the same bits; another CPU may round differently.
 GOLDEN_TOLERANCE = 1e-4

@@ -13,7 +13,7 @@ from inei.integrators.local import LocalRenderer
 from inei.scene.build import RenderSettings, Scene, SceneObject
 from inei.camera import Camera
 
-from conftest import EXAMPLES
+from tests.paths import EXAMPLES
 
 
 def plane_facing_camera(material, lights, **settings):

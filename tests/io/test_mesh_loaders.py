@@ -1,6 +1,5 @@
 """The mesh loader registry: suffix dispatch, options and errors."""
 import warnings
-from pathlib import Path
 
 import pytest
 
@@ -8,8 +7,8 @@ from inei.errors import InputError
 from inei.io.meshes import MESH_LOADERS, load_mesh
 from inei.io.obj import load_obj
 from inei.io.ply import load_ply
+from tests.paths import ASSETS
 
-ASSETS = Path(__file__).resolve().parents[2].parent / "shared" / "assets"
 needs_assets = pytest.mark.skipif(not ASSETS.exists(), reason="shared assets not present")
 
 TRIANGLE_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"

@@ -1,13 +1,12 @@
 """MTL libraries: the one-to-one colour mapping, illum, dissolve, textures and errors."""
 import warnings
-from pathlib import Path
 
 import pytest
 
 from inei.errors import InputError
 from inei.io.mtl import GLASS_IOR, parse_mtl, read_mtl
+from tests.paths import ASSETS
 
-ASSETS = Path(__file__).resolve().parents[2].parent / "shared" / "assets"
 TINYOBJ = ASSETS / "tinyobjloader" / "models"
 ASSIMP = ASSETS / "assimp" / "test" / "models" / "OBJ"
 MCGUIRE = ASSETS / "cornellbox-mcguire"

@@ -13,8 +13,8 @@ import pytest
 from inei.errors import InputError
 from inei.geometry.polygons import newell_normal
 from inei.io.obj import load_obj, read_obj
+from tests.paths import ASSETS
 
-ASSETS = Path(__file__).resolve().parents[2].parent / "shared" / "assets"
 TINYOBJ = ASSETS / "tinyobjloader" / "models"
 ASSIMP = ASSETS / "assimp" / "test" / "models" / "OBJ"
 TRIMESH = ASSETS / "trimesh" / "models"

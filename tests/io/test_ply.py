@@ -7,8 +7,8 @@ import pytest
 
 from inei.errors import InputError
 from inei.io.ply import load_ply, read_ply_elements
+from tests.paths import ASSETS
 
-ASSETS = Path(__file__).resolve().parents[2].parent / "shared" / "assets"
 ASSIMP = ASSETS / "assimp" / "test" / "models" / "PLY"
 TRIMESH = ASSETS / "trimesh" / "models"
 MITSUBA = ASSETS / "mitsuba-data" / "common" / "meshes"
