@@ -4,7 +4,7 @@
     python bench/bench_path.py --quick      # fewer repeats, smaller scaling steps
     python bench/bench_path.py --json out.json
 
-1. The Cornell box (tests/pathtracer/scenes/cornell.toml, the McGuire OBJ) at 256×256, 64 spp,
+1. The Cornell box (tests/oracles/mitsuba/scenes/cornell.toml, the McGuire OBJ) at 256×256, 64 spp,
    the same ``max_depth`` in both renderers, converted to Mitsuba by the test oracle so both
    render the very same triangles, materials and camera. Wall time of one render: *cold* is the
    first render in the process (inei: Numba compilation and the BVH; Mitsuba: scene setup and
@@ -41,9 +41,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from tests.pathtracer import mitsuba_oracle as oracle  # noqa: E402
+from tests.oracles.mitsuba import mitsuba_oracle as oracle  # noqa: E402
 
-CORNELL = ROOT / "tests" / "pathtracer" / "scenes" / "cornell.toml"
+CORNELL = ROOT / "tests" / "oracles" / "mitsuba" / "scenes" / "cornell.toml"
 CACHE = ROOT / "bench" / ".cache"
 RESOLUTION = 256
 SPP = 64

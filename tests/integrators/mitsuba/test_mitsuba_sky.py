@@ -3,7 +3,7 @@
 The sky is Mitsuba's ``constant`` emitter; the sphere's shadow, its darkening toward the
 ground and the light bounced between them all come from interreflection of the sky alone.
 """
-from .harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
+from tests.oracles.mitsuba.harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
 
 INEI = Budget(passes=16, spp=32)
 MITSUBA = Budget(passes=16, spp=128)

@@ -7,7 +7,7 @@ occluded (now aimed from the offset origin at the sampled point, as Mitsuba's sp
 """
 import pytest
 
-from .harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
+from tests.oracles.mitsuba.harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
 
 INEI = Budget(passes=16, spp=32)
 MITSUBA = Budget(passes=16, spp=128)

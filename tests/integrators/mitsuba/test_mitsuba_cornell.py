@@ -9,8 +9,8 @@ import pytest
 
 from inei.scene.build import SceneObject
 
-from .harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
-from .stats import compare
+from tests.oracles.mitsuba.harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
+from tests.oracles.mitsuba.stats import compare
 
 INEI = Budget(passes=16, spp=64)
 MITSUBA = Budget(passes=16, spp=128)

@@ -15,7 +15,7 @@ import pytest
 from inei.materials import Subsurface
 from inei.scene.build import SceneObject
 
-from .harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
+from tests.oracles.mitsuba.harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
 
 INEI = Budget(passes=16, spp=32)
 MITSUBA = Budget(passes=16, spp=128)

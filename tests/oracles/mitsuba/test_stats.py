@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from .stats import SIGNIFICANCE, compare, merge, pass_statistics, region_statistics
+from tests.oracles.mitsuba.stats import SIGNIFICANCE, compare, merge, pass_statistics, region_statistics
 
 PASSES = 16
 SPP = 256  # samples behind each synthetic pass value

@@ -6,7 +6,7 @@ from inei.camera import Camera
 from inei.geometry.mesh import TriangleMesh
 from inei.materials import Material, Subsurface
 
-from . import mitsuba_oracle as oracle
+from tests.oracles.mitsuba import mitsuba_oracle as oracle
 
 mi = oracle.mitsuba()
 

@@ -8,12 +8,13 @@ the render test uses (which also checks that both read the RGBE file to the same
 import numpy as np
 import pytest
 
-from .harness import SCENES, Budget, assert_agree, inei_passes, load, mitsuba_passes
-from .mitsuba_oracle import envmap_to_world, mitsuba
+from tests.oracles.mitsuba.harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
+from tests.oracles.mitsuba.mitsuba_oracle import envmap_to_world, mitsuba
+from tests.paths import ASSETS
 
 INEI = Budget(passes=16, spp=64)
 MITSUBA = Budget(passes=16, spp=128)
-GARDEN = SCENES / "../../../../shared/assets/gltf-render-fidelity/public/env_maps/chinese_garden_1k.hdr"
+GARDEN = ASSETS / "gltf-render-fidelity/public/env_maps/chinese_garden_1k.hdr"
 LOOKUP_TOLERANCE = 1e-5  # relative, on a map of smooth contrast
 # Mitsuba finds (u, v) in float32: ~1e-4 of a texel, times the contrast of neighbouring texels
 # of a real HDR (up to 78848 against ~0.02 here), gives up to ~2e-4 relative.

@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from . import mitsuba_oracle as oracle
-from .stats import Comparison, PassStatistics, compare, pass_statistics
+from tests.oracles.mitsuba import mitsuba_oracle as oracle
+from tests.oracles.mitsuba.stats import Comparison, PassStatistics, compare, pass_statistics
 
 SCENES = Path(__file__).resolve().parent / "scenes"
 FAILURE_IMAGES = os.environ.get("INEI_VALIDATION_OUT")  # folder for images of failed comparisons

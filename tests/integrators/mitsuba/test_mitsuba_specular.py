@@ -4,7 +4,7 @@ Mitsuba: ``dielectric`` with ``int_ior = 1.5, ext_ior = 1`` and ``conductor`` wi
 ``material = "none"`` scaled by the mirror colour. Under a uniform sky the caustic under
 the glass sphere is found by BSDF sampling alone in both renderers, with little noise.
 """
-from .harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
+from tests.oracles.mitsuba.harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
 
 INEI = Budget(passes=16, spp=32)
 MITSUBA = Budget(passes=16, spp=128)
