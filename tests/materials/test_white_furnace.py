@@ -16,7 +16,7 @@ from inei.materials import pack_materials
 from inei.integrators.path import render_path
 from inei.materials import Material
 
-from .sampling_harness import sample_bsdf_batch
+from tests.sampling.sampling_harness import sample_bsdf_batch
 
 SKY = 0.8
 

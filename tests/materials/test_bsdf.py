@@ -10,7 +10,7 @@ from inei.materials.bsdf import (DIELECTRIC_REFLECTION, DIELECTRIC_TRANSMISSION,
                        eval_bsdf, fresnel_dielectric, phong_normalisation, refract, sample_bsdf)
 from inei.materials import Material, Subsurface, pack_materials
 
-from .sampling_harness import eval_bsdf_batch
+from tests.sampling.sampling_harness import eval_bsdf_batch
 
 UP = (0.0, 0.0, 1.0)
 
