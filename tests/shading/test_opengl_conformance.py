@@ -36,7 +36,6 @@ import os
 import subprocess
 import sys
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Optional
 
 import numpy as np
@@ -44,8 +43,8 @@ import pytest
 
 from inei import DirectionalLight, Material, PointLight, SpotLight
 from inei.shading import shade, terms
+from tests.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 ORACLE = ROOT / "tests" / "oracles" / "mesa_lighting.py"
 SEED = 20240531
 # |mesa - inei| <= TOLERANCE * max(1, |inei|)
