@@ -141,6 +141,7 @@ def test_missing_scene_file(tmp_path):
     assert_one_line_error(run_cli(["render", tmp_path / "nope.toml", "-o", tmp_path / "o.png"]), "file not found")
 
 
+@pytest.mark.slow
 def test_real_process_exit_status_and_stderr(tmp_path):
     scene = tmp_path / "scene.toml"
     scene.write_text(CASES["nan in a vector"][0])

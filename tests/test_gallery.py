@@ -315,6 +315,7 @@ def test_progress_counts_the_images_to_render(tmp_path, examples, fake_render):
     assert calls[0] == (0, 4) and calls[-1] == (4, 4)
 
 
+@pytest.mark.slow
 def test_lobe_figures_are_drawn_at_a_scaled_dpi(tmp_path):
     entries = (gallery.Entry("match", "Matching", "Blinn", "n ≈ 4n", (gallery.lobe_figure("plot_exponent_match", "fig"),)),)
     small = gallery.build_gallery(tmp_path / "small", scale=0.25, entries=entries)
@@ -359,11 +360,13 @@ def real_gallery(tmp_path_factory):
     return gallery.build_gallery(outdir, scale=BROWSER_SCALE, spp=BROWSER_SPP)
 
 
+@pytest.mark.slow
 def test_the_real_gallery_renders_every_entry(real_gallery):
     assert real_gallery.failed == {}
     assert real_gallery.rendered == [entry.id for entry in gallery.ENTRIES]
 
 
+@pytest.mark.slow
 def test_the_gallery_page_opens_in_a_browser_with_every_image_loaded(real_gallery):
     assert CHROMIUM.is_file(), f"{CHROMIUM} is missing: apt-get install chromium (scripts/setup.sh)"
     from playwright.sync_api import sync_playwright  # the test extra; an ImportError fails the test
@@ -408,11 +411,13 @@ def test_the_gallery_page_opens_in_a_browser_with_every_image_loaded(real_galler
         assert ("[camera]" in shown["scene"]) == has_scene, entry.id
 
 
+@pytest.mark.slow
 def test_the_real_gallery_second_run_renders_nothing(real_gallery):
     report = gallery.build_gallery(real_gallery.outdir, scale=BROWSER_SCALE, spp=BROWSER_SPP)
     assert report.rendered == [] and report.skipped == real_gallery.rendered
 
 
+@pytest.mark.slow
 def test_the_real_gallery_renders_only_an_edited_scene_again(real_gallery, tmp_path):
     examples, outdir = tmp_path / "examples", tmp_path / "out"
     shutil.copytree(EXAMPLES, examples)

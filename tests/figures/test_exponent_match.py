@@ -40,6 +40,7 @@ def test_bad_method():
     assert caught.value.field == "method"
 
 
+@pytest.mark.slow
 def test_plot_exponent_match(tmp_path):
     out = plot_exponent_match(tmp_path / "match.svg", shininess=(5, 50), ratio_incidence=(0, 60),
                               ratio_shininess=(2, 20, 200))

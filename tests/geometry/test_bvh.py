@@ -111,6 +111,7 @@ def test_rays_parallel_to_axes():
     assert face[1] == -1      # in the triangle's plane: no hit
 
 
+@pytest.mark.slow
 def test_embree_scene_agrees_with_the_bvh():
     from inei.geometry import embree
     assert embree.available(), "embreex is a dependency: its Embree library must load"

@@ -70,6 +70,7 @@ def test_unsupported_suffix(tmp_path, name):
     assert "unsupported mesh format" in str(info.value) and ".obj, .ply" in str(info.value)
 
 
+@pytest.mark.slow
 @needs_assets
 def test_every_staged_obj_and_ply_loads_or_fails_with_an_input_error():
     """No traceback for any staged file: each one gives a mesh or an InputError."""

@@ -60,6 +60,7 @@ LIGHT_CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(LIGHT_CASES))
 def test_light_sampling_matches_its_pdf(name):
     case = LIGHT_CASES[name]

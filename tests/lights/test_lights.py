@@ -173,6 +173,7 @@ def test_envmap_rotation_turns_the_map_about_up():
     assert envmap.radiance(turned, 0, rotated)[0] == pytest.approx(envmap.radiance(plain, 0, tuple(d))[0])
 
 
+@pytest.mark.slow
 def test_envmap_importance_sampling_is_unbiased():
     image = read_envmap(ASSETS / "mitsuba-data/docs/scenes/principled_blend_creation/envmap.hdr")
     em = pack_lights([EnvironmentMap("envmap.hdr", intensity=0.5, rotation=20.0, image=image)])

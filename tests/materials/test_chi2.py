@@ -40,6 +40,7 @@ BSDF_CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(BSDF_CASES))
 def test_bsdf_sampling_matches_its_pdf(name):
     material, wo = BSDF_CASES[name]

@@ -45,6 +45,8 @@ from inei import DirectionalLight, Material, PointLight, SpotLight
 from inei.shading import shade, terms
 from tests.paths import ROOT
 
+pytestmark = [pytest.mark.oracle, pytest.mark.slow]  # slow: one Mesa run for the whole module, 10–25 s
+
 ORACLE = ROOT / "tests" / "oracles" / "mesa_lighting.py"
 SEED = 20240531
 # |mesa - inei| <= TOLERANCE * max(1, |inei|)

@@ -193,6 +193,7 @@ def materials(draw):
                          shininess=draw(st.floats(0, 256)), emission=draw(colours))
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(point=vectors, normal=vectors, eye=vectors, material=materials(), light_list=st.lists(lights(), max_size=4),
        specular=st.sampled_from(["blinn", "phong"]), convention=st.sampled_from(["lecture", "opengl"]),

@@ -12,6 +12,8 @@ from inei.scene.build import SceneObject
 from tests.oracles.mitsuba.harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
 from tests.oracles.mitsuba.stats import compare
 
+pytestmark = [pytest.mark.oracle, pytest.mark.slow]
+
 INEI = Budget(passes=16, spp=64)
 MITSUBA = Budget(passes=16, spp=128)
 MITSUBA_CHECK = Budget(passes=16, spp=64)   # the harness checks: as noisy as inei's side

@@ -12,6 +12,8 @@ from tests.oracles.mitsuba.harness import Budget, assert_agree, inei_passes, loa
 from tests.oracles.mitsuba.mitsuba_oracle import envmap_to_world, mitsuba
 from tests.paths import ASSETS
 
+pytestmark = pytest.mark.oracle
+
 INEI = Budget(passes=16, spp=64)
 MITSUBA = Budget(passes=16, spp=128)
 GARDEN = ASSETS / "gltf-render-fidelity/public/env_maps/chinese_garden_1k.hdr"
@@ -67,6 +69,7 @@ def test_lookup_of_the_real_hdr_matches_mitsuba():
     assert np.allclose(ours, theirs, rtol=HDR_LOOKUP_TOLERANCE, atol=1e-6), np.abs(ours - theirs).max()
 
 
+@pytest.mark.slow
 def test_path_tracer_matches_mitsuba():
     scene = load("envmap")
     assert_agree("envmap", inei_passes(scene, INEI), mitsuba_passes(scene, MITSUBA))

@@ -9,6 +9,8 @@ import pytest
 
 from tests.oracles.mitsuba.harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
 
+pytestmark = [pytest.mark.oracle, pytest.mark.slow]
+
 INEI = Budget(passes=16, spp=32)
 MITSUBA = Budget(passes=16, spp=128)
 

@@ -3,7 +3,11 @@
 The sky is Mitsuba's ``constant`` emitter; the sphere's shadow, its darkening toward the
 ground and the light bounced between them all come from interreflection of the sky alone.
 """
+import pytest
+
 from tests.oracles.mitsuba.harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
+
+pytestmark = [pytest.mark.oracle, pytest.mark.slow]
 
 INEI = Budget(passes=16, spp=32)
 MITSUBA = Budget(passes=16, spp=128)

@@ -17,6 +17,8 @@ from inei.scene.build import SceneObject
 
 from tests.oracles.mitsuba.harness import Budget, assert_agree, inei_passes, load, mitsuba_passes
 
+pytestmark = [pytest.mark.oracle, pytest.mark.slow]
+
 INEI = Budget(passes=16, spp=32)
 MITSUBA = Budget(passes=16, spp=128)
 GREY_MEAN_FREE_PATH = 0.15

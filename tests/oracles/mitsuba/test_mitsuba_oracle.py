@@ -8,6 +8,8 @@ from inei.materials import Material, Subsurface
 
 from tests.oracles.mitsuba import mitsuba_oracle as oracle
 
+pytestmark = pytest.mark.oracle
+
 mi = oracle.mitsuba()
 
 CAMERAS = [
