@@ -2,7 +2,7 @@
 
 Vectors are the 3-tuples of :mod:`inei.vecmath`. Every warp maps uniform numbers in [0, 1)² to a direction or point and has a
 ``*_pdf`` twin giving its density (solid angle or area), which the chi-square tests
-(tests/pathtracer/test_chi2.py) check against each other.
+(tests/lights/test_chi2.py, tests/materials/test_chi2.py) check against each other.
 
 Random numbers: PCG32 (O'Neill 2014, "PCG: a family of simple fast space-efficient
 statistically good algorithms for random number generation"), one stream per

@@ -21,7 +21,7 @@ Phong this is the classic (n+2)/(2π) (Lafortune & Willems 1994). For Blinn-Phon
 integral has the closed form above (substitute x = cos(θ_i/2)), which behaves as
 (k+6)/(8π) for large k; the popular (k+8)/(8π) (Akenine-Möller et al., Real-Time
 Rendering) is a little larger (7 % at k = 10), so its lobe would reflect more than K_spec. Away from normal incidence part of a lobe falls below the horizon, so
-the albedo only drops: the lobes never create energy (tests/pathtracer/test_white_furnace.py).
+the albedo only drops: the lobes never create energy (tests/materials/test_white_furnace.py).
 
 Sampling. One component is chosen with probability proportional to the luminance of its
 colour (K_diff, K_spec, K_mirror, K_trans); diffuse and glossy are sampled by their own
