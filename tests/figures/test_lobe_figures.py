@@ -69,6 +69,7 @@ def test_highlight_shapes_writes_png(tmp_path):
     assert out.read_bytes().startswith(PNG_SIGNATURE)
 
 
+@pytest.mark.slow
 def test_plot_exponent_match(tmp_path):
     out = plot_exponent_match(tmp_path / "match.svg", shininess=(5, 50), ratio_incidence=(0, 60),
                               ratio_shininess=(2, 20, 200))
