@@ -16,13 +16,12 @@ from typing import Callable, Optional
 
 import numpy as np
 from numba import njit
-from numba.extending import overload
 
 from ..sampling import qmc_2d, square_to_cosine_hemisphere
 from ..vecmath import FASTMATH, neg, to_world, vec3
 from .kernels import flip_to, intersect_scene, occluded, offset_origin, surface_at
 from .result import IntegratorResult
-from .tiles import new_sample_scratch, render_progressive, settings_of_type, trace_sample
+from .tiles import register_integrator, render_progressive
 
 AOV_NAMES = ("normal",)
 
@@ -49,22 +48,12 @@ def trace_ao(scene, settings, o, d, state, rays):
     return (1.0, 1.0, 1.0), nf
 
 
-@overload(trace_sample, inline="always")
-def _trace_ao_sample(settings, scene, o, d, state, rays, scratch):
-    if not settings_of_type(settings, AOSettings):
-        return None
-
-    def ao_sample(settings, scene, o, d, state, rays, scratch):
-        value, normal = trace_ao(scene, settings, o, d, state, rays)
-        return value, (normal,)
-    return ao_sample
+def _ao_sample(settings, scene, o, d, state, rays, scratch):
+    value, normal = trace_ao(scene, settings, o, d, state, rays)
+    return value, (normal,)
 
 
-@overload(new_sample_scratch, inline="always")
-def _ao_scratch(settings):
-    if not settings_of_type(settings, AOSettings):
-        return None
-    return lambda settings: (np.empty(0),)
+register_integrator(AOSettings, _ao_sample, lambda settings: (np.empty(0),))
 
 
 def ao_settings(settings) -> AOSettings:

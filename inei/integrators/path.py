@@ -55,7 +55,6 @@ from typing import Callable, Optional
 
 import numpy as np
 from numba import njit
-from numba.extending import overload
 
 from ..materials.bsdf import ABSORBED, DIELECTRIC_TRANSMISSION, eval_bsdf, has_smooth_component, sample_bsdf
 from ..lights.dispatch import (SHADOW_RAY_SHRINK, infinite_at, infinite_count, infinite_emission, light_count, mesh_pdf,
@@ -64,7 +63,7 @@ from ..sampling import next_float, power_heuristic, qmc_1d, qmc_2d, sample_henye
 from ..vecmath import FASTMATH, add, dot, length, max3, mul, neg, row3, scale, sub, to_world, vec3
 from .kernels import flip_to, intersect_scene, occluded, offset_origin, surface_at
 from .result import IntegratorResult
-from .tiles import new_sample_scratch, render_progressive, settings_of_type, trace_sample
+from .tiles import register_integrator, render_progressive
 
 RR_DEPTH = 5                   # Russian roulette from this many bounces on (Mitsuba's rr_depth)
 QMC_BOUNCES = 1                # the first bounce draws Owen-scrambled Sobol' numbers, later ones PCG32
@@ -326,24 +325,14 @@ def trace_path(scene, settings, o, d, state, rays):
     return L, emitted, direct, diffuse, albedo, normal
 
 
-@overload(trace_sample, inline="always")
-def _trace_path_sample(settings, scene, o, d, state, rays, scratch):
-    if not settings_of_type(settings, PathSettings):
-        return None
-
-    def path_sample(settings, scene, o, d, state, rays, scratch):
-        L, emitted, direct, diffuse, albedo, normal = trace_path(scene, settings, o, d, state, rays)
-        indirect = sub(sub(L, emitted), direct)
-        specular = sub(sub(L, emitted), diffuse)
-        return L, (emitted, direct, indirect, diffuse, specular, albedo, normal)
-    return path_sample
+def _path_sample(settings, scene, o, d, state, rays, scratch):
+    L, emitted, direct, diffuse, albedo, normal = trace_path(scene, settings, o, d, state, rays)
+    indirect = sub(sub(L, emitted), direct)
+    specular = sub(sub(L, emitted), diffuse)
+    return L, (emitted, direct, indirect, diffuse, specular, albedo, normal)
 
 
-@overload(new_sample_scratch, inline="always")
-def _path_scratch(settings):
-    if not settings_of_type(settings, PathSettings):
-        return None
-    return lambda settings: (np.empty(0),)
+register_integrator(PathSettings, _path_sample, lambda settings: (np.empty(0),))
 
 
 def path_settings(settings) -> PathSettings:

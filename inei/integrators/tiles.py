@@ -1,12 +1,12 @@
 """The one tile driver of the ray-tracing integrators: camera samples over tiles, in parallel.
 
 Whitted, the path tracer and ambient occlusion each supply only two things, registered for
-their settings type (a NamedTuple) with :func:`numba.extending.overload`:
+their settings type (a NamedTuple) by :func:`register_integrator`:
 
-- ``trace_sample(settings, scene, o, d, state, rays, scratch)`` → ``(L, terms)``: the
-  radiance along one camera ray and a tuple of 3-tuple term buffers (the integrator's
-  channel layout, named by its ``AOV_NAMES``);
-- ``new_sample_scratch(settings)``: what its trace needs per thread (a tuple of arrays).
+- ``sample(settings, scene, o, d, state, rays, scratch)`` → ``(L, terms)``: the radiance
+  along one camera ray and a tuple of 3-tuple term buffers (the integrator's channel
+  layout, named by its ``AOV_NAMES``);
+- ``new_scratch(settings)``: what its trace needs per thread (a tuple of arrays).
 
 :func:`render_tiles` runs them over a batch of tiles for :class:`~.progressive.Progressive`,
 and :func:`render_progressive` is what each ``render_*`` function calls.
@@ -19,6 +19,7 @@ from typing import Callable, Optional
 
 import numpy as np
 from numba import njit, prange, types
+from numba.extending import overload
 
 from ..sampling import qmc_2d, seed_state
 from ..unowned import keep_alive, unowned, unowned_fields
@@ -55,9 +56,20 @@ def new_sample_scratch(settings):
     """Per-thread scratch of an integrator's trace; each integrator overloads it for its settings type."""
 
 
-def settings_of_type(settings, settings_class) -> bool:
-    """Whether a numba type is the NamedTuple ``settings_class`` (for the overloads' dispatch)."""
-    return isinstance(settings, types.BaseNamedTuple) and settings.instance_class is settings_class
+def register_integrator(settings_class, sample, new_scratch) -> None:
+    """Make :func:`render_tiles` call ``sample`` and ``new_scratch`` (plain functions that numba
+    compiles inline) for settings of the NamedTuple type ``settings_class``."""
+
+    def of_this_integrator(settings) -> bool:
+        return isinstance(settings, types.BaseNamedTuple) and settings.instance_class is settings_class
+
+    @overload(trace_sample, inline="always")
+    def _trace_sample(settings, scene, o, d, state, rays, scratch):
+        return sample if of_this_integrator(settings) else None
+
+    @overload(new_sample_scratch, inline="always")
+    def _new_sample_scratch(settings):
+        return new_scratch if of_this_integrator(settings) else None
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
@@ -79,9 +91,12 @@ def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, lights,
     need (a NamedTuple inside a NamedTuple cannot cross into one). A sample that fails
     numerically (a non-finite value anywhere) counts as black.
     """
-    sample_start, sample_count, seed = samples
-    camera, width, height, epsilon = view
-    accumulator, terms, want_terms = out
+    # One assignment per part: numba may lose writes inside prange to arrays unpacked from a tuple
+    sample_start, sample_count, seed = samples[0], samples[1], samples[2]
+    camera, width, height, epsilon = view[0], view[1], view[2], view[3]
+    accumulator = out[0]
+    terms = out[1]
+    want_terms = out[2]
     for k in prange(tiles.shape[0]):
         # Views without reference counts for the hot loop (see inei.unowned), scratch included
         scene = SceneArrays(unowned_fields(tracer), unowned(triangles), unowned_fields(surfaces),

@@ -30,7 +30,6 @@ from typing import Callable, Optional
 
 import numpy as np
 from numba import njit
-from numba.extending import overload
 
 from ..lights.dispatch import light_count, local_incidence
 from ..lights.kinds import SPOT
@@ -38,7 +37,7 @@ from ..materials.bsdf import fresnel_dielectric, refract
 from ..vecmath import FASTMATH, add, dot, max3, mul, neg, normalize, reflect, row3, scale, vec3
 from .kernels import intersect_scene, occluded, offset_origin, surface_at
 from .result import IntegratorResult
-from .tiles import new_sample_scratch, render_progressive, settings_of_type, trace_sample
+from .tiles import register_integrator, render_progressive
 
 AOV_NAMES = ("local", "reflection", "refraction", "normal")
 MAX_STACK = 256                          # pending rays of the explicit recursion
@@ -206,26 +205,17 @@ def trace_whitted(scene, settings, o, d, rays, pending):
     return image, first_local, first_reflection, first_refraction, first_normal
 
 
-@overload(trace_sample, inline="always")
-def _trace_whitted_sample(settings, scene, o, d, state, rays, scratch):
-    if not settings_of_type(settings, WhittedSettings):
-        return None
-
-    def whitted_sample(settings, scene, o, d, state, rays, scratch):
-        image, local, reflection, refraction, normal = trace_whitted(scene, settings, o, d, rays, scratch)
-        return image, (local, reflection, refraction, normal)
-    return whitted_sample
+def _whitted_sample(settings, scene, o, d, state, rays, scratch):
+    image, local, reflection, refraction, normal = trace_whitted(scene, settings, o, d, rays, scratch)
+    return image, (local, reflection, refraction, normal)
 
 
-@overload(new_sample_scratch, inline="always")
-def _whitted_scratch(settings):
-    if not settings_of_type(settings, WhittedSettings):
-        return None
+def _pending_rays(settings):
+    return PendingRays(np.empty((MAX_STACK, 3)), np.empty((MAX_STACK, 3)), np.empty((MAX_STACK, 3)),
+                       np.empty(MAX_STACK, np.int64), np.empty(MAX_STACK, np.int64))
 
-    def pending_rays(settings):
-        return PendingRays(np.empty((MAX_STACK, 3)), np.empty((MAX_STACK, 3)), np.empty((MAX_STACK, 3)),
-                           np.empty(MAX_STACK, np.int64), np.empty(MAX_STACK, np.int64))
-    return pending_rays
+
+register_integrator(WhittedSettings, _whitted_sample, _pending_rays)
 
 
 def whitted_settings(settings) -> WhittedSettings:

@@ -66,3 +66,12 @@ def area_pdf(ref, x, d, normal, area):
     if cos_light == 0.0:
         return 0.0
     return dot(to_x, to_x) / (cos_light * area)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def area_sample(y, n_light, ref, two_sided, radiance, area):
+    """(ω_i, distance, L, pdf) of a point ``y`` sampled uniformly on an emitting ``area`` of normal ``n_light``."""
+    wi, dist, factor, visible = seen_from(y, n_light, ref, two_sided)
+    if not visible:
+        return wi, dist, (0.0, 0.0, 0.0), 0.0
+    return wi, dist, radiance, factor / area

@@ -9,7 +9,7 @@ from numba import njit
 
 from ..sampling import square_to_uniform_disk_concentric
 from ..vecmath import FASTMATH, add, dot, row3, to_world
-from .area import area_pdf, plane_hit, positive_length, radiance_of, seen_from, unit_normal
+from .area import area_pdf, area_sample, plane_hit, positive_length, radiance_of, unit_normal
 from .kinds import DISK
 
 
@@ -71,7 +71,4 @@ def sample(lights, e, ref, u1, u2):
     dx, dy = square_to_uniform_disk_concentric(u1, u2)
     r = lights.radius[e]
     y = add(row3(lights.position, e), to_world((dx * r, dy * r, 0.0), n_light))
-    wi, dist, factor, visible = seen_from(y, n_light, ref, False)
-    if not visible:
-        return wi, dist, (0.0, 0.0, 0.0), 0.0
-    return wi, dist, row3(lights.radiance, e), factor / lights.area[e]
+    return area_sample(y, n_light, ref, False, row3(lights.radiance, e), lights.area[e])

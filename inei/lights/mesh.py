@@ -12,7 +12,7 @@ from numba import njit
 
 from ..sampling import rescale_in_step, search_cdf, square_to_triangle
 from ..vecmath import FASTMATH, dot, row3, sub
-from .area import seen_from
+from .area import area_sample
 from .kinds import MESH
 
 
@@ -78,7 +78,4 @@ def sample(lights, triangles, triangle_normals, e, ref, u1, u2):
          triangles[tri, 0, 1] + b1 * triangles[tri, 1, 1] + b2 * triangles[tri, 2, 1],
          triangles[tri, 0, 2] + b1 * triangles[tri, 1, 2] + b2 * triangles[tri, 2, 2])
     n_light = (float(triangle_normals[tri, 0]), float(triangle_normals[tri, 1]), float(triangle_normals[tri, 2]))
-    wi, dist, factor, visible = seen_from(y, n_light, ref, False)
-    if not visible:
-        return wi, dist, (0.0, 0.0, 0.0), 0.0
-    return wi, dist, row3(lights.radiance, e), factor / lights.area[e]
+    return area_sample(y, n_light, ref, False, row3(lights.radiance, e), lights.area[e])

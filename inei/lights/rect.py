@@ -11,7 +11,7 @@ from numba import njit
 
 from ..errors import InputError
 from ..vecmath import FASTMATH, add, dot, row3, scale
-from .area import area_pdf, plane_hit, positive_length, radiance_of, seen_from, unit_normal
+from .area import area_pdf, area_sample, plane_hit, positive_length, radiance_of, unit_normal
 from .kinds import RECT
 
 
@@ -102,7 +102,5 @@ def sample(lights, e, ref, u1, u2):
     """(ω_i, distance, L, pdf) of a uniform point on the rectangle, seen from ``ref``."""
     y = add(row3(lights.position, e), add(scale(row3(lights.half_u, e), 2.0 * u1 - 1.0),
                                           scale(row3(lights.half_v, e), 2.0 * u2 - 1.0)))
-    wi, dist, factor, visible = seen_from(y, row3(lights.direction, e), ref, lights.two_sided[e])
-    if not visible:
-        return wi, dist, (0.0, 0.0, 0.0), 0.0
-    return wi, dist, row3(lights.radiance, e), factor / lights.area[e]
+    return area_sample(y, row3(lights.direction, e), ref, lights.two_sided[e], row3(lights.radiance, e),
+                       lights.area[e])

@@ -14,7 +14,7 @@ from numba import njit
 from ..errors import InputError
 from ..vecmath import RGB, FASTMATH, as_vector, dot, row3, scale
 from . import point
-from .colours import bridged, check_colours, pack_colours
+from .colours import check_colours
 from .falloff import ATTENUATION_PRESETS, NO_CONE, as_attenuation, spot_factor
 from .kinds import SPOT
 
@@ -59,14 +59,11 @@ class SpotLight:
 
 
 def pack(light: SpotLight, rows, e: int) -> None:
+    point.pack(light, rows, e)        # position, attenuation, colours and intensity as a point light's
     rows.kind[e] = SPOT
-    rows.position[e] = light.position
     rows.direction[e] = light.direction
-    rows.attenuation[e] = light.attenuation
     rows.spot_exponent[e] = light.spot_exponent
     rows.cos_cutoff[e] = light.cos_cutoff
-    pack_colours(light, rows, e)
-    rows.intensity[e] = bridged(light.diffuse)
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
