@@ -21,8 +21,14 @@ Steps
    Rows are split into bands of ``BAND_ROWS``; triangles are binned by band and the bands
    shared among the cores.
 5. Exact hits: Möller–Trumbore of each covered sample's ray against its face.
+
+The kernels take a handful of named bundles: the :class:`View`, the
+:class:`ProjectedVertices`, the :class:`ScreenTriangles`, the :class:`Bands`, the
+:class:`SampleOffsets`, the camera's :class:`RayBasis` and the :class:`HitBuffers`.
 """
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 from numba import get_num_threads, njit, prange
@@ -40,6 +46,136 @@ BAND_ROWS = 32
 MAX_CLIPPED_VERTICES = 8
 
 KERNEL_OPTIONS = dict(fastmath=False, cache=True, nogil=True, error_model="numpy")
+
+# The parallel kernels read their bundles' arrays into locals before any prange loop, one
+# plain assignment per field (``x = bundle.x``): numba (0.68) loses a prange loop's writes
+# to an array reached through a NamedTuple, or tuple-unpacked from one, even before the
+# loop (``a, b = bundle`` or ``a, b = bundle.a, bundle.b``; numba issues #5872, #7135, #10338).
+
+
+# --- bundles -------------------------------------------------------------------------------
+
+class View(NamedTuple):
+    """The eye-space frustum and the raster it projects onto.
+
+    Attributes
+    ----------
+    near : float
+        Eye depth w of the near plane.
+    tan_x, tan_y : float
+        tan(fov/2)·aspect and tan(fov/2): half the frustum's width and height at w = 1.
+    width, height : int
+        The raster, in pixels.
+    """
+
+    near: float
+    tan_x: float
+    tan_y: float
+    width: int
+    height: int
+
+
+class ProjectedVertices(NamedTuple):
+    """Every vertex's outcode and, when inside every clip plane, where it projects.
+
+    Attributes
+    ----------
+    outcode : (V,) int64
+        Bit p set where the vertex lies outside clip plane p.
+    x, y : (V,) int64
+        Snapped raster position, in 1/SUBPIXEL pixels (0 where the outcode is not 0).
+    inverse_w : (V,) float64
+        1/w (0 where the outcode is not 0).
+    """
+
+    outcode: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    inverse_w: np.ndarray
+
+
+class ScreenTriangles(NamedTuple):
+    """The clipped, projected triangles (T of them), each keeping the face it came from.
+
+    Attributes
+    ----------
+    face : (T,) int32
+        Index of the mesh face.
+    x, y : (T, 3) int64
+        Snapped raster positions of the corners, in 1/SUBPIXEL pixels.
+    inverse_w : (T, 3) float64
+        1/w at the corners.
+    """
+
+    face: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    inverse_w: np.ndarray
+
+
+class Bands(NamedTuple):
+    """Screen triangles binned by band of ``BAND_ROWS`` rows (B bands).
+
+    Attributes
+    ----------
+    start : (B + 1,) int64
+        Band b's triangles are ``items[start[b]:start[b + 1]]``.
+    items : (N,) int64
+        Screen-triangle indices.
+    """
+
+    start: np.ndarray
+    items: np.ndarray
+
+
+class SampleOffsets(NamedTuple):
+    """The S sub-pixel sample positions: float in [0, 1) for rays, int64 in 1/SUBPIXEL
+    pixels for the rasteriser.
+
+    Attributes
+    ----------
+    x, y : (S,)
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+
+
+class RayBasis(NamedTuple):
+    """The camera's rays, as :meth:`Camera.ray_directions` builds them.
+
+    Attributes
+    ----------
+    origin : (3,) float64
+        The eye.
+    right, up, backward : (3,) float64
+        The camera's unit axes (it looks down −backward).
+    tan_half_fov : float
+        tan of half the vertical field of view.
+    aspect : float
+        width / height.
+    """
+
+    origin: np.ndarray
+    right: np.ndarray
+    up: np.ndarray
+    backward: np.ndarray
+    tan_half_fov: float
+    aspect: float
+
+
+class HitBuffers(NamedTuple):
+    """Where the exact hits go, per sample.
+
+    Attributes
+    ----------
+    t, u, v : (S, H, W) float32
+        Distance along the unit ray and barycentrics (inf, 0, 0 for no hit).
+    """
+
+    t: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
 
 
 # --- clipping and projection --------------------------------------------------------------
@@ -125,9 +261,14 @@ def _to_eye_space(positions, view):
 
 
 @njit(parallel=True, **KERNEL_OPTIONS)
-def _project_vertices(eye_positions, near, tan_x, tan_y, width, height, outcode, vertex_x, vertex_y,
-                      vertex_inverse_w):
-    """Per vertex: its outcode and, when inside every plane, its snapped raster position and 1/w."""
+def _project_vertices(eye_positions, view, vertices):
+    """Per vertex of ``eye_positions`` (V, 3): fill ``vertices`` (:class:`ProjectedVertices`)
+    with its outcode and, when inside every plane, its snapped raster position and 1/w."""
+    near, tan_x, tan_y, width, height = view
+    outcode = vertices.outcode
+    vertex_x = vertices.x
+    vertex_y = vertices.y
+    vertex_inverse_w = vertices.inverse_w
     guard_x, guard_y = GUARD_BAND * tan_x, GUARD_BAND * tan_y
     for i in prange(eye_positions.shape[0]):
         x, y, w = eye_positions[i, 0], eye_positions[i, 1], -eye_positions[i, 2]
@@ -139,8 +280,9 @@ def _project_vertices(eye_positions, near, tan_x, tan_y, width, height, outcode,
 
 
 @njit(cache=True)
-def _clipped_fan(eye_positions, face, near, tan_x, tan_y, width, height):
-    """A face crossing a clip plane: its clipped polygon projected, as (count, X, Y, 1/w)."""
+def _clipped_fan(eye_positions, face, view):
+    """A face (3,) crossing a clip plane: its clipped polygon projected, as (count, X, Y, 1/w)."""
+    near, tan_x, tan_y, width, height = view
     polygon = np.empty((MAX_CLIPPED_VERTICES + 2, 3))
     scratch = np.empty((MAX_CLIPPED_VERTICES + 2, 3))
     for k in range(3):
@@ -157,10 +299,19 @@ def _clipped_fan(eye_positions, face, near, tan_x, tan_y, width, height):
 
 
 @njit(parallel=True, **KERNEL_OPTIONS)
-def _setup_triangles(eye_positions, faces, outcode, vertex_x, vertex_y, vertex_inverse_w, near, tan_x, tan_y,
-                     width, height, counts_only, offsets, tri_face, tri_x, tri_y, tri_inverse_w):
-    """Clip and project every face. With ``counts_only`` return the number of screen
-    triangles per face; else write them at ``offsets[f]`` into the tri_* arrays."""
+def _setup_triangles(eye_positions, faces, vertices, view, counts_only, offsets, triangles):
+    """Clip and project every face of ``faces`` (F, 3), its ``vertices`` already projected
+    (:class:`ProjectedVertices`). With ``counts_only`` return the number of screen triangles
+    per face, (F,) int64; else write them at ``offsets[f]`` into ``triangles``
+    (:class:`ScreenTriangles`)."""
+    outcode = vertices.outcode
+    vertex_x = vertices.x
+    vertex_y = vertices.y
+    vertex_inverse_w = vertices.inverse_w
+    tri_face = triangles.face
+    tri_x = triangles.x
+    tri_y = triangles.y
+    tri_inverse_w = triangles.inverse_w
     face_count = faces.shape[0]
     counts = np.zeros(face_count, np.int64)
     for f in prange(face_count):
@@ -178,8 +329,7 @@ def _setup_triangles(eye_positions, faces, outcode, vertex_x, vertex_y, vertex_i
                     tri_inverse_w[slot, corner] = vertex_inverse_w[v]
             continue
         # Crossing a plane: clip, then a fan (0, i, i + 1) of triangles that all keep face f.
-        count, projected_x, projected_y, inverse_w = _clipped_fan(eye_positions, faces[f], near, tan_x, tan_y,
-                                                                  width, height)
+        count, projected_x, projected_y, inverse_w = _clipped_fan(eye_positions, faces[f], view)
         counts[f] = max(count - 2, 0)
         if counts_only:
             continue
@@ -196,8 +346,10 @@ def _setup_triangles(eye_positions, faces, outcode, vertex_x, vertex_y, vertex_i
 # --- binning and the z-buffer -------------------------------------------------------------
 
 @njit(**KERNEL_OPTIONS)
-def _bin_by_band(tri_x, tri_y, width, height, band_count):
-    """Screen triangles per band of rows, as (band_start, items): items[band_start[b]:band_start[b+1]]."""
+def _bin_by_band(triangles, width, height, band_count):
+    """The :class:`ScreenTriangles` per band of rows, as (band_start, items) of :class:`Bands`:
+    items[band_start[b]:band_start[b+1]]."""
+    tri_x, tri_y = triangles.x, triangles.y
     triangle_count = tri_x.shape[0]
     first_band = np.empty(triangle_count, np.int64)
     last_band = np.empty(triangle_count, np.int64)
@@ -232,9 +384,14 @@ def _ceil_div(a, b):
 
 
 @njit(parallel=True, **KERNEL_OPTIONS)
-def _rasterize_bands(tri_face, tri_x, tri_y, tri_inverse_w, band_start, items, sample_x, sample_y,
-                     width, height, worker_count, face_id):
-    """The z-buffer: for each sample offset s, face_id[s, y, x] = the nearest covering face."""
+def _rasterize_bands(triangles, bands, samples, width, height, worker_count, face_id):
+    """The z-buffer: for each sample offset s (``samples``, :class:`SampleOffsets` in
+    1/SUBPIXEL pixels), face_id[s, y, x] (S, H, W) int32 = the nearest covering face of the
+    :class:`ScreenTriangles` binned in ``bands``."""
+    band_start = bands.start
+    items = bands.items
+    sample_x = samples.x
+    sample_y = samples.y
     band_count = band_start.shape[0] - 1
     sample_count = sample_x.shape[0]
     worker_count = max(1, min(worker_count, band_count))
@@ -250,8 +407,8 @@ def _rasterize_bands(tri_face, tri_x, tri_y, tri_inverse_w, band_start, items, s
                 inverse_depth[:, :] = 0.0  # 1/w = 0: infinitely far
                 nearest[:, :] = -1
                 for n in range(band_start[band], band_start[band + 1]):
-                    _rasterize_triangle(items[n], tri_face, tri_x, tri_y, tri_inverse_w, offset_x, offset_y,
-                                        row_lo, row_hi, width, inverse_depth, nearest)
+                    _rasterize_triangle(items[n], triangles, offset_x, offset_y, row_lo, row_hi, width,
+                                        inverse_depth, nearest)
                 for y in range(row_lo, row_hi + 1):
                     for x in range(width):
                         face_id[s, y, x] = nearest[y - row_lo, x]
@@ -264,10 +421,11 @@ def _owns_edge(dx, dy):
 
 
 @njit(cache=True, inline="always")
-def _rasterize_triangle(t, tri_face, tri_x, tri_y, tri_inverse_w, offset_x, offset_y, row_lo, row_hi, width,
-                        inverse_depth, nearest):
-    """Depth-test screen triangle ``t`` into one band's buffers, for samples at
-    (x·SUBPIXEL + offset_x, y·SUBPIXEL + offset_y)."""
+def _rasterize_triangle(t, triangles, offset_x, offset_y, row_lo, row_hi, width, inverse_depth, nearest):
+    """Depth-test screen triangle ``t`` of ``triangles`` (:class:`ScreenTriangles`) into one
+    band's buffers (rows row_lo..row_hi; ``inverse_depth`` and ``nearest`` are
+    (BAND_ROWS, W)), for samples at (x·SUBPIXEL + offset_x, y·SUBPIXEL + offset_y)."""
+    tri_x, tri_y, tri_inverse_w = triangles.x, triangles.y, triangles.inverse_w
     x0, y0, x1, y1, x2, y2 = tri_x[t, 0], tri_y[t, 0], tri_x[t, 1], tri_y[t, 1], tri_x[t, 2], tri_y[t, 2]
     w0, w1, w2 = tri_inverse_w[t, 0], tri_inverse_w[t, 1], tri_inverse_w[t, 2]
     # Twice the signed area; wind every triangle the same way (positive) on screen.
@@ -304,7 +462,7 @@ def _rasterize_triangle(t, tri_face, tri_x, tri_y, tri_inverse_w, offset_x, offs
     row_inverse_w = (row_E0 * w0 + row_E1 * w1 + row_E2 * w2) * inverse_area
     step_x_inverse_w = (step_x0 * w0 + step_x1 * w1 + step_x2 * w2) * inverse_area
     step_y_inverse_w = (step_y0 * w0 + step_y1 * w1 + step_y2 * w2) * inverse_area
-    face = tri_face[t]
+    face = triangles.face[t]
     for py in range(py_lo, py_hi + 1):
         E0, E1, E2 = row_E0, row_E1, row_E2
         inverse_w = row_inverse_w
@@ -328,12 +486,18 @@ def _rasterize_triangle(t, tri_face, tri_x, tri_y, tri_inverse_w, offset_x, offs
 # --- exact hits ----------------------------------------------------------------------------
 
 @njit(cache=True, inline="always")
-def moller_trumbore(origin_x, origin_y, origin_z, d_x, d_y, d_z, a_x, a_y, a_z, b_x, b_y, b_z, c_x, c_y, c_z):
-    """Ray o + t d against the plane of triangle (a, b, c): (t, u, v, ok).
+def moller_trumbore(o, d, a, b, c):
+    """Ray o + t d against the plane of triangle (a, b, c), each a 3-tuple of floats:
+    (t, u, v, ok).
 
     The hit is (1 − u − v) a + u b + v c (Embree's convention); ``ok`` is False only when
     the ray is parallel to the plane. u and v are not restricted to the triangle.
     """
+    origin_x, origin_y, origin_z = o
+    d_x, d_y, d_z = d
+    a_x, a_y, a_z = a
+    b_x, b_y, b_z = b
+    c_x, c_y, c_z = c
     e1_x, e1_y, e1_z = b_x - a_x, b_y - a_y, b_z - a_z
     e2_x, e2_y, e2_z = c_x - a_x, c_y - a_y, c_z - a_z
     p_x, p_y, p_z = d_y * e2_z - d_z * e2_y, d_z * e2_x - d_x * e2_z, d_x * e2_y - d_y * e2_x
@@ -350,9 +514,21 @@ def moller_trumbore(origin_x, origin_y, origin_z, d_x, d_y, d_z, a_x, a_y, a_z, 
 
 
 @njit(parallel=True, fastmath=True, cache=True, nogil=True, error_model="numpy")
-def _exact_hits(face_id, positions, faces, origin, right, up, backward, tan_half_fov, aspect, sample_x, sample_y,
-                t_out, u_out, v_out):
-    """t, u, v of each covered sample's ray against its face (rays as Camera.ray_directions)."""
+def _exact_hits(face_id, positions, faces, rays, samples, hits):
+    """Into ``hits`` (:class:`HitBuffers`): t, u, v of each covered sample's ray (``rays``,
+    :class:`RayBasis`, at the float ``samples``, :class:`SampleOffsets`) against its face
+    ``face_id`` (S, H, W) of ``faces`` (F, 3) over ``positions`` (V, 3)."""
+    origin = rays.origin
+    right = rays.right
+    up = rays.up
+    backward = rays.backward
+    tan_half_fov = rays.tan_half_fov
+    aspect = rays.aspect
+    sample_x = samples.x
+    sample_y = samples.y
+    t_out = hits.t
+    u_out = hits.u
+    v_out = hits.v
     sample_count, height, width = face_id.shape
     inverse_width, inverse_height = 1.0 / width, 1.0 / height
     for row in prange(sample_count * height):
@@ -372,10 +548,10 @@ def _exact_hits(face_id, positions, faces, origin, right, up, backward, tan_half
             inverse_length = 1.0 / np.sqrt(d_x * d_x + d_y * d_y + d_z * d_z)
             d_x, d_y, d_z = d_x * inverse_length, d_y * inverse_length, d_z * inverse_length
             a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
-            t, u, v, ok = moller_trumbore(origin[0], origin[1], origin[2], d_x, d_y, d_z,
-                                          positions[a, 0], positions[a, 1], positions[a, 2],
-                                          positions[b, 0], positions[b, 1], positions[b, 2],
-                                          positions[c, 0], positions[c, 1], positions[c, 2])
+            t, u, v, ok = moller_trumbore((origin[0], origin[1], origin[2]), (d_x, d_y, d_z),
+                                          (positions[a, 0], positions[a, 1], positions[a, 2]),
+                                          (positions[b, 0], positions[b, 1], positions[b, 2]),
+                                          (positions[c, 0], positions[c, 1], positions[c, 2]))
             if not ok:  # edge-on: nothing to see after all
                 face_id[s, y, x] = -1
                 t, u, v = np.inf, 0.0, 0.0
@@ -422,32 +598,33 @@ def rasterize(positions, faces, camera, sample_offsets=((0.5, 0.5),)) -> np.ndar
     near = NEAR_FRACTION * max(farthest, 1e-300)
     tan_y = camera.tan_half_fov
     tan_x = tan_y * camera.aspect
+    view = View(float(near), float(tan_x), float(tan_y), int(width), int(height))
     vertex_count = len(positions)
-    outcode = np.empty(vertex_count, np.int64)
-    vertex_x, vertex_y = np.empty(vertex_count, np.int64), np.empty(vertex_count, np.int64)
-    vertex_inverse_w = np.empty(vertex_count)
-    _project_vertices(eye_positions, near, tan_x, tan_y, width, height, outcode, vertex_x, vertex_y, vertex_inverse_w)
-    vertex_data = (eye_positions, faces, outcode, vertex_x, vertex_y, vertex_inverse_w, near, tan_x, tan_y,
-                   width, height)
-    counts = _setup_triangles(*vertex_data, True, np.zeros(len(faces), np.int64), np.zeros(0, np.int32),
-                              np.zeros((0, 3), np.int64), np.zeros((0, 3), np.int64), np.zeros((0, 3)))
+    vertices = ProjectedVertices(np.empty(vertex_count, np.int64), np.empty(vertex_count, np.int64),
+                                 np.empty(vertex_count, np.int64), np.empty(vertex_count))
+    _project_vertices(eye_positions, view, vertices)
+    counts = _setup_triangles(eye_positions, faces, vertices, view, True, np.zeros(len(faces), np.int64),
+                              _screen_triangles(0))
     slots = np.concatenate([[0], np.cumsum(counts)])
-    total = int(slots[-1])
-    tri_face = np.empty(total, np.int32)
-    tri_x, tri_y = np.empty((total, 3), np.int64), np.empty((total, 3), np.int64)
-    tri_inverse_w = np.empty((total, 3))
-    _setup_triangles(*vertex_data, False, slots[:-1], tri_face, tri_x, tri_y, tri_inverse_w)
+    triangles = _screen_triangles(int(slots[-1]))
+    _setup_triangles(eye_positions, faces, vertices, view, False, slots[:-1], triangles)
     band_count = (height + BAND_ROWS - 1) // BAND_ROWS
-    band_start, items = _bin_by_band(tri_x, tri_y, width, height, band_count)
-    sample_x = np.floor(offsets[:, 0] * SUBPIXEL + 0.5).astype(np.int64)
-    sample_y = np.floor(offsets[:, 1] * SUBPIXEL + 0.5).astype(np.int64)
-    _rasterize_bands(tri_face, tri_x, tri_y, tri_inverse_w, band_start, items, sample_x, sample_y,
-                     width, height, get_num_threads(), face_id)
+    bands = Bands(*_bin_by_band(triangles, width, height, band_count))
+    samples = SampleOffsets(np.floor(offsets[:, 0] * SUBPIXEL + 0.5).astype(np.int64),
+                            np.floor(offsets[:, 1] * SUBPIXEL + 0.5).astype(np.int64))
+    _rasterize_bands(triangles, bands, samples, width, height, get_num_threads(), face_id)
     return face_id
 
 
+def _screen_triangles(count: int) -> ScreenTriangles:
+    """Room for ``count`` screen triangles."""
+    return ScreenTriangles(np.empty(count, np.int32), np.empty((count, 3), np.int64),
+                           np.empty((count, 3), np.int64), np.empty((count, 3)))
+
+
 def exact_hits(face_id, positions, faces, camera, sample_offsets=((0.5, 0.5),)):
-    """(t, u, v) float32 ``(S, H, W)`` of each sample's ray against its face (see :func:`moller_trumbore`).
+    """:class:`HitBuffers` (t, u, v) float32 ``(S, H, W)`` of each sample's ray against its
+    face (see :func:`moller_trumbore`).
 
     ``face_id`` is updated in place where a ray turns out parallel to its face (−1 then).
     Background samples get t = inf, u = v = 0.
@@ -456,8 +633,9 @@ def exact_hits(face_id, positions, faces, camera, sample_offsets=((0.5, 0.5),)):
     faces = readonly(faces, np.int32).reshape(-1, 3)
     offsets = np.asarray(sample_offsets, np.float64).reshape(-1, 2)
     right, up, backward = (readonly(axis, np.float64) for axis in camera.basis())
-    t, u, v = (np.empty(face_id.shape, np.float32) for _ in range(3))
-    _exact_hits(face_id, positions, faces, readonly(camera.position, np.float64), right, up, backward,
-                camera.tan_half_fov, camera.aspect, readonly(offsets[:, 0], np.float64),
-                readonly(offsets[:, 1], np.float64), t, u, v)
-    return t, u, v
+    hits = HitBuffers(*(np.empty(face_id.shape, np.float32) for _ in range(3)))
+    rays = RayBasis(readonly(camera.position, np.float64), right, up, backward, float(camera.tan_half_fov),
+                    float(camera.aspect))
+    _exact_hits(face_id, positions, faces, rays,
+                SampleOffsets(readonly(offsets[:, 0], np.float64), readonly(offsets[:, 1], np.float64)), hits)
+    return hits
