@@ -30,7 +30,7 @@ AOSettings.__doc__ = """Ambient occlusion's settings: the occlusion ``distance``
 RGB array, of camera rays that miss."""
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def trace_ao(scene, settings, o, d, state, rays):
     """One AO sample along a camera ray: ``(value, normal)`` 3-tuples."""
     zero = (0.0, 0.0, 0.0)

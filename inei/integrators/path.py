@@ -139,7 +139,7 @@ def _russian_roulette(depth, throughput, eta_product, state):
     return True, scale(throughput, 1.0 / q)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def _first_hit_albedo(mats, m):
     if mats.has_medium[m]:
         return _ratio(row3(mats.sigma_s, m), row3(mats.sigma_t, m))
@@ -156,7 +156,7 @@ def _add(sums, c, bounces, share):
     return add(L, c), emitted, direct, diffuse
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def _free_flight(mats, medium, o, d, t, throughput, depth, max_depth, state):
     """Through a medium to a scattering event or to the boundary at distance ``t``.
 
@@ -188,7 +188,7 @@ def _free_flight(mats, medium, o, d, t, throughput, depth, max_depth, state):
     return REACHED_BOUNDARY, o, d, scale(mul(throughput, transmittance), 1.0 / dot(weights, transmittance))
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def _escaped(lights, d, throughput, previous, selection, specular_chain, background, depth, share, sums):
     """The lights at infinity seen along the escaping ray ``d`` (MIS-weighted), or the background."""
     if infinite_count(lights) > 0:
@@ -208,7 +208,7 @@ def _found_emission(Le, pdf_light, throughput, previous, depth, share, sums):
     return _add(sums, scale(mul(throughput, Le), w), depth, share)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def _next_event(scene, here, throughput, share, depth, selection, state, rays):
     """Next-event estimation at ``here`` (a :data:`ShadingPoint`): one light chosen uniformly, one
     point on it, one shadow ray. Returns the MIS-weighted contribution and the diffuse lobe's share of it.
@@ -242,7 +242,7 @@ def _next_event(scene, here, throughput, share, depth, selection, state, rays):
     return c, (_ratio(f_diffuse, f) if depth == 0 else share)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def trace_path(scene, settings, o, d, state, rays):
     """Radiance arriving at ``o`` from −``d`` along one sampled path (``scene``: SceneArrays, ``state``:
     the random stream, ``rays``: ray-query scratch): ``(L, emitted, direct, diffuse, albedo, normal)``."""

@@ -82,54 +82,65 @@ def _all_finite(L, terms):
     return True
 
 
+@njit(fastmath=FASTMATH, cache=True)
+def _render_tile(tile, samples, view, scene, settings, out):
+    """Every sample of every pixel of one ``tile`` (x0, y0, x1, y1) into ``out``, on one thread.
+
+    A plain call, not inlined into the parallel loop (numba's parfor analysis fails on the
+    inlined trace functions).
+    """
+    sample_start, sample_count, seed = samples
+    camera, width, height = view
+    accumulator, terms, want_terms = out
+    scratch = new_tile_scratch()
+    state, stack, words, floats = unowned_scratch(scratch)
+    sample_scratch = new_sample_scratch(settings)
+    pixel_terms = np.zeros(terms.shape[2])
+    for y in range(tile[1], tile[3]):
+        for x in range(tile[0], tile[2]):
+            pixel = y * width + x
+            total = (0.0, 0.0, 0.0)
+            pixel_terms[:] = 0.0
+            for s in range(sample_start, sample_start + sample_count):
+                seed_state(state, seed, pixel, s)
+                jitter_x, jitter_y = qmc_2d(state, 0)
+                o, d = camera_ray(camera, x, y, jitter_x, jitter_y, width, height)
+                L, sample_terms = trace_sample(settings, scene, o, d, state, (stack, words, floats), sample_scratch)
+                if not _all_finite(L, sample_terms):
+                    continue
+                total = add(total, L)
+                if want_terms:
+                    for j in range(len(sample_terms)):
+                        for c in range(3):
+                            pixel_terms[3 * j + c] += sample_terms[j][c]
+            for c in range(3):
+                accumulator[y, x, c] += total[c]
+            if want_terms:
+                for c in range(terms.shape[2]):
+                    terms[y, x, c] += pixel_terms[c]
+    keep_alive(scratch, sample_scratch)
+
+
 @njit(fastmath=FASTMATH, cache=True, parallel=True)
 def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, lights, view, settings, out):
-    """Add samples ``start`` … ``start + count − 1`` of every pixel of ``tiles`` into ``out``.
+    """Add samples ``start`` … ``start + count − 1`` of every pixel of ``tiles`` into ``out``, tiles in parallel.
 
     ``samples`` is (start, count, seed), ``view`` (camera, width, height, epsilon) and ``out``
     (accumulator, terms, want_terms). The scene's parts come one by one, as parallel regions
-    need (a NamedTuple inside a NamedTuple cannot cross into one). A sample that fails
+    need (a NamedTuple inside a NamedTuple cannot cross into one).
+
+    The trace functions compile with ``_nrt=False``: numba otherwise increments and
+    decrements the reference count of every array of a table each time the table is passed
+    on (about 60 arrays in a scene), which made a path 3.5× slower; they allocate nothing,
+    and the arrays are kept alive by the caller. A sample that fails
     numerically (a non-finite value anywhere) counts as black.
     """
-    # One assignment per part: numba may lose writes inside prange to arrays unpacked from a tuple
-    sample_start, sample_count, seed = samples[0], samples[1], samples[2]
     camera, width, height, epsilon = view[0], view[1], view[2], view[3]
-    accumulator = out[0]
-    terms = out[1]
-    want_terms = out[2]
     for k in prange(tiles.shape[0]):
-        # Views without reference counts for the hot loop (see inei.unowned), scratch included
+        # Views without reference counts for the hot loop (see inei.unowned)
         scene = SceneArrays(unowned_fields(tracer), unowned(triangles), unowned_fields(surfaces),
                             unowned_fields(materials), unowned_fields(lights), unowned(camera), epsilon)
-        scratch = new_tile_scratch()
-        state, stack, words, floats = unowned_scratch(scratch)
-        sample_scratch = new_sample_scratch(settings)
-        pixel_terms = np.zeros(terms.shape[2])
-        x0, y0, x1, y1 = tiles[k, 0], tiles[k, 1], tiles[k, 2], tiles[k, 3]
-        for y in range(y0, y1):
-            for x in range(x0, x1):
-                pixel = y * width + x
-                total = (0.0, 0.0, 0.0)
-                pixel_terms[:] = 0.0
-                for s in range(sample_start, sample_start + sample_count):
-                    seed_state(state, seed, pixel, s)
-                    jitter_x, jitter_y = qmc_2d(state, 0)
-                    o, d = camera_ray(scene.camera, x, y, jitter_x, jitter_y, width, height)
-                    L, sample_terms = trace_sample(settings, scene, o, d, state, (stack, words, floats),
-                                                   sample_scratch)
-                    if not _all_finite(L, sample_terms):
-                        continue
-                    total = add(total, L)
-                    if want_terms:
-                        for j in range(len(sample_terms)):
-                            for c in range(3):
-                                pixel_terms[3 * j + c] += sample_terms[j][c]
-                for c in range(3):
-                    accumulator[y, x, c] += total[c]
-                if want_terms:
-                    for c in range(terms.shape[2]):
-                        terms[y, x, c] += pixel_terms[c]
-        keep_alive(scratch, sample_scratch)
+        _render_tile(tiles[k], samples, (scene.camera, width, height), scene, settings, out)
 
 
 def scene_arrays(packed) -> SceneArrays:

@@ -56,7 +56,7 @@ PendingRays.__doc__ = """The stack of rays still to trace (MAX_STACK rows): orig
 (MAX_STACK, 3) their radiance enters I with, their depths and the first-hit term (LOCAL_TERM …) they add to."""
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def local_shading(scene, m, p, ng, n, to_eye, global_ambient, rays):
     """I_local at point ``p`` (normal ``n`` already chosen for the side, material row ``m``).
 
@@ -94,7 +94,7 @@ def local_shading(scene, m, p, ng, n, to_eye, global_ambient, rays):
     return total
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def _push(pending, top, o, d, weight, depth, term):
     """Put a ray on the stack of rays still to trace; returns the new stack height.
 
@@ -119,7 +119,7 @@ def _record(c, depth, term, first_local, first_reflection, first_refraction):
     return first_local, first_reflection, add(first_refraction, c)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def _push_secondary(scene, pending, top, hit, w, depth, term):
     """Push the mirror and refracted rays of a :data:`WhittedHit`; returns the new stack height.
 
@@ -154,7 +154,7 @@ def _push_secondary(scene, pending, top, hit, w, depth, term):
     return top
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def trace_whitted(scene, settings, o, d, rays, pending):
     """I along one camera ray: ``(image, local, reflection, refraction, normal)`` 3-tuples.
 

@@ -68,7 +68,7 @@ def local_incidence(lights, e, p):
     return point.incidence(lights, e, p)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def intersect_shape(lights, e, o, d, t_min, t_max):
     """Distance along the ray to analytic light ``e`` (rect, disk, sphere) in (t_min, t_max), else inf."""
     kind = lights.kind[e]
@@ -79,7 +79,7 @@ def intersect_shape(lights, e, o, d, t_min, t_max):
     return disk.intersect(lights, e, o, d, t_min, t_max)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def shape_emission(lights, e, x, d):
     """Radiance leaving analytic light ``e`` at its point ``x`` back along the ray direction ``d``."""
     kind = lights.kind[e]
@@ -90,7 +90,7 @@ def shape_emission(lights, e, x, d):
     return disk.emission(lights, e, x, d)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def shape_pdf(lights, e, ref, x, d):
     """Density of :func:`sample_light` for analytic light ``e`` having hit ``x`` from ``ref`` along ``d``."""
     kind = lights.kind[e]
@@ -107,7 +107,7 @@ def mesh_pdf(lights, e, ref, x, d, n_light):
     return mesh.pdf(lights, e, ref, x, d, n_light)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def _infinite_emission(lights, e, d, n):
     kind = lights.kind[e]
     if kind == UNIFORM_SKY:
@@ -126,7 +126,7 @@ def infinite_emission(lights, e, d, n):
     return _infinite_emission(lights, e, d, n)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def _sample_shape(lights, e, ref, u1, u2):
     kind = lights.kind[e]
     if kind == SPHERE:
@@ -136,7 +136,7 @@ def _sample_shape(lights, e, ref, u1, u2):
     return disk.sample(lights, e, ref, u1, u2)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def _sample_delta(lights, e, ref):
     kind = lights.kind[e]
     if kind == DIRECTIONAL:
@@ -146,7 +146,7 @@ def _sample_delta(lights, e, ref):
     return point.sample(lights, e, ref)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def _sample_infinite(lights, e, n, u1, u2):
     kind = lights.kind[e]
     if kind == SUN:

@@ -122,7 +122,7 @@ def _patch(texels, u, v):
     return ix, iy, x - ix, y - iy
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def radiance(lights, e, d):
     """Bilinearly interpolated radiance of the map toward world direction ``d``."""
     g = lights.envmap_texels
@@ -136,7 +136,7 @@ def radiance(lights, e, d):
     return (out0, out1, out2)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def pdf(lights, e, d):
     """Solid-angle density of :func:`sample` toward world direction ``d``.
 
@@ -165,7 +165,7 @@ def emission(lights, e, d, n):
     return radiance(lights, e, d), pdf(lights, e, d)
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def sample_direction(lights, e, u1, u2):
     """A direction toward the map ∝ luminance × sin θ: a patch by the row then column CDF, uniform inside it."""
     cdf = lights.envmap_cdf

@@ -44,7 +44,7 @@ def pack(light: GradientSky, rows, e: int) -> None:
     rows.ground[e] = light.ground
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def radiance(lights, e, d):
     """L toward world direction ``d``."""
     s = dot(d, row3(lights.up, e))
