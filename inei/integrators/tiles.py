@@ -83,14 +83,16 @@ def _all_finite(L, terms):
 
 
 @njit(fastmath=FASTMATH, cache=True)
-def _render_tile(tile, samples, view, scene, settings, out):
+def _render_tile(tile, samples, scene, settings, size, out):
     """Every sample of every pixel of one ``tile`` (x0, y0, x1, y1) into ``out``, on one thread.
 
-    A plain call, not inlined into the parallel loop (numba's parfor analysis fails on the
-    inlined trace functions).
+    Ordinary compiled code under the parallel loop: numba's parfor lowering of a loop body
+    rejects NamedTuples nested in NamedTuples and can lose writes to arrays unpacked from
+    tuples, so the loop body only builds the tile's scene and calls this. ``size`` is
+    (width, height).
     """
     sample_start, sample_count, seed = samples
-    camera, width, height = view
+    width, height = size
     accumulator, terms, want_terms = out
     scratch = new_tile_scratch()
     state, stack, words, floats = unowned_scratch(scratch)
@@ -104,7 +106,7 @@ def _render_tile(tile, samples, view, scene, settings, out):
             for s in range(sample_start, sample_start + sample_count):
                 seed_state(state, seed, pixel, s)
                 jitter_x, jitter_y = qmc_2d(state, 0)
-                o, d = camera_ray(camera, x, y, jitter_x, jitter_y, width, height)
+                o, d = camera_ray(scene.camera, x, y, jitter_x, jitter_y, width, height)
                 L, sample_terms = trace_sample(settings, scene, o, d, state, (stack, words, floats), sample_scratch)
                 if not _all_finite(L, sample_terms):
                     continue
@@ -140,7 +142,7 @@ def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, lights,
         # Views without reference counts for the hot loop (see inei.unowned)
         scene = SceneArrays(unowned_fields(tracer), unowned(triangles), unowned_fields(surfaces),
                             unowned_fields(materials), unowned_fields(lights), unowned(camera), epsilon)
-        _render_tile(tiles[k], samples, (scene.camera, width, height), scene, settings, out)
+        _render_tile(tiles[k], samples, scene, settings, (width, height), out)
 
 
 def scene_arrays(packed) -> SceneArrays:
@@ -162,7 +164,6 @@ def render_progressive(scene, settings, aov_names, *, spp: Optional[int] = None,
     seed = scene.settings.seed if seed is None else int(seed)
     arrays = scene_arrays(pack_scene(scene))
     width, height = scene.camera.width, scene.camera.height
-
     view = (arrays.camera, width, height, arrays.epsilon)
 
     def kernel(tiles, start, count, accumulator, terms):
