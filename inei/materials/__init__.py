@@ -1,7 +1,12 @@
 """Materials: their parameters (:mod:`.material`), their packed table (:mod:`.table`) and the
 path tracer's scattering functions (:mod:`.bsdf`)."""
-from .material import DEFAULT_SPECULAR_MODEL, SPECULAR_MODELS, Material, Subsurface, resolve_specular_model
+from .material import (DEFAULT_SPECULAR_MODEL, SPECULAR_MODELS, Material, Subsurface, material_from_metallic_roughness,
+                       resolve_specular_model)
+from .metallic_roughness import MetallicRoughness, classic_from_metallic_roughness
 from .table import MaterialTable, pack_materials
 
-__all__ = ["DEFAULT_SPECULAR_MODEL", "MaterialTable", "Material", "SPECULAR_MODELS", "Subsurface", "pack_materials",
+from .texture_ref import TextureRef
+
+__all__ = ["DEFAULT_SPECULAR_MODEL", "MaterialTable", "Material", "MetallicRoughness", "SPECULAR_MODELS", "Subsurface",
+           "TextureRef", "classic_from_metallic_roughness", "material_from_metallic_roughness", "pack_materials",
            "resolve_specular_model"]

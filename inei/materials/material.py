@@ -12,6 +12,7 @@ from typing import Optional
 import numpy as np
 
 from ..vecmath import RGB, as_rgb
+from .metallic_roughness import MetallicRoughness, classic_from_metallic_roughness
 
 SPECULAR_MODELS = ("blinn", "phong")
 DEFAULT_SPECULAR_MODEL = "blinn"
@@ -45,6 +46,9 @@ class Material:
         Index of refraction (MTL Ni).
     subsurface : Subsurface or None
         Random-walk subsurface scattering inside a closed mesh (path tracer).
+    metallic_roughness : MetallicRoughness or None
+        The glTF material this one was mapped from (its factors, textures and flags), kept
+        for ``explain``, the texture sampler and ``convert``.
     """
 
     ambient: RGB = (0.2, 0.2, 0.2)
@@ -59,6 +63,7 @@ class Material:
     ior: float = 1.0
     subsurface: Optional["Subsurface"] = None
     name: str = ""
+    metallic_roughness: Optional["MetallicRoughness"] = None
 
     def __post_init__(self):
         for colour in ("ambient", "diffuse", "specular", "emission", "mirror", "transmission"):
@@ -117,6 +122,13 @@ class Subsurface:
     def sigma_a(self) -> np.ndarray:
         """Absorption coefficient σ_a = σ_t - σ_s."""
         return self.sigma_t - self.sigma_s
+
+
+def material_from_metallic_roughness(description: MetallicRoughness, name: str = "") -> Material:
+    """The classic material of a metallic-roughness one, by the rule of :mod:`.metallic_roughness`."""
+    terms = classic_from_metallic_roughness(description)
+    return Material(ambient=terms.ambient, diffuse=terms.diffuse, specular=terms.specular, shininess=terms.shininess,
+                    emission=terms.emission, specular_model="blinn", name=name, metallic_roughness=description)
 
 
 def resolve_specular_model(material: Material, specular: Optional[str]) -> str:

@@ -1,0 +1,121 @@
+"""glTF's metallic-roughness material, and the rule that maps it onto the classic material.
+
+The rule (``docs/gltf.md``), with c the base colour, m the metalness and ρ the roughness:
+
+    F0     = (1 − m) · 0.04 + m · c          reflectance at normal incidence
+    K_diff = (1 − m) · c                      metals have no diffuse term
+    K_amb  = K_diff                           glTF has no ambient colour
+    K_spec = F0
+    α      = max(ρ², α_min)                   the microfacet roughness (ρ is perceptual)
+    K_shi  = 2 / α² − 2                       the Blinn exponent whose lobe matches Beckmann α
+    L_emi  = emissiveFactor · emissive_strength
+
+The last line but one is the classic equivalence of the Blinn-Phong and Beckmann
+distributions (Walter et al. 2007, eq. 30). The path tracer uses the same classic material
+for now (an interim mapping until a GGX BRDF lands).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from ..vecmath import RGB, as_rgb
+from .texture_ref import TextureRef
+
+# F0 of dielectrics (an index of refraction of 1.5): ((n − 1)/(n + 1))² = 0.04.
+DIELECTRIC_F0 = 0.04
+# Smallest microfacet α = ρ²: keeps K_shi = 2/α² − 2 finite for a perfectly smooth surface.
+MIN_ALPHA = 0.01
+ALPHA_MODES = ("OPAQUE", "MASK", "BLEND")
+
+
+@dataclass(frozen=True)
+class MetallicRoughness:
+    """A glTF material as the file gives it: factors, texture references and flags.
+
+    Parameters
+    ----------
+    base_color : RGB
+        ``baseColorFactor``'s linear RGB.
+    alpha : float
+        ``baseColorFactor``'s alpha.
+    metallic, roughness : float
+        ``metallicFactor`` m and ``roughnessFactor`` ρ, in [0, 1].
+    emissive : RGB
+        ``emissiveFactor`` times ``KHR_materials_emissive_strength`` (linear, may exceed 1).
+    base_color_texture, metallic_roughness_texture, emissive_texture, normal_texture, occlusion_texture : TextureRef or None
+        The texture slots; each multiplies its factor (metallic is the texture's blue
+        channel, roughness its green one).
+    alpha_mode : {"OPAQUE", "MASK", "BLEND"}
+    alpha_cutoff : float
+        MASK: a point with alpha below this is not there.
+    double_sided : bool
+        Back faces are shaded with the flipped normal (otherwise they may be culled).
+    """
+
+    base_color: RGB = (1.0, 1.0, 1.0)
+    alpha: float = 1.0
+    metallic: float = 1.0
+    roughness: float = 1.0
+    emissive: RGB = (0.0, 0.0, 0.0)
+    base_color_texture: Optional[TextureRef] = None
+    metallic_roughness_texture: Optional[TextureRef] = None
+    emissive_texture: Optional[TextureRef] = None
+    normal_texture: Optional[TextureRef] = None
+    occlusion_texture: Optional[TextureRef] = None
+    alpha_mode: str = "OPAQUE"
+    alpha_cutoff: float = 0.5
+    double_sided: bool = False
+
+    def __post_init__(self):
+        object.__setattr__(self, "base_color", as_rgb(self.base_color, "base_color", non_negative=True))
+        object.__setattr__(self, "emissive", as_rgb(self.emissive, "emissive", non_negative=True))
+        for name in ("alpha", "metallic", "roughness"):
+            value = float(getattr(self, name))
+            if not 0.0 <= value <= 1.0:
+                raise ValueError(f"{name} must lie in [0, 1], got {getattr(self, name)!r}")
+            object.__setattr__(self, name, value)
+        if self.alpha_mode not in ALPHA_MODES:
+            raise ValueError(f"alpha_mode must be one of {ALPHA_MODES}, got {self.alpha_mode!r}")
+        if not (np.isfinite(self.alpha_cutoff) and self.alpha_cutoff >= 0):
+            raise ValueError(f"alpha_cutoff must be >= 0, got {self.alpha_cutoff!r}")
+
+    @property
+    def textures(self) -> dict[str, TextureRef]:
+        """The slots that hold a texture, by slot name."""
+        slots = ("base_color_texture", "metallic_roughness_texture", "emissive_texture", "normal_texture",
+                 "occlusion_texture")
+        return {slot: getattr(self, slot) for slot in slots if getattr(self, slot) is not None}
+
+
+@dataclass(frozen=True)
+class ClassicTerms:
+    """The classic material's numbers that :func:`classic_from_metallic_roughness` gives, with F0 and α."""
+
+    ambient: RGB
+    diffuse: RGB
+    specular: RGB
+    shininess: float
+    emission: RGB
+    F0: RGB
+    alpha: float
+
+
+def blinn_exponent(roughness: float) -> float:
+    """K_shi = 2/α² − 2 with α = max(ρ², α_min): the Blinn lobe of Beckmann roughness α."""
+    alpha = max(float(roughness) ** 2, MIN_ALPHA)
+    return 2.0 / alpha ** 2 - 2.0
+
+
+def classic_from_metallic_roughness(material: MetallicRoughness) -> ClassicTerms:
+    """The classic material that stands for a metallic-roughness one (the module's rule)."""
+    c = np.asarray(material.base_color)
+    m = material.metallic
+    F0 = (1.0 - m) * DIELECTRIC_F0 + m * c
+    diffuse = (1.0 - m) * c
+    rgb = lambda v: tuple(float(x) for x in v)    # noqa: E731
+    return ClassicTerms(ambient=rgb(diffuse), diffuse=rgb(diffuse), specular=rgb(F0),
+                        shininess=blinn_exponent(material.roughness), emission=material.emissive,
+                        F0=rgb(F0), alpha=max(material.roughness ** 2, MIN_ALPHA))
