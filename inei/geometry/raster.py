@@ -22,6 +22,11 @@ Steps
    shared among the cores.
 5. Exact hits: Möller–Trumbore of each covered sample's ray against its face.
 
+An orthographic camera is rasterised as a perspective one after a projective map of eye
+space that keeps triangles triangles (:func:`orthographic_as_perspective`): (x, y, w) ↦
+(x w′, y w′, w′) with w′ = 1/(D − w), so x′/w′ = x and 1/w′ = D − w is the affine depth
+of the orthographic view, still increasing with w.
+
 The kernels take a handful of named bundles: the :class:`View`, the
 :class:`ProjectedVertices`, the :class:`ScreenTriangles`, the :class:`Bands`, the
 :class:`SampleOffsets`, the camera's :class:`RayBasis` and the :class:`HitBuffers`.
@@ -150,18 +155,20 @@ class RayBasis(NamedTuple):
         The eye.
     right, up, backward : (3,) float64
         The camera's unit axes (it looks down −backward).
-    tan_half_fov : float
-        tan of half the vertical field of view.
-    aspect : float
-        width / height.
+    half_width, half_height : float
+        Half the image plane at unit distance (tan(fov/2)·aspect, tan(fov/2)), or in scene
+        units for an orthographic camera.
+    orthographic : bool
+        Rays start on the image plane and run along −backward.
     """
 
     origin: np.ndarray
     right: np.ndarray
     up: np.ndarray
     backward: np.ndarray
-    tan_half_fov: float
-    aspect: float
+    half_width: float
+    half_height: float
+    orthographic: bool
 
 
 class HitBuffers(NamedTuple):
@@ -522,8 +529,9 @@ def _exact_hits(face_id, positions, faces, rays, samples, hits):
     right = rays.right
     up = rays.up
     backward = rays.backward
-    tan_half_fov = rays.tan_half_fov
-    aspect = rays.aspect
+    half_width = rays.half_width
+    half_height = rays.half_height
+    orthographic = rays.orthographic
     sample_x = samples.x
     sample_y = samples.y
     t_out = hits.t
@@ -533,8 +541,9 @@ def _exact_hits(face_id, positions, faces, rays, samples, hits):
     inverse_width, inverse_height = 1.0 / width, 1.0 / height
     for row in prange(sample_count * height):
         s, y = row // height, row % height
-        ndc_y = (1.0 - (y + sample_y[s]) * inverse_height * 2.0) * tan_half_fov
-        # The ray direction before normalising: ndc_x right + ndc_y up − backward.
+        ndc_y = (1.0 - (y + sample_y[s]) * inverse_height * 2.0) * half_height
+        # The ray direction before normalising: ndc_x right + ndc_y up − backward (orthographic:
+        # the ray's origin is eye + ndc_x right + ndc_y up, its direction −backward).
         base_x = ndc_y * up[0] - backward[0]
         base_y = ndc_y * up[1] - backward[1]
         base_z = ndc_y * up[2] - backward[2]
@@ -543,12 +552,16 @@ def _exact_hits(face_id, positions, faces, rays, samples, hits):
             if f < 0:
                 t_out[s, y, x], u_out[s, y, x], v_out[s, y, x] = np.inf, 0.0, 0.0
                 continue
-            ndc_x = ((x + sample_x[s]) * inverse_width * 2.0 - 1.0) * tan_half_fov * aspect
+            ndc_x = ((x + sample_x[s]) * inverse_width * 2.0 - 1.0) * half_width
             d_x, d_y, d_z = ndc_x * right[0] + base_x, ndc_x * right[1] + base_y, ndc_x * right[2] + base_z
+            o_x, o_y, o_z = origin[0], origin[1], origin[2]
+            if orthographic:
+                o_x, o_y, o_z = o_x + d_x + backward[0], o_y + d_y + backward[1], o_z + d_z + backward[2]
+                d_x, d_y, d_z = -backward[0], -backward[1], -backward[2]
             inverse_length = 1.0 / np.sqrt(d_x * d_x + d_y * d_y + d_z * d_z)
             d_x, d_y, d_z = d_x * inverse_length, d_y * inverse_length, d_z * inverse_length
             a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
-            t, u, v, ok = moller_trumbore((origin[0], origin[1], origin[2]), (d_x, d_y, d_z),
+            t, u, v, ok = moller_trumbore((o_x, o_y, o_z), (d_x, d_y, d_z),
                                           (positions[a, 0], positions[a, 1], positions[a, 2]),
                                           (positions[b, 0], positions[b, 1], positions[b, 2]),
                                           (positions[c, 0], positions[c, 1], positions[c, 2]))
@@ -596,8 +609,9 @@ def rasterize(positions, faces, camera, sample_offsets=((0.5, 0.5),)) -> np.ndar
     face_id = np.empty((len(offsets), height, width), np.int32)  # the bands write every sample
     eye_positions, farthest = _to_eye_space(positions, camera.view_matrix())
     near = NEAR_FRACTION * max(farthest, 1e-300)
-    tan_y = camera.tan_half_fov
-    tan_x = tan_y * camera.aspect
+    tan_x, tan_y = camera.half_extent
+    if camera.orthographic:
+        eye_positions, near = orthographic_as_perspective(eye_positions, farthest)
     view = View(float(near), float(tan_x), float(tan_y), int(width), int(height))
     vertex_count = len(positions)
     vertices = ProjectedVertices(np.empty(vertex_count, np.int64), np.empty(vertex_count, np.int64),
@@ -614,6 +628,24 @@ def rasterize(positions, faces, camera, sample_offsets=((0.5, 0.5),)) -> np.ndar
                             np.floor(offsets[:, 1] * SUBPIXEL + 0.5).astype(np.int64))
     _rasterize_bands(triangles, bands, samples, width, height, get_num_threads(), face_id)
     return face_id
+
+
+def orthographic_as_perspective(eye_positions: np.ndarray, farthest: float) -> tuple[np.ndarray, float]:
+    """Eye-space positions of an orthographic view mapped for the perspective rasteriser, and its near plane.
+
+    (x, y, w) ↦ (x w′, y w′, −w′) with w′ = 1/(D − w), D = 2·farthest + 1 > every w: a
+    projective map, so triangles stay triangles; the projection x′/w′ = x is the
+    orthographic one, and the depth 1/w′ = D − w is affine and keeps the order along w.
+    The near plane w = 0 (the camera's plane) becomes w′ = 1/D.
+    """
+    D = 2.0 * farthest + 1.0
+    w = -eye_positions[:, 2]
+    w_prime = 1.0 / (D - w)
+    mapped = np.empty_like(eye_positions)
+    mapped[:, 0] = eye_positions[:, 0] * w_prime
+    mapped[:, 1] = eye_positions[:, 1] * w_prime
+    mapped[:, 2] = -w_prime
+    return mapped, 1.0 / D
 
 
 def _screen_triangles(count: int) -> ScreenTriangles:
@@ -634,8 +666,9 @@ def exact_hits(face_id, positions, faces, camera, sample_offsets=((0.5, 0.5),)):
     offsets = np.asarray(sample_offsets, np.float64).reshape(-1, 2)
     right, up, backward = (readonly(axis, np.float64) for axis in camera.basis())
     hits = HitBuffers(*(np.empty(face_id.shape, np.float32) for _ in range(3)))
-    rays = RayBasis(readonly(camera.position, np.float64), right, up, backward, float(camera.tan_half_fov),
-                    float(camera.aspect))
+    half_width, half_height = camera.half_extent
+    rays = RayBasis(readonly(camera.position, np.float64), right, up, backward, float(half_width),
+                    float(half_height), bool(camera.orthographic))
     _exact_hits(face_id, positions, faces, rays,
                 SampleOffsets(readonly(offsets[:, 0], np.float64), readonly(offsets[:, 1], np.float64)), hits)
     return hits

@@ -97,7 +97,7 @@ def primary_hits(positions, faces, camera, sample_offsets=((0.5, 0.5),), method:
         t, u, v = raster.exact_hits(face_id, positions, faces, camera, offsets)
         return Hits(face_id, t, u, v)
     directions = camera.ray_directions(offsets).reshape(-1, 3)
-    origins = np.broadcast_to(np.asarray(camera.position, np.float64), directions.shape)
+    origins = camera.ray_origins(offsets).reshape(-1, 3)
     face_id, t, u, v = RayCaster(positions, faces).intersect(origins, directions)
     return Hits(face_id.reshape(shape), t.reshape(shape), u.reshape(shape), v.reshape(shape))
 

@@ -68,9 +68,11 @@ def camera_ray(camera, x, y, jitter_x, jitter_y, width, height):
     """
     ndc_x = (x + jitter_x) / width * 2.0 - 1.0
     ndc_y = 1.0 - (y + jitter_y) / height * 2.0
-    d = (camera[9] + ndc_x * camera[3] + ndc_y * camera[6],
-         camera[10] + ndc_x * camera[4] + ndc_y * camera[7],
-         camera[11] + ndc_x * camera[5] + ndc_y * camera[8])
+    plane = (ndc_x * camera[3] + ndc_y * camera[6], ndc_x * camera[4] + ndc_y * camera[7],
+             ndc_x * camera[5] + ndc_y * camera[8])
+    if camera[12] > 0.0:   # orthographic: from the image plane, along forward
+        return (camera[0] + plane[0], camera[1] + plane[1], camera[2] + plane[2]), (camera[9], camera[10], camera[11])
+    d = (camera[9] + plane[0], camera[10] + plane[1], camera[11] + plane[2])
     return (camera[0], camera[1], camera[2]), normalize(d)
 
 

@@ -89,12 +89,28 @@ def primary_visibility(geometry: MergedGeometry, camera, spp: int) -> Visibility
 
 
 def shading_inputs(geometry: MergedGeometry, samples: Visibility, mode: str, eye,
-                   two_sided: bool = True) -> kernels.GBuffer:
+                   two_sided: bool = True, to_eye=None) -> kernels.GBuffer:
     """The evaluations a shading mode needs: per sample (phong, flat) or per corner (gouraud).
 
     Which side is seen only matters under two-sided lighting; without it ``back_facing``
-    is left all False (the kernels then never look at it).
+    is left all False (the kernels then never look at it). ``to_eye``, the one direction
+    toward an orthographic camera, replaces ``eye`` for finding back faces.
     """
+    if to_eye is not None:
+        back_faces = np.einsum("fc,c->f", geometry.face_normals, np.asarray(to_eye, float)) < 0
+        if mode == "phong":
+            back_faces = back_faces[samples.face_ids] if two_sided else np.zeros(samples.covered_count, np.bool_)
+            normals = visibility.interpolate_normals(samples.hits, geometry.normals, geometry.faces,
+                                                     samples.sample_index)
+            material_ids = (np.zeros(len(samples.sample_index), np.int32) if len(geometry.materials) == 1
+                            else geometry.face_materials[samples.face_ids])
+            return kernels.GBuffer(samples.hit_points, normals, material_ids, back_faces)
+        if mode == "flat":
+            centroids = geometry.positions[geometry.faces].mean(axis=1)
+            return kernels.GBuffer(centroids, geometry.face_normals, geometry.face_materials, back_faces)
+        return kernels.GBuffer(geometry.positions[geometry.faces].reshape(-1, 3),
+                               geometry.normals[geometry.faces].reshape(-1, 3),
+                               np.repeat(geometry.face_materials, 3), np.repeat(back_faces, 3))
     if mode == "phong":
         hits, index = samples.hits, samples.sample_index
         normals = visibility.interpolate_normals(hits, geometry.normals, geometry.faces, index)
@@ -197,13 +213,16 @@ class LocalRenderer:
         """The cached shading inputs of a mode (back faces found only when ``two_sided``)."""
         key = (mode, two_sided)
         if key not in self._inputs:
-            self._inputs[key] = shading_inputs(self.geometry, self.visibility, mode, self.scene.camera.position,
-                                               two_sided)
+            camera = self.scene.camera
+            to_eye = camera.basis()[2] if camera.orthographic else None
+            self._inputs[key] = shading_inputs(self.geometry, self.visibility, mode, camera.position, two_sided, to_eye)
         return self._inputs[key]
 
     def shading_settings(self, settings) -> kernels.ShadingSettings:
         return kernels.ShadingSettings(
-            specular=settings.specular, convention=settings.convention, local_viewer=settings.local_viewer,
+            # An orthographic camera has one viewing direction: V is constant.
+            specular=settings.specular, convention=settings.convention,
+            local_viewer=settings.local_viewer and not self.scene.camera.orthographic,
             viewer_direction=tuple(self.scene.camera.basis()[2]), global_ambient=settings.global_ambient,
             two_sided=settings.two_sided, clamp=settings.clamp, separate_specular=settings.separate_specular)
 
@@ -249,7 +268,7 @@ class LocalRenderer:
         normals = inputs.normals / np.maximum(np.linalg.norm(inputs.normals, axis=1, keepdims=True), 1e-30)
         coverage = resolve(np.ones(samples.covered_count), samples, 0.0)
         backward = self.scene.camera.basis()[2]
-        depth = (np.asarray(self.scene.camera.position) - samples.hit_points) @ backward
+        depth = (np.asarray(self.scene.camera.position) - samples.hit_points) @ backward   # either projection
         with np.errstate(invalid="ignore", divide="ignore"):
             mean = lambda values: resolve(values, samples, 0.0) / (coverage if values.ndim == 1 else coverage[..., None])  # noqa: E731
             depth_image = np.where(coverage > 0, mean(depth), np.inf).astype(np.float32)

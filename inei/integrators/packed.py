@@ -112,10 +112,12 @@ class PackedScene:
 
 
 def camera_array(camera) -> np.ndarray:
-    """(12,) float64: eye, right × tan(fov/2) × aspect, up × tan(fov/2), forward (see Camera.ray_directions)."""
+    """(13,) float64: eye, right × half width, up × half height, forward, and 1 for an orthographic
+    camera (0: perspective); the half extents are :attr:`Camera.half_extent` (see Camera.ray_directions)."""
     right, up, backward = camera.basis()
-    tan = camera.tan_half_fov
-    return np.concatenate([camera.position, right * tan * camera.aspect, up * tan, -backward]).astype(np.float64)
+    half_width, half_height = camera.half_extent
+    return np.concatenate([camera.position, right * half_width, up * half_height, -backward,
+                           [1.0 if camera.orthographic else 0.0]]).astype(np.float64)
 
 
 _GEOMETRY_CACHE: dict = {}

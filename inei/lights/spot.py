@@ -2,7 +2,8 @@
 
 C_spot applies inside the cone of half-angle ``spot_cutoff`` degrees and is 0 outside;
 ``spot_cutoff = 180`` means no cone (OpenGL's ``GL_SPOT_CUTOFF``). The cutoff is given
-in degrees and used as its cosine inside.
+in degrees and used as its cosine inside. ``cone_falloff = "smooth"`` replaces the power by
+KHR_lights_punctual's smooth cone from ``inner_cone`` to ``spot_cutoff`` (the outer cone).
 """
 from __future__ import annotations
 
@@ -14,8 +15,7 @@ from numba import njit
 from ..errors import InputError
 from ..vecmath import RGB, FASTMATH, as_vector, dot, row3, scale
 from . import point
-from .colours import check_colours
-from .falloff import ATTENUATION_PRESETS, NO_CONE, as_attenuation, spot_factor
+from .falloff import ATTENUATION_PRESETS, CONE_MODELS, NO_CONE, as_model, cone_factor_of
 from .kinds import SPOT
 
 NO_CUTOFF_DEGREES = 180.0
@@ -27,7 +27,10 @@ class SpotLight:
     """A spot light at ``position`` shining along ``direction``.
 
     ``C_spot = max(-L·L_dir, 0)^spot_exponent`` inside the cone of half-angle
-    ``spot_cutoff`` degrees, 0 outside; ``spot_cutoff = 180`` means no cone.
+    ``spot_cutoff`` degrees, 0 outside; ``spot_cutoff = 180`` means no cone. With
+    ``cone_falloff = "smooth"``, C_spot rises smoothly from 0 at ``spot_cutoff`` (the outer
+    cone) to 1 at ``inner_cone`` degrees (:func:`~.falloff.smooth_cone_factor`). The distance
+    falloff is a point light's (``distance_falloff``, ``range``).
     """
 
     position: tuple[float, float, float] = (0.0, 0.0, 1.0)
@@ -38,11 +41,15 @@ class SpotLight:
     ambient: RGB = (0.0, 0.0, 0.0)
     diffuse: RGB = (1.0, 1.0, 1.0)
     specular: RGB = (1.0, 1.0, 1.0)
+    distance_falloff: str = "lecture"
+    range: float = math.inf
+    cone_falloff: str = "lecture"
+    inner_cone: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "position", as_vector(self.position, "position"))
+        point.PointLight.__post_init__(self)    # position, attenuation, distance falloff and colours
         object.__setattr__(self, "direction", as_vector(self.direction, "direction", unit=True))
-        object.__setattr__(self, "attenuation", as_attenuation(self.attenuation))
+        object.__setattr__(self, "cone_falloff", as_model(self.cone_falloff, CONE_MODELS, "cone_falloff"))
         if not math.isfinite(self.spot_exponent) or self.spot_exponent < 0:
             raise InputError(None, "spot_exponent", f"must be >= 0, got {self.spot_exponent!r}")
         cutoff = float(self.spot_cutoff)
@@ -50,7 +57,18 @@ class SpotLight:
             raise InputError(None, "spot_cutoff", f"must lie in [0, 90] degrees or be 180, got {self.spot_cutoff!r}")
         object.__setattr__(self, "spot_exponent", float(self.spot_exponent))
         object.__setattr__(self, "spot_cutoff", cutoff)
-        check_colours(self)
+        inner = float(self.inner_cone)
+        if self.cone_falloff == "smooth":
+            if cutoff > MAX_CONE_DEGREES:
+                raise InputError(None, "spot_cutoff", "a smooth cone needs an outer cone of at most 90 degrees")
+            if not 0.0 <= inner < cutoff:
+                raise InputError(None, "inner_cone", f"must lie in [0, spot_cutoff) degrees, got {self.inner_cone!r}")
+        object.__setattr__(self, "inner_cone", inner)
+
+    @property
+    def cos_inner(self) -> float:
+        """cos(inner_cone): where the smooth cone reaches 1."""
+        return math.cos(math.radians(self.inner_cone))
 
     @property
     def cos_cutoff(self) -> float:
@@ -64,13 +82,15 @@ def pack(light: SpotLight, rows, e: int) -> None:
     rows.direction[e] = light.direction
     rows.spot_exponent[e] = light.spot_exponent
     rows.cos_cutoff[e] = light.cos_cutoff
+    rows.cone_model[e] = CONE_MODELS[light.cone_falloff]
+    rows.cos_inner[e] = light.cos_inner
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
 def incidence(lights, e, p):
-    """(L, r, d, C_spot) at point ``p``: as a point light's, with C_spot = max(−L·L_dir, 0)^s_exp in the cone."""
+    """(L, r, d, C_spot) at point ``p``: as a point light's, with C_spot of its cone model."""
     L, r, d, _ = point.incidence(lights, e, p)
-    C_spot = spot_factor(-dot(L, row3(lights.direction, e)), lights.cos_cutoff[e], lights.spot_exponent[e])
+    C_spot = cone_factor_of(lights, e, -dot(L, row3(lights.direction, e)))
     return L, r, d, C_spot
 
 

@@ -36,6 +36,12 @@ class LightTable(NamedTuple):
         s_exp.
     cos_cutoff : (E,)
         cos(spot_cutoff); −1 (no cone) for every light but a spot light with a cone.
+    distance_model, cone_model : (E,) int32
+        The falloff models of point and spot lights (:mod:`.falloff`: 0 the lecture's, 1 glTF's).
+    inverse_range : (E,)
+        1/range of the windowed distance falloff; 0: no range.
+    cos_inner : (E,)
+        cos(inner_cone) of a smooth spot cone.
     ambient, diffuse, specular : (E, 3)
         L_amb, L_diff and L_spec of the local model's lights.
     intensity : (E, 3)
@@ -83,6 +89,10 @@ class LightTable(NamedTuple):
     attenuation: np.ndarray
     spot_exponent: np.ndarray
     cos_cutoff: np.ndarray
+    distance_model: np.ndarray
+    cone_model: np.ndarray
+    inverse_range: np.ndarray
+    cos_inner: np.ndarray
     ambient: np.ndarray
     diffuse: np.ndarray
     specular: np.ndarray
@@ -118,9 +128,10 @@ class LightTable(NamedTuple):
 
 VECTOR_FIELDS = ("position", "direction", "attenuation", "ambient", "diffuse", "specular", "intensity", "irradiance",
                  "radiance", "half_u", "half_v", "up", "zenith", "horizon", "ground")
-SCALAR_FIELDS = ("spot_exponent", "cos_cutoff", "radius", "area", "cos_half_angle", "radiance_scale", "cos_rotation",
+SCALAR_FIELDS = ("spot_exponent", "cos_cutoff", "inverse_range", "cos_inner", "radius", "area", "cos_half_angle", "radiance_scale", "cos_rotation",
                  "sin_rotation", "envmap_weight")
 INDEX_FIELDS = ("first_triangle", "triangle_count")
+MODEL_FIELDS = ("distance_model", "cone_model")
 
 # Each light description's module writes its row (``module.pack(light, rows, e)``).
 PACKERS = {
@@ -149,6 +160,8 @@ class TableRows:
             setattr(self, name, np.zeros(count, dtype))
         for name in INDEX_FIELDS:
             setattr(self, name, np.zeros(count, np.int64))
+        for name in MODEL_FIELDS:
+            setattr(self, name, np.zeros(count, np.int32))
         self.two_sided = np.zeros(count, np.bool_)
         self.attenuation[:, 0] = 1.0
         self.cos_cutoff[:] = -1.0

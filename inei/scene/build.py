@@ -146,10 +146,13 @@ def build_local_light(spec) -> LocalLight:
     colours = dict(ambient=_rgb(spec.ambient), diffuse=diffuse, specular=specular)
     if spec.type == "directional":
         return DirectionalLight(direction=spec.direction, **colours)
+    falloff = dict(attenuation=spec.attenuation, distance_falloff=spec.distance_falloff,
+                   range=spec.range if spec.range is not None else math.inf)
     if spec.type == "point":
-        return PointLight(position=spec.position, attenuation=spec.attenuation, **colours)
+        return PointLight(position=spec.position, **falloff, **colours)
     return SpotLight(position=spec.position, direction=spec.direction, spot_exponent=spec.spot_exponent,
-                     spot_cutoff=spec.spot_cutoff, attenuation=spec.attenuation, **colours)
+                     spot_cutoff=spec.spot_cutoff, cone_falloff=spec.cone_falloff, inner_cone=spec.inner_cone,
+                     **falloff, **colours)
 
 
 def _scaled(colour, intensity: float) -> tuple:
@@ -299,13 +302,17 @@ def build_scene(spec: schema.SceneSpec, resources: Resources, path: Optional[Pat
         blinn_match=render.blinn_match)
     c = spec.camera
     try:
-        camera = Camera(c.position, c.look_at, c.up, c.fov, c.resolution[0], c.resolution[1])
+        camera = Camera(c.position, c.look_at, c.up, c.fov, c.resolution[0], c.resolution[1], c.projection,
+                        c.view_height)
     except ValueError as error:
         raise InputError(file, "camera", str(error)) from None
     lights, emitters = [], []
     for index, light in enumerate(spec.lights):
         if light.type in ("directional", "point", "spot"):
-            lights.append(build_local_light(light))
+            try:
+                lights.append(build_local_light(light))
+            except InputError as error:   # a description's own check names the parameter, not the file
+                raise InputError(file, f"lights[{index}].{error.field}", error.problem) from None
         else:
             emitters.append(build_emitter(light, resources, file, f"lights[{index}]"))
     objects = [build_object(i, o, materials, resources, file) for i, o in enumerate(spec.objects)]

@@ -74,6 +74,8 @@ class CameraSpec(Strict):
     up: Vector3 = (0.0, 1.0, 0.0)
     fov: float = Field(40.0, gt=0, lt=180, description="vertical field of view, degrees")
     resolution: tuple[int, int] = (512, 512)
+    projection: Literal["perspective", "orthographic"] = "perspective"
+    view_height: float = Field(2.0, gt=0, description="orthographic: the view's height in scene units")
 
     @field_validator("position", "look_at")
     @classmethod
@@ -200,6 +202,8 @@ class PointLightSpec(_LightColours):
     type: Literal["point"]
     position: Vector3 = (0.0, 0.0, 1.0)
     attenuation: Attenuation = "constant"
+    distance_falloff: Literal["lecture", "windowed"] = "lecture"
+    range: Optional[float] = Field(None, gt=0, description="windowed falloff: where d reaches 0 (none: 1/r²)")
 
     _position = field_validator("position")(classmethod(lambda cls, v: _finite(v)))
     _att = field_validator("attenuation")(classmethod(lambda cls, v: _attenuation(v)))
@@ -210,6 +214,8 @@ class SpotLightSpec(PointLightSpec):
     direction: Vector3 = (0.0, 0.0, -1.0)
     spot_exponent: float = Field(0.0, ge=0)
     spot_cutoff: float = Field(180.0, description="degrees, in [0, 90] or 180 for none")
+    cone_falloff: Literal["lecture", "smooth"] = "lecture"
+    inner_cone: float = Field(0.0, ge=0, lt=90, description="smooth cone: degrees where C_spot reaches 1")
 
     _direction = field_validator("direction")(classmethod(lambda cls, v: _non_zero(v)))
 

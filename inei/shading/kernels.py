@@ -46,7 +46,7 @@ from numba.extending import intrinsic
 from ..lights import LOCAL_LIGHT_TYPES, LightTable, LocalLight, pack_lights
 from ..lights.kinds import DIRECTIONAL, POINT, SPOT  # noqa: F401
 from ..materials import Material, MaterialTable, pack_materials
-from ..lights.falloff import ATTENUATION_DENOMINATOR_FLOOR
+from ..lights.falloff import ATTENUATION_DENOMINATOR_FLOOR, SMOOTH, SMOOTH_CONE_MIN_WIDTH, WINDOWED
 from ..unowned import unowned, unowned_fields
 from .reference import CONVENTIONS, SPECULAR_MODELS
 
@@ -60,6 +60,7 @@ EXP2_UNDERFLOW = np.float32(-126.0)
 
 _f32 = np.float32
 _FLOOR = _f32(ATTENUATION_DENOMINATOR_FLOOR)
+_SMOOTH_CONE_MIN_WIDTH = _f32(SMOOTH_CONE_MIN_WIDTH)
 
 KERNEL_OPTIONS = dict(fastmath=True, cache=True, nogil=True, error_model="numpy")
 INLINE_OPTIONS = dict(fastmath=True, cache=True, inline="always", error_model="numpy")
@@ -275,8 +276,12 @@ class LightConstants(NamedTuple):
     spot_axis : (x, y, z)
         L_dir of a spot light.
     spot_exponent, cos_cutoff : float32
-        s_exp and cos(cutoff) (−1: no cone).
+        s_exp and cos(cutoff) (−1: no cone); a smooth cone's outer cosine.
     attenuation : (s_c, s_l, s_q)
+    windowed : bool
+        d is the windowed inverse square, with ``inverse_range`` (0: no range).
+    smooth_cone : bool
+        C_spot is the smooth cone from ``cos_cutoff`` to ``cos_inner``.
     """
 
     position: tuple
@@ -285,6 +290,10 @@ class LightConstants(NamedTuple):
     spot_exponent: float
     cos_cutoff: float
     attenuation: tuple
+    windowed: bool
+    inverse_range: float
+    smooth_cone: bool
+    cos_inner: float
 
 
 # --- vectorisable scalar maths ----------------------------------------------------------
@@ -400,7 +409,9 @@ def _light_constants(lights, k):
         to_light=(-direction[k, 0], -direction[k, 1], -direction[k, 2]),
         spot_axis=(direction[k, 0], direction[k, 1], direction[k, 2]),
         spot_exponent=lights.spot_exponent[k], cos_cutoff=lights.cos_cutoff[k],
-        attenuation=(attenuation[k, 0], attenuation[k, 1], attenuation[k, 2]))
+        attenuation=(attenuation[k, 0], attenuation[k, 1], attenuation[k, 2]),
+        windowed=lights.distance_model[k] == WINDOWED, inverse_range=lights.inverse_range[k],
+        smooth_cone=lights.cone_model[k] == SMOOTH, cos_inner=lights.cos_inner[k])
 
 
 @njit(**INLINE_OPTIONS)
@@ -416,7 +427,8 @@ def _light_factors(P, N, V, K_shi, is_phong, light, opengl, is_local, is_spot):
     P_x, P_y, P_z = P
     N_x, N_y, N_z = N
     V_x, V_y, V_z = V
-    # L and d: toward a positional light with d = 1/(s_c + s_l r + s_q r²), or constant.
+    # L and d: toward a positional light with d = 1/(s_c + s_l r + s_q r²) or
+    # clamp(1 − (r/range)⁴, 0, 1)/r², or constant.
     if is_local:
         position_x, position_y, position_z = light.position
         s_c, s_l, s_q = light.attenuation
@@ -424,18 +436,24 @@ def _light_factors(P, N, V, K_shi, is_phong, light, opengl, is_local, is_spot):
         r = np.sqrt(L_x * L_x + L_y * L_y + L_z * L_z)
         inverse_r = _f32(1.0) / r if r > _f32(0.0) else _f32(0.0)
         L_x, L_y, L_z = L_x * inverse_r, L_y * inverse_r, L_z * inverse_r
-        d = _f32(1.0) / max(s_c + s_l * r + s_q * r * r, _FLOOR)
+        d_lecture = _f32(1.0) / max(s_c + s_l * r + s_q * r * r, _FLOOR)
+        ratio = r * light.inverse_range
+        window = _clamp01(_f32(1.0) - ratio * ratio * ratio * ratio)
+        d_windowed = window / max(r * r, _FLOOR)
+        d = d_windowed if light.windowed else d_lecture
     else:
         L_x, L_y, L_z = light.to_light
         d = _f32(1.0)
-    # C_spot = max(−L·L_dir, 0)^s_exp inside the cone, 0 outside.
+    # C_spot = max(−L·L_dir, 0)^s_exp inside the cone, 0 outside; or the smooth cone's t².
     C_spot = _f32(1.0)
     if is_spot:
         spot_x, spot_y, spot_z = light.spot_axis
         cos_cutoff = light.cos_cutoff
         cos_to_axis = -(L_x * spot_x + L_y * spot_y + L_z * spot_z)
         inside = cos_to_axis >= cos_cutoff or cos_cutoff <= _f32(-1.0)
-        C_spot = positive_power(cos_to_axis, light.spot_exponent) if inside else _f32(0.0)
+        C_lecture = positive_power(cos_to_axis, light.spot_exponent) if inside else _f32(0.0)
+        t = _clamp01((cos_to_axis - cos_cutoff) / max(light.cos_inner - cos_cutoff, _SMOOTH_CONE_MIN_WIDTH))
+        C_spot = t * t if light.smooth_cone else C_lecture
     N_dot_L = N_x * L_x + N_y * L_y + N_z * L_z
     # Phong: R = 2(L·N)N − L; Blinn-Phong: H = (L + V)/|L + V|.
     R_x = _f32(2.0) * N_dot_L * N_x - L_x
@@ -595,7 +613,8 @@ def _light_factor_rows(scratch, count, lights, k, opengl):
 
 @njit(**INLINE_OPTIONS)
 def _has_spot_factor(kind, cos_cutoff, opengl):
-    """Whether C_spot is computed: spot lights, except OpenGL's 180° cutoff (C_spot = 1 there)."""
+    """Whether C_spot is computed: spot lights, except OpenGL's 180° cutoff (C_spot = 1 there;
+    a smooth cone's outer cutoff is at most 90°)."""
     return kind == SPOT and not (opengl and cos_cutoff <= _f32(-1.0))
 
 

@@ -118,6 +118,33 @@ def spot_factor(to_light, spot_direction, spot_exponent, cos_cutoff=-1.0) -> np.
     return falloff.spot_factor_array(cos_to_axis, float(cos_cutoff), float(spot_exponent))
 
 
+def windowed_attenuation(distance, range_) -> np.ndarray:
+    """KHR_lights_punctual's d = clamp(1 − (r/range)⁴, 0, 1) / r² (``range`` = ∞: 1/r²)
+    (:func:`inei.lights.falloff.windowed_attenuation` over arrays)."""
+    return falloff.windowed_attenuation_array(np.asarray(distance, dtype=np.float64), falloff.inverse_range(range_))
+
+
+def smooth_cone_factor(to_light, spot_direction, cos_outer, cos_inner) -> np.ndarray:
+    """KHR_lights_punctual's C_spot = t², t = clamp((−L·L_dir − cos θ_o)/(cos θ_i − cos θ_o), 0, 1)
+    (:func:`inei.lights.falloff.smooth_cone_factor` over arrays)."""
+    cos_to_axis = -dot(to_light, np.asarray(spot_direction, dtype=np.float64))
+    return falloff.smooth_cone_factor_array(cos_to_axis, float(cos_outer), float(cos_inner))
+
+
+def light_attenuation(light, distance) -> np.ndarray:
+    """d of a point or spot light, by its ``distance_falloff``."""
+    if light.distance_falloff == "windowed":
+        return windowed_attenuation(distance, light.range)
+    return distance_attenuation(distance, light.attenuation)
+
+
+def light_cone_factor(light: SpotLight, to_light) -> np.ndarray:
+    """C_spot of a spot light, by its ``cone_falloff``."""
+    if light.cone_falloff == "smooth":
+        return smooth_cone_factor(to_light, light.direction, light.cos_cutoff, light.cos_inner)
+    return spot_factor(to_light, light.direction, light.spot_exponent, light.cos_cutoff)
+
+
 # --- the whole equation ---------------------------------------------------------------
 
 @dataclass
@@ -212,7 +239,7 @@ def _light_geometry(light: LocalLight, points: np.ndarray):
         return np.array(to_light), distance, np.ones(points.shape[:-1])
     offset = np.asarray(light.position) - points
     distance = np.linalg.norm(offset, axis=-1)
-    return normalize(offset), distance, distance_attenuation(distance, light.attenuation)
+    return normalize(offset), distance, light_attenuation(light, distance)
 
 
 
@@ -266,7 +293,7 @@ def terms(points, normals, eye, material: Material, lights: Sequence[LocalLight]
         # OpenGL's spot factor is 1 for a cutoff of 180°, whatever the exponent (§2.14.1).
         gl_no_cone = convention == "opengl" and isinstance(light, SpotLight) and light.cos_cutoff <= -1.0
         if isinstance(light, SpotLight) and not gl_no_cone:
-            C_spot = spot_factor(to_light, light.direction, light.spot_exponent, light.cos_cutoff)
+            C_spot = light_cone_factor(light, to_light)
         else:
             C_spot = np.ones(leading)
         light_terms.append(LightTerms(
