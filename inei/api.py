@@ -29,7 +29,7 @@ _POSITIVE_INTEGERS = ("spp", "width", "height")
 
 
 def load_scene(path: Union[str, Path]) -> Scene:
-    """Read, validate and build a TOML scene file."""
+    """Read, validate and build a TOML scene file, or a glTF file (``.gltf``, ``.glb``) as a whole scene."""
     from .io.scene_file import load_scene as load_scene_file
 
     return load_scene_file(path)

@@ -1,8 +1,7 @@
 """One registry of mesh file loaders, picked by file suffix.
 
 Every loader takes ``(path, strict_materials=False)`` and returns one
-:class:`~inei.geometry.mesh.TriangleMesh`; a glTF loader (``.gltf``/``.glb``) can be added
-by registering it here.
+:class:`~inei.geometry.mesh.TriangleMesh` (a glTF file: the triangles of its default scene).
 """
 from __future__ import annotations
 
@@ -12,12 +11,15 @@ from typing import Callable
 
 from ..errors import InputError
 from ..geometry.mesh import TriangleMesh
+from .gltf import load_gltf
 from .obj import load_obj
 from .ply import load_ply
 
 MESH_LOADERS: dict[str, Callable[..., TriangleMesh]] = {
     ".obj": load_obj,
     ".ply": load_ply,
+    ".gltf": load_gltf,
+    ".glb": load_gltf,
 }
 """Lower-case suffix -> loader."""
 

@@ -84,7 +84,14 @@ class SceneFolder:
             raise InputError(None, "path", f"{map_path}: {error.problem}") from None
 
 
+GLTF_SUFFIXES = (".gltf", ".glb")
+
+
 def load_scene(path) -> Scene:
-    """Read, validate and build a TOML scene file."""
+    """Read, validate and build a TOML scene file, or map a glTF file (``.gltf``, ``.glb``) onto a scene."""
     path = Path(path)
+    if path.suffix.lower() in GLTF_SUFFIXES:
+        from .gltf import load_gltf_scene
+
+        return load_gltf_scene(path)
     return build_scene(read_scene_spec(path), SceneFolder(path.parent), path)
