@@ -651,9 +651,10 @@ def read_gltf(path) -> GltfScene:
     for m, mesh in enumerate(document.meshes or []):
         parts = []
         for p, primitive in enumerate(mesh.primitives or []):
+            part = _primitive(reader, m, p, primitive, 0)     # the geometry first, then its material
             slot = material_slot(primitive.material if primitive.material is not None else -1)
-            part = _primitive(reader, m, p, primitive, slot)
             if part is not None and len(part.faces) and _visible(material_list[slot]):
+                part.face_materials[:] = slot
                 part.normals = part.vertex_normals()
                 parts.append(part)
         meshes.append(parts)
@@ -703,8 +704,9 @@ def load_gltf(path, strict_materials: bool = False) -> TriangleMesh:
 def load_gltf_scene(path) -> Scene:
     """A glTF file as a whole inei scene: its triangles, placed lights and first camera.
 
-    Without a camera, one on +z frames the model. Render settings are the defaults, with
-    two-sided lighting when any material is doubleSided.
+    Without a camera, one on +z frames the model; without lights, a headlight (a white
+    directional light along the camera's view) lights it. Render settings are the
+    defaults, with two-sided lighting when any material is doubleSided.
     """
     path = Path(path)
     gltf = read_gltf(path)
@@ -713,5 +715,6 @@ def load_gltf_scene(path) -> Scene:
     materials = {m.name: m for m in (gltf.mesh.materials if gltf.mesh is not None else [])}
     double_sided = any(m.metallic_roughness is not None and m.metallic_roughness.double_sided
                        for m in materials.values())
-    return Scene(camera=gltf.camera or framing_camera(gltf.mesh), settings=RenderSettings(two_sided=double_sided),
-                 lights=gltf.lights, objects=objects, materials=materials, path=path, title=path.stem)
+    camera = gltf.camera or framing_camera(gltf.mesh)
+    lights = gltf.lights or [DirectionalLight(direction=tuple(-camera.basis()[2]))]
+    return Scene(camera=camera, settings=RenderSettings(two_sided=double_sided), lights=lights, objects=objects, materials=materials, path=path, title=path.stem)
