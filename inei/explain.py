@@ -25,6 +25,7 @@ class Evaluation:
     material_name: str
     back_facing: bool
     terms: object  # ShadingTerms for one point
+    material: object = None
 
     @property
     def total(self) -> np.ndarray:
@@ -43,6 +44,7 @@ class PixelExplanation:
     background: np.ndarray = field(default_factory=lambda: np.zeros(3))
     rendered: np.ndarray = field(default_factory=lambda: np.zeros(3))
     light_names: list = field(default_factory=list)
+    lights: list = field(default_factory=list)
 
     @property
     def total(self) -> np.ndarray:
@@ -64,6 +66,30 @@ def _light_name(k: int, light) -> str:
     return f"light {k} ({kind})"
 
 
+def _metallic_roughness_lines(material):
+    """The rule from a glTF material to the classic one, with its numbers (inei.materials.metallic_roughness)."""
+    from .materials.metallic_roughness import classic_from_metallic_roughness
+
+    m = material.metallic_roughness
+    terms = classic_from_metallic_roughness(m)
+    yield (f"  metallic-roughness: c = {_v(m.base_color)}   m = {m.metallic:.6g}   ρ = {m.roughness:.6g}"
+           + (f"   textures: {', '.join(sorted(m.textures))}" if m.textures else ""))
+    yield f"    F0 = (1 − m) 0.04 + m c = {_v(terms.F0)} = K_spec"
+    yield f"    K_diff = K_amb = (1 − m) c = {_v(terms.diffuse)}"
+    yield f"    α = max(ρ², α_min) = {terms.alpha:.6g}   K_shi = 2/α² − 2 = {terms.shininess:.6g}"
+
+
+def _falloff_text(light) -> tuple[str, str]:
+    """The formulas of a light's d and C_spot, by its models."""
+    d = "1/(s_c + s_l r + s_q r²)"
+    if getattr(light, "distance_falloff", "lecture") == "windowed":
+        d = "clamp(1 − (r/range)⁴, 0, 1)/r²"
+    C_spot = "max(−L·L_dir, 0)^s_exp"
+    if getattr(light, "cone_falloff", "lecture") == "smooth":
+        C_spot = "t², t = clamp((−L·L_dir − cos θ_o)/(cos θ_i − cos θ_o), 0, 1)"
+    return d, C_spot
+
+
 def _format(e: PixelExplanation):
     yield f"pixel ({e.x}, {e.y}): {e.mode} shading, {e.convention} convention, {e.specular} specular"
     if e.convention == "lecture":
@@ -74,6 +100,8 @@ def _format(e: PixelExplanation):
         t = ev.terms
         yield ""
         yield f"{ev.label} (weight {ev.weight:.6g}): material {ev.material_name!r}" + (" [back face]" if ev.back_facing else "")
+        if ev.material is not None and ev.material.metallic_roughness is not None:
+            yield from _metallic_roughness_lines(ev.material)
         yield f"  P = {_v(ev.point)}"
         yield f"  N = {_v(t.normal[0])}   V = {_v(t.to_eye[0])}"
         yield f"  L_emi = {_v(t.emission[0])}"
@@ -84,7 +112,8 @@ def _format(e: PixelExplanation):
             yield f"    R = 2(L·N)N − L = {_v(light.reflected[0])}   H = (L+V)/|L+V| = {_v(light.half[0])}"
             yield (f"    N·L = {light.N_dot_L[0]:.6g}   R·V = {light.R_dot_V[0]:.6g}   "
                    f"N·H = {light.N_dot_H[0]:.6g}")
-            yield f"    d = 1/(s_c + s_l r + s_q r²) = {light.attenuation[0]:.6g}   C_spot = {light.spot[0]:.6g}"
+            d_text, spot_text = _falloff_text(e.lights[k]) if k < len(e.lights) else _falloff_text(None)
+            yield f"    d = {d_text} = {light.attenuation[0]:.6g}   C_spot = {spot_text} = {light.spot[0]:.6g}"
             yield f"    I_amb = K_amb ⊗ L_amb = {_v(light.ambient[0])}"
             yield f"    I_diff = max(N·L, 0) K_diff ⊗ L_diff = {_v(light.diffuse[0])}"
             cosine = "R·V" if e.specular == "phong" else "N·H"
@@ -118,7 +147,8 @@ def explain_pixel(scene, x: int, y: int, renderer: LocalRenderer | None = None) 
     explanation = PixelExplanation(x=x, y=y, mode=mode, convention=settings.convention,
                                    specular=settings.specular or "per material (blinn default)",
                                    background=np.asarray(settings.background, dtype=np.float64),
-                                   light_names=[_light_name(k, light) for k, light in enumerate(scene.lights)])
+                                   light_names=[_light_name(k, light) for k, light in enumerate(scene.lights)],
+                                   lights=list(scene.lights))
 
     def evaluate(index: int, label: str, weight: float):
         material = geometry.materials[inputs.material_ids[index]]
@@ -126,11 +156,12 @@ def explain_pixel(scene, x: int, y: int, renderer: LocalRenderer | None = None) 
         t = reference_terms(inputs.points[index:index + 1], inputs.normals[index:index + 1], camera.position,
                             material, scene.lights, global_ambient=settings.global_ambient,
                             specular=settings.specular, convention=settings.convention,
-                            local_viewer=settings.local_viewer, viewer_direction=camera.basis()[2],
+                            local_viewer=settings.local_viewer and not camera.orthographic,
+                            viewer_direction=camera.basis()[2],
                             two_sided=settings.two_sided, back_facing=inputs.back_facing[index:index + 1],
                             clamp=settings.clamp, separate_specular=settings.separate_specular)
         explanation.evaluations.append(Evaluation(label, weight, inputs.points[index], material_names[inputs.material_ids[index]],
-                                                  bool(inputs.back_facing[index]), t))
+                                                  bool(inputs.back_facing[index]), t, material))
 
     for s, flat_index in enumerate(pixel_samples):
         if int(flat_index) not in covered:
