@@ -173,6 +173,25 @@ def explain(
     typer.echo(explanation.text())
 
 
+@app.command()
+def convert(
+    scene: Path = typer.Argument(..., help="Scene file (TOML, or glTF)."),
+    output: Path = typer.Option(..., "-o", "--output", help="glTF file to write: .glb or .gltf."),
+):
+    """Write a scene as glTF 2.0 with its lights (KHR_lights_punctual), camera and materials."""
+    from . import api
+    from .io.gltf_writer import write_gltf
+
+    try:
+        if output.suffix.lower() not in (".glb", ".gltf"):
+            raise InputError(output, "-o", "the suffix must be .glb or .gltf")
+        check_output_folder(output)
+        write_gltf(api.load_scene(scene), output)
+    except InputError as error:
+        fail(error)
+    stderr.print(f"wrote {output}", markup=False, highlight=False)
+
+
 def parse_numbers(text: str, option: str) -> list[float]:
     try:
         values = [float(part) for part in text.split(",") if part.strip()]
