@@ -134,7 +134,9 @@ def _document(path: Path):
     except (UnicodeDecodeError, ValueError):
         raise InputError(path, "json", "not a JSON object") from None
     try:
-        document = pygltflib.GLTF2.from_json(text)
+        with warnings.catch_warnings():   # dataclasses_json warns of every optional glTF property left out
+            warnings.simplefilter("ignore", RuntimeWarning)
+            document = pygltflib.GLTF2.from_json(text)
     except Exception:   # pygltflib's schema mapping raises whatever its field types meet
         raise InputError(path, "json", "a property has the wrong type for glTF 2.0") from None
     return document, binary
