@@ -15,7 +15,9 @@ TRIANGLE_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
 
 
 def test_registry_maps_suffixes_to_loaders():
-    assert MESH_LOADERS == {".obj": load_obj, ".ply": load_ply}
+    from inei.io.gltf import load_gltf
+
+    assert MESH_LOADERS == {".obj": load_obj, ".ply": load_ply, ".gltf": load_gltf, ".glb": load_gltf}
 
 
 @needs_assets
@@ -60,14 +62,23 @@ def test_a_folder_is_not_a_mesh(tmp_path):
         load_mesh(folder)
 
 
-@pytest.mark.parametrize("name", ["scene.gltf", "scene.glb", "mesh.stl", "mesh"])
+@pytest.mark.parametrize("name", ["mesh.stl", "mesh"])
 def test_unsupported_suffix(tmp_path, name):
     path = tmp_path / name
     path.write_text("x")
     with pytest.raises(InputError) as info:
         load_mesh(path)
     assert info.value.field == "mesh" and str(path) in str(info.value)
-    assert "unsupported mesh format" in str(info.value) and ".obj, .ply" in str(info.value)
+    assert "unsupported mesh format" in str(info.value) and ".glb, .gltf, .obj, .ply" in str(info.value)
+
+
+@pytest.mark.parametrize("name", ["scene.gltf", "scene.glb"])
+def test_a_gltf_that_is_not_one_is_one_line(tmp_path, name):
+    path = tmp_path / name
+    path.write_text("x")
+    with pytest.raises(InputError) as info:
+        load_mesh(path)
+    assert str(path) in str(info.value) and "\n" not in str(info.value)
 
 
 @pytest.mark.slow
