@@ -230,7 +230,7 @@ class _Reader:
             elif stride == item_size:
                 values = np.frombuffer(data, dtype, count=count * components, offset=base).reshape(count, components)
             else:   # interleaved: gather each element's bytes
-                rows = np.frombuffer(data, np.uint8, count=needed, offset=base)
+                rows = np.frombuffer(data, np.uint8, count=needed - offset, offset=base)
                 byte_index = np.arange(count)[:, None] * stride + np.arange(item_size)[None, :]
                 values = rows[byte_index].view(dtype).reshape(count, components)
             values = np.array(values)
