@@ -1,28 +1,124 @@
-"""The ``inei`` command line: argument parsing and reporting only; the work is in :mod:`inei.api`."""
+"""The ``inei`` command line: argument parsing and reporting only; the work is in :mod:`inei.api`.
+
+Every command runs inside one handler (:func:`guarded`), so whatever happens ends with one
+line on stderr and a documented exit status:
+
+======  ===========================================================================
+status  meaning
+======  ===========================================================================
+0       done
+1       an internal error (a bug): one line naming the file; ``inei --debug`` adds the traceback
+2       bad input (:class:`inei.InputError`), including outputs that cannot be written
+130     interrupted (Ctrl-C); also a render that stopped early but wrote its partial image
+143     terminated (SIGTERM, see :mod:`inei.__main__`)
+======  ===========================================================================
+
+Warnings are one line each too: ``inei: warning: FILE: field: problem``.
+"""
 from __future__ import annotations
 
+import functools
+import math
+import sys
 import threading
 import time
+import traceback
+import warnings
+from contextvars import ContextVar
 from pathlib import Path
-from typing import Optional
+from typing import Callable, Optional
 
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from .errors import InputError
+from .errors import InputError, warning_line
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None, pretty_exceptions_enable=False,
                   help="inei (陰影): the classic illumination model, exactly, and a path tracer.")
 stderr = Console(stderr=True)
 PROGRESS_DELAY_SECONDS = 1.0
 OUTPUT_SUFFIXES = (".png", ".exr", ".npy")
 
+EXIT_BUG = 1
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130           # 128 + SIGINT, what a shell reports for Ctrl-C
+BUG_MESSAGE_CHARACTERS = 200     # of an internal error's message, on its one line
 
-def fail(error: InputError) -> None:
-    """Report bad input on one line and exit with status 2."""
-    stderr.print(f"inei: {error.line()}", markup=False, highlight=False, soft_wrap=True)
-    raise typer.Exit(2)
+
+def say(line: str) -> None:
+    """One line on stderr, as written (no markup, no wrapping)."""
+    stderr.print(line, markup=False, highlight=False, soft_wrap=True)
+
+
+def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """:func:`warnings.showwarning` for the CLI: every warning as one line on stderr."""
+    say(warning_line(message))
+
+
+# Set by ``inei --debug`` (the app's callback runs before every command, so each run sets it).
+_debug: ContextVar[bool] = ContextVar("inei_cli_debug", default=False)
+
+
+def bug_line(error: BaseException, doing: str) -> str:
+    """``inei: internal error while rendering scene.toml: ZeroDivisionError: ... (a bug; ...)``."""
+    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+    message = lines[0][:BUG_MESSAGE_CHARACTERS] if lines else ""
+    what = f"{type(error).__name__}: {message}" if message else type(error).__name__
+    return f"inei: internal error while {doing}: {what} (a bug; rerun with inei --debug for the traceback)"
+
+
+def guarded(doing: str) -> Callable:
+    """Run a command inside the one handler; ``doing`` names its work and file ("rendering {scene}").
+
+    InputError: its one line, exit 2. Ctrl-C (also during imports and compiles inside the
+    command): one line, exit 130. Any other exception is a bug: one line naming the file,
+    exit 1, and the traceback only with ``--debug``. Warnings are shown as one line each.
+    """
+    def decorate(command: Callable) -> Callable:
+        @functools.wraps(command)
+        def run(**arguments):
+            with warnings.catch_warnings():
+                warnings.showwarning = show_warning
+                try:
+                    return command(**arguments)
+                except InputError as error:
+                    say(f"inei: {error.line()}")
+                    raise typer.Exit(EXIT_BAD_INPUT)
+                except KeyboardInterrupt:
+                    say("inei: interrupted")
+                    raise typer.Exit(EXIT_INTERRUPTED)
+                except (typer.Exit, typer.Abort, typer.TyperException):
+                    raise
+                except Exception as error:
+                    if _debug.get():
+                        traceback.print_exception(error, file=sys.stderr)
+                    say(bug_line(error, doing.format(**arguments)))
+                    raise typer.Exit(EXIT_BUG)
+        return run
+    return decorate
+
+
+@app.callback()
+def options(debug: bool = typer.Option(False, "--debug", envvar="INEI_DEBUG",
+                                       help="Print the traceback of an internal error (a bug).")):
+    """inei (陰影): the classic illumination model, exactly, and a path tracer."""
+    _debug.set(debug)
+
+
+def memory_limit_from(max_memory: Optional[str]):
+    """The :func:`inei.budget.memory_limit` block for ``--max-memory`` (the default limit when not given)."""
+    from .budget import memory_limit, parse_size as parse_memory_size
+
+    return memory_limit(parse_memory_size(max_memory, "--max-memory") if max_memory is not None else None)
+
+
+def saved(write: Callable[[], object], path: Path, option: str):
+    """Run ``write`` (an atomic write of ``path``); a file-system failure is one InputError line."""
+    try:
+        return write()
+    except OSError as error:
+        raise InputError(path, option, f"cannot write: {error.strerror or type(error).__name__}") from None
 
 
 class DelayedProgress:
@@ -69,7 +165,7 @@ class DelayedProgress:
             self._progress = True  # never show after the end
 
 
-def parse_size(size: Optional[str]) -> tuple[Optional[int], Optional[int]]:
+def parse_image_size(size: Optional[str]) -> tuple[Optional[int], Optional[int]]:
     if size is None:
         return None, None
     try:
@@ -95,9 +191,12 @@ ShadingOption = typer.Option(None, help="phong (per pixel), gouraud (per vertex)
 SizeOption = typer.Option(None, help="Image size WIDTHxHEIGHT, e.g. 640x480.")
 SppOption = typer.Option(None, help="Samples per pixel (antialiasing; path tracer samples).")
 BlinnMatchOption = typer.Option(None, help="Blinn-Phong's exponent: none (as written), rule (4 K_shi) or fit.")
+MaxMemoryOption = typer.Option(None, "--max-memory", metavar="SIZE",
+                               help="Refuse allocations past SIZE (e.g. 2GiB); default half the physical memory.")
 
 
 @app.command()
+@guarded("rendering {scene}")
 def render(
     scene: Path = typer.Argument(..., help="Scene file (TOML)."),
     output: Path = typer.Option(..., "-o", "--output", help="Output image: .png, .exr (float, with AOVs) or .npy."),
@@ -113,37 +212,43 @@ def render(
     encoding: Optional[str] = typer.Option(None, help="PNG encoding: clamp (OpenGL-like, no gamma) or srgb."),
     aov_dir: Optional[Path] = typer.Option(None, help="Also write every term buffer as DIR/NAME.exr."),
     blinn_match: Optional[str] = BlinnMatchOption,
+    max_memory: Optional[str] = MaxMemoryOption,
 ):
-    """Render a scene file to an image."""
+    """Render a scene file to an image; exit status 130 when Ctrl-C stopped it early (the partial image is written)."""
     from . import api
+    from .io.files import check_output_file, check_output_folder
 
-    try:
-        if output.suffix.lower() not in OUTPUT_SUFFIXES:
-            raise InputError(output, "-o", f"the suffix must be one of {', '.join(OUTPUT_SUFFIXES)}")
-        if not output.parent.exists():
-            raise InputError(output, "-o", "the folder does not exist")
-        if time_budget is not None and time_budget <= 0:
-            raise InputError(None, "--time", f"must be > 0, got {time_budget}")
-        width, height = parse_size(size)
+    if output.suffix.lower() not in OUTPUT_SUFFIXES:
+        raise InputError(output, "-o", f"the suffix must be one of {', '.join(OUTPUT_SUFFIXES)}")
+    if time_budget is not None and not (math.isfinite(time_budget) and time_budget > 0):
+        raise InputError(None, "--time", f"must be a finite number of seconds > 0, got {time_budget}")
+    width, height = parse_image_size(size)
+    with memory_limit_from(max_memory):
         loaded = api.load_scene(scene)
         loaded = api.apply_overrides(loaded, width=width, height=height, spp=spp, specular=specular,
                                      convention=convention, shading=shading, integrator=integrator, seed=seed,
                                      max_depth=max_depth, encoding=encoding, blinn_match=blinn_match)
+        # Outputs that cannot be written are found now, not after the render.
+        check_output_file(output, "-o", inputs=[scene])
+        if aov_dir is not None:
+            check_output_folder(aov_dir, "--aov-dir")
         pixels = loaded.camera.width * loaded.camera.height if loaded.settings.integrator != "local" else 0
         with DelayedProgress(f"rendering {scene.name}", pixels) as progress:
             result = api.render(loaded, aovs=aov_dir is not None or output.suffix.lower() == ".exr",
                                 time_budget=time_budget, progress=progress)
-    except InputError as error:
-        fail(error)
-    result.save(output)
-    if aov_dir is not None:
-        result.save_aovs(aov_dir)
+    saved(lambda: result.save(output), output, "-o")
     note = " (interrupted)" if result.interrupted else ""
-    stderr.print(f"wrote {output} ({result.image.shape[1]}x{result.image.shape[0]}, {result.spp} spp, "
-                 f"{result.seconds:.2f} s){note}", markup=False, highlight=False)
+    say(f"wrote {output} ({result.image.shape[1]}x{result.image.shape[0]}, {result.spp} spp, "
+        f"{result.seconds:.2f} s){note}")
+    if aov_dir is not None:
+        written = saved(lambda: result.save_aovs(aov_dir), aov_dir, "--aov-dir")
+        say(f"wrote {len(written)} term buffers to {aov_dir}")
+    if result.interrupted:
+        raise typer.Exit(EXIT_INTERRUPTED)
 
 
 @app.command()
+@guarded("explaining a pixel of {scene}")
 def explain(
     scene: Path = typer.Argument(..., help="Scene file (TOML)."),
     pixel: str = typer.Option(..., help="Pixel X,Y (column, row from the top)."),
@@ -152,14 +257,15 @@ def explain(
     specular: Optional[str] = SpecularOption,
     convention: Optional[str] = ConventionOption,
     shading: Optional[str] = ShadingOption,
+    max_memory: Optional[str] = MaxMemoryOption,
 ):
     """Print the lecture's equation with one pixel's numbers substituted, term by term."""
     from . import api
     from .explain import explain_pixel
 
-    try:
-        x, y = parse_pixel(pixel)
-        width, height = parse_size(size)
+    x, y = parse_pixel(pixel)
+    width, height = parse_image_size(size)
+    with memory_limit_from(max_memory):
         loaded = api.apply_overrides(api.load_scene(scene), width=width, height=height, spp=spp,
                                      specular=specular, convention=convention, shading=shading)
         if loaded.settings.integrator != "local":
@@ -168,8 +274,6 @@ def explain(
             raise InputError(scene, "--pixel", f"({x}, {y}) lies outside the "
                              f"{loaded.camera.width}x{loaded.camera.height} image")
         explanation = explain_pixel(api.with_matched_blinn_exponents(loaded), x, y)
-    except InputError as error:
-        fail(error)
     typer.echo(explanation.text())
 
 
@@ -183,12 +287,8 @@ def parse_numbers(text: str, option: str) -> list[float]:
     return values
 
 
-def check_output_folder(path: Optional[Path], option: str = "-o") -> None:
-    if path is not None and not path.parent.exists():
-        raise InputError(path, option, "the folder does not exist")
-
-
 @app.command()
+@guarded("plotting the lobes to {output}")
 def lobe(
     output: Path = typer.Option(..., "-o", "--output", help="Polar lobe figure: .png or .svg."),
     shininess: str = typer.Option("1,5,20,100", help="Shininess values (columns), comma-separated."),
@@ -199,27 +299,29 @@ def lobe(
 ):
     """Plot the polar lobes of cos^n for Phong (around R) and Blinn (around N, through H)."""
     from .figures import lobes
+    from .io.files import check_output_file
 
-    try:
-        for path, option in ((output, "-o"), (highlights, "--highlights"), (match_figure, "--match-figure")):
-            check_output_folder(path, option)
-        if match is not None and match not in ("rule", "fit"):
-            raise InputError(None, "--match", f"must be rule or fit, got {match!r}")
-        shininess_values = parse_numbers(shininess, "--shininess")
-        incidence_values = parse_numbers(incidence, "--incidence")
-        written = [lobes.plot_lobes(output, shininess_values, incidence_values, blinn_match=match)]
-        if highlights is not None:
-            written.append(lobes.highlight_shapes(highlights, shininess_values[len(shininess_values) // 2],
-                                                  blinn_match=match or "rule"))
-        if match_figure is not None:
-            written.append(lobes.plot_exponent_match(match_figure, shininess_values))
-    except InputError as error:
-        fail(error)
+    for path, option in ((output, "-o"), (highlights, "--highlights"), (match_figure, "--match-figure")):
+        if path is not None:
+            check_output_file(path, option)
+    if match is not None and match not in ("rule", "fit"):
+        raise InputError(None, "--match", f"must be rule or fit, got {match!r}")
+    shininess_values = parse_numbers(shininess, "--shininess")
+    incidence_values = parse_numbers(incidence, "--incidence")
+    written = [saved(lambda: lobes.plot_lobes(output, shininess_values, incidence_values, blinn_match=match),
+                     output, "-o")]
+    if highlights is not None:
+        written.append(saved(lambda: lobes.highlight_shapes(highlights, shininess_values[len(shininess_values) // 2],
+                                                            blinn_match=match or "rule"), highlights, "--highlights"))
+    if match_figure is not None:
+        written.append(saved(lambda: lobes.plot_exponent_match(match_figure, shininess_values),
+                             match_figure, "--match-figure"))
     for path in written:
-        stderr.print(f"wrote {path}", markup=False, highlight=False)
+        say(f"wrote {path}")
 
 
 @app.command()
+@guarded("comparing {a} and {b}")
 def compare(
     a: Path = typer.Argument(..., help="Scene file (TOML) or image (.png, .exr, .npy)."),
     b: Path = typer.Argument(..., help="Scene file or image to compare with A."),
@@ -234,61 +336,60 @@ def compare(
     b_integrator: Optional[str] = typer.Option(None, help="Integrator for B: local, whitted, path or ao."),
     difference: str = typer.Option("rms", help="Heat map of rms (over channels) or luminance differences."),
     srgb: bool = typer.Option(False, "--srgb", help="sRGB-decode PNG inputs (PNGs written with the srgb encoding)."),
+    max_memory: Optional[str] = MaxMemoryOption,
 ):
     """Compare two scenes or images: side by side, a difference heat map, RMSE and PSNR."""
     from .compare import compare_paths
+    from .io.files import check_output_file
 
-    try:
-        check_output_folder(output)
-        width, height = parse_size(size)
-        result = compare_paths(
+    check_output_file(output, "-o", inputs=[a, b])
+    width, height = parse_image_size(size)
+    with memory_limit_from(max_memory):
+        result = saved(lambda: compare_paths(
             a, b, output, {"width": width, "height": height, "spp": spp},
             overrides_a={"specular": a_specular, "convention": a_convention, "integrator": a_integrator},
             overrides_b={"specular": b_specular, "convention": b_convention, "integrator": b_integrator},
-            difference=difference, srgb=srgb)
-    except InputError as error:
-        fail(error)
+            difference=difference, srgb=srgb), output, "-o")
     typer.echo(f"RMSE {result.rmse:.6g}  PSNR {result.psnr:.2f} dB  max |a-b| {result.max_abs:.6g}")
-    stderr.print(f"wrote {result.out_path}", markup=False, highlight=False)
+    say(f"wrote {result.out_path}")
 
 
 @app.command()
+@guarded("building the gallery in {outdir}")
 def gallery(
     outdir: Path = typer.Argument(..., help="Folder for index.html and the images (created if missing)."),
     scale: float = typer.Option(1.0, help="Multiply every scene's resolution, e.g. 0.25 for a quick run."),
     spp: Optional[int] = typer.Option(None, help="Samples per pixel for every scene (default: each scene's)."),
     only: Optional[str] = typer.Option(None, help="Comma-separated entry ids to render (default: all)."),
     force: bool = typer.Option(False, "--force", help="Re-render even entries that are up to date."),
+    max_memory: Optional[str] = MaxMemoryOption,
 ):
     """Render the lecture's figures and write a self-contained OUTDIR/index.html; re-renders only what changed."""
     from .gallery import build_gallery
+    from .io.files import check_output_folder
 
-    try:
-        names = [name.strip() for name in only.split(",") if name.strip()] if only is not None else None
-        with Progress(TextColumn("{task.description}"), BarColumn(), TaskProgressColumn(), TimeElapsedColumn(),
-                      console=stderr, transient=True) as bar:
-            task = bar.add_task("gallery", total=None)
+    names = [name.strip() for name in only.split(",") if name.strip()] if only is not None else None
+    check_output_folder(outdir, "OUTDIR")
+    with memory_limit_from(max_memory), Progress(
+            TextColumn("{task.description}"), BarColumn(), TaskProgressColumn(), TimeElapsedColumn(),
+            console=stderr, transient=True) as bar:
+        task = bar.add_task("gallery", total=None)
 
-            def progress(done, total, label):
-                bar.update(task, completed=done, total=max(total, 1), description=label)
+        def progress(done, total, label):
+            bar.update(task, completed=done, total=max(total, 1), description=label)
 
-            report = build_gallery(outdir, scale=scale, spp=spp, progress=progress, only=names, force=force)
-    except InputError as error:
-        fail(error)
+        report = build_gallery(outdir, scale=scale, spp=spp, progress=progress, only=names, force=force)
     for entry_id, problem in report.failed.items():
-        stderr.print(f"inei: {entry_id}: {problem}", markup=False, highlight=False, soft_wrap=True)
-    stderr.print(f"wrote {report.index} ({len(report.rendered)} rendered, {len(report.skipped)} up to date, "
-                 f"{len(report.failed)} failed, {report.seconds:.1f} s)", markup=False, highlight=False, soft_wrap=True)
+        say(f"inei: {entry_id}: {problem}")
+    say(f"wrote {report.index} ({len(report.rendered)} rendered, {len(report.skipped)} up to date, "
+        f"{len(report.failed)} failed, {report.seconds:.1f} s)")
     if report.interrupted:
-        stderr.print("inei: gallery: interrupted; run it again to finish", markup=False, highlight=False)
-        raise typer.Exit(130)
+        say("inei: gallery: interrupted; run it again to finish")
+        raise typer.Exit(EXIT_INTERRUPTED)
     if report.failed:
-        raise typer.Exit(1)
+        raise typer.Exit(EXIT_BUG)
 
 
-def main():  # pragma: no cover - console entry point
+def main():  # pragma: no cover - console entry point; inei.__main__ adds start-up and signal handling
+    """Run the command line (``inei.__main__.main`` is the console entry that also guards start-up)."""
     app()
-
-
-if __name__ == "__main__":  # pragma: no cover
-    main()

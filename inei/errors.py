@@ -2,10 +2,13 @@
 
 Every problem with user input (a scene file, a mesh, a command-line value) becomes an
 ``InputError`` that names the file, the field and the problem, so that the CLI can print
-one line and exit with status 2.
+one line and exit with status 2. Warnings about input are one line too: ``inei: warning:
+FILE: field: problem`` (:func:`use_one_line_warnings`).
 """
 from __future__ import annotations
 
+import os
+import warnings
 from os import PathLike
 
 
@@ -21,3 +24,36 @@ class InputError(ValueError):
     def line(self) -> str:
         parts = [p for p in (self.file, self.field) if p]
         return ": ".join(parts + [self.problem])
+
+
+WARNING_PREFIX = "inei: warning: "
+_PACKAGE_FOLDER = os.path.dirname(os.path.abspath(__file__)) + os.sep
+
+
+def warning_line(message) -> str:
+    """A warning as one line, ``inei: warning: FILE: field: problem`` (line breaks become spaces)."""
+    return WARNING_PREFIX + " ".join(str(message).splitlines())
+
+
+def is_inei_warning(category: type, filename: str) -> bool:
+    """True for a warning of a category inei defines, or one raised (or reported) in inei's own code."""
+    return getattr(category, "__module__", "").startswith("inei.") or \
+        os.path.abspath(str(filename)).startswith(_PACKAGE_FOLDER)
+
+
+def _one_line_formatwarning(message, category, filename, lineno, line=None):
+    if is_inei_warning(category, filename):
+        return warning_line(message) + "\n"
+    return _one_line_formatwarning.previous(message, category, filename, lineno, line)
+
+
+def use_one_line_warnings() -> None:
+    """Show inei's warnings as one line each, wherever Python shows warnings (scripts, notebooks).
+
+    Only :func:`warnings.formatwarning` changes, and only for inei's warnings (see
+    :func:`is_inei_warning`): other libraries' warnings keep Python's format, and filters
+    (``warnings.simplefilter``, ``-W``) work as before. Calling it again does nothing.
+    """
+    if warnings.formatwarning is not _one_line_formatwarning:
+        _one_line_formatwarning.previous = warnings.formatwarning
+        warnings.formatwarning = _one_line_formatwarning
