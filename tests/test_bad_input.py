@@ -150,3 +150,47 @@ def test_real_process_exit_status_and_stderr(tmp_path):
     assert process.returncode == 2
     assert process.stderr.count("\n") == 1 and "Traceback" not in process.stderr
     assert process.stderr.startswith(f"inei: {scene}: lights[0].position")
+
+
+# --- signals, in a real process -------------------------------------------------------------
+
+import os  # noqa: E402
+import signal  # noqa: E402
+import time  # noqa: E402
+
+STARTUP_SECONDS = 0.4   # inside the imports of typer, numba and the kernels
+
+
+def start_render(tmp_path, *args):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(GOOD)
+    return subprocess.Popen([sys.executable, "-m", "inei", "render", str(scene), *map(str, args)],
+                            stderr=subprocess.PIPE, text=True)
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_start_up_is_one_line_and_exit_130(tmp_path):
+    process = start_render(tmp_path, "-o", tmp_path / "out.png")
+    time.sleep(STARTUP_SECONDS)
+    process.send_signal(signal.SIGINT)
+    stderr = process.communicate(timeout=120)[1]
+    if "wrote" in stderr:
+        pytest.skip("the render finished before the signal")
+    assert process.returncode in (130, -signal.SIGINT)  # Python may leave by SIGINT itself: a shell shows 130
+    assert stderr == "inei: interrupted\n"
+    assert not (tmp_path / "out.png").exists()
+
+
+@pytest.mark.slow
+def test_sigterm_during_a_render_keeps_the_old_file_and_leaves_no_temporary(tmp_path):
+    output = tmp_path / "out.exr"
+    output.write_bytes(b"old")
+    process = start_render(tmp_path, "-o", output, "--integrator", "path", "--size", "256x256",
+                           "--spp", "100000", "--time", "60")
+    time.sleep(3.0)
+    process.send_signal(signal.SIGTERM)
+    stderr = process.communicate(timeout=120)[1]
+    assert process.returncode == 128 + signal.SIGTERM, stderr
+    assert stderr == "inei: terminated\n"
+    assert output.read_bytes() == b"old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.exr", "scene.toml"]

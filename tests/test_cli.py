@@ -1,4 +1,6 @@
 """The inei command line as a user runs it."""
+import os
+
 import numpy as np
 import pytest
 from typer.testing import CliRunner
@@ -71,3 +73,159 @@ def test_explain_prints_the_equation():
 def test_explain_pixel_outside_the_image():
     result = run("explain", EXAMPLES / "phong_vs_blinn.toml", "--pixel", "5000,1")
     assert result.exit_code == 2
+
+
+# --- the guarded entry -------------------------------------------------------------------
+
+from inei import api, budget  # noqa: E402
+from inei.result import RenderResult  # noqa: E402
+
+from tests.test_bad_input import GOOD  # noqa: E402
+
+
+def small_scene(tmp_path, text=GOOD, name="scene.toml"):
+    scene = tmp_path / name
+    scene.write_text(text)
+    return scene
+
+
+def one_line(result):
+    text = result.output.strip()
+    assert "\n" not in text and "Traceback" not in text, text
+    return text
+
+
+def never_render(*args, **kwargs):
+    raise AssertionError("rendering started although the output cannot be written")
+
+
+def test_an_internal_error_is_one_line_naming_the_scene_and_exit_1(tmp_path, monkeypatch):
+    def broken(*args, **kwargs):
+        return 1 / 0
+
+    monkeypatch.setattr(api, "render", broken)
+    scene = small_scene(tmp_path)
+    result = run("render", scene, "-o", tmp_path / "out.png")
+    assert result.exit_code == 1
+    line = one_line(result)
+    assert line.startswith(f"inei: internal error while rendering {scene}: ZeroDivisionError: division by zero")
+    assert "a bug" in line and "--debug" in line
+    debug = run("--debug", "render", scene, "-o", tmp_path / "out.png")
+    assert debug.exit_code == 1 and "Traceback" in debug.output and "ZeroDivisionError" in debug.output
+    assert not (tmp_path / "out.png").exists()
+
+
+def test_ctrl_c_inside_a_command_is_one_line_and_exit_130(tmp_path, monkeypatch):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(api, "load_scene", interrupted)
+    result = run("render", small_scene(tmp_path), "-o", tmp_path / "out.png")
+    assert result.exit_code == 130
+    assert one_line(result) == "inei: interrupted"
+
+
+def test_an_interrupted_render_writes_its_image_and_exits_130(tmp_path, monkeypatch):
+    def stopped_early(scene, **kwargs):
+        return RenderResult(image=np.full((16, 16, 3), 0.5, np.float32), spp=3, interrupted=True)
+
+    monkeypatch.setattr(api, "render", stopped_early)
+    output = tmp_path / "out.png"
+    result = run("render", small_scene(tmp_path), "-o", output)
+    assert result.exit_code == 130
+    assert one_line(result).startswith(f"wrote {output}") and result.output.strip().endswith("(interrupted)")
+    assert read_image(output).shape == (16, 16, 3)
+
+
+def test_warnings_are_one_line_each(tmp_path):
+    (tmp_path / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nfrobnicate 1\nf 1 2 3\n")
+    scene = small_scene(tmp_path, GOOD.replace('primitive = "sphere"', 'mesh = "tri.obj"') + "\n[render]\nseed = 3\n")
+    result = run("render", scene, "-o", tmp_path / "out.png")
+    assert result.exit_code == 0, result.output
+    lines = result.output.strip().splitlines()
+    warnings = [line for line in lines if line.startswith("inei: warning: ")]
+    assert any("tri.obj" in line and "frobnicate" in line for line in warnings), lines
+    assert any(f"{scene}: render.seed: not used by the local integrator" in line for line in warnings), lines
+    assert len(lines) == len(warnings) + 1 and lines[-1].startswith("wrote ")
+    assert "UserWarning" not in result.output
+
+
+def test_library_warnings_are_one_line_through_the_api(tmp_path):
+    import warnings
+
+    scene = small_scene(tmp_path, GOOD + "\n[render]\nmax_depth = 3\n")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        api.render(scene)
+    shown = [warnings.formatwarning(w.message, w.category, w.filename, w.lineno) for w in caught]
+    assert shown and all(text.count("\n") == 1 and text.startswith("inei: warning: ") for text in shown), shown
+    other = warnings.formatwarning(UserWarning("elsewhere"), UserWarning, "/somewhere/else.py", 3)
+    assert other.startswith("/somewhere/else.py:3: UserWarning: elsewhere")  # others keep Python's format
+
+
+def test_max_memory_sets_the_limit_for_the_render(tmp_path, monkeypatch):
+    limits = []
+
+    def record(scene, **kwargs):
+        limits.append(budget.limit_bytes())
+        return RenderResult(image=np.zeros((16, 16, 3), np.float32))
+
+    monkeypatch.setattr(api, "render", record)
+    assert run("render", small_scene(tmp_path), "-o", tmp_path / "o.png", "--max-memory", "3GiB").exit_code == 0
+    assert limits == [3 * 2**30]
+    assert budget.limit_bytes() != 3 * 2**30  # only inside the command
+    result = run("render", small_scene(tmp_path), "-o", tmp_path / "o.png", "--max-memory", "lots")
+    assert result.exit_code == 2 and one_line(result).startswith("inei: --max-memory: ")
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-1", "0"])
+def test_time_budget_must_be_finite_and_positive(tmp_path, value):
+    result = run("render", small_scene(tmp_path), "-o", tmp_path / "o.png", "--time", value)
+    assert result.exit_code == 2 and one_line(result).startswith("inei: --time: ")
+
+
+# --- outputs are checked before rendering --------------------------------------------------
+
+def unwritable_outputs(tmp_path):
+    (tmp_path / "folder.png").mkdir()
+    (tmp_path / "file").write_text("x")
+    os.symlink("nowhere/x.png", tmp_path / "dangling.png")
+    os.symlink("loop.png", tmp_path / "loop.png")
+    return {
+        "a folder": (["-o", tmp_path / "folder.png"], "is a folder"),
+        "under a file": (["-o", tmp_path / "file" / "x.png"], "which is a file"),
+        "dangling link": (["-o", tmp_path / "dangling.png"], "symbolic link to nothing"),
+        "looping link": (["-o", tmp_path / "loop.png"], "symbolic link to nothing"),
+        "long name": (["-o", tmp_path / ("a" * 260 + ".png")], "longer than 255 bytes"),
+        "aov folder a file": (["-o", tmp_path / "o.exr", "--aov-dir", tmp_path / "file"], "--aov-dir: is a file"),
+        "aov folder under a file": (["-o", tmp_path / "o.exr", "--aov-dir", tmp_path / "file" / "aovs"],
+                                    "--aov-dir: is under a file"),
+    }
+
+
+@pytest.mark.parametrize("case", ["a folder", "under a file", "dangling link", "looping link", "long name",
+                                  "aov folder a file", "aov folder under a file"])
+def test_unwritable_outputs_are_refused_before_rendering(tmp_path, monkeypatch, case):
+    monkeypatch.setattr(api, "render", never_render)
+    args, fragment = unwritable_outputs(tmp_path)[case]
+    before = sorted(p.name for p in tmp_path.iterdir())
+    result = run("render", small_scene(tmp_path), *args)
+    assert result.exit_code == 2, result.output
+    assert fragment in one_line(result)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(before + ["scene.toml"])  # no temporaries
+
+
+def test_an_output_equal_to_the_scene_file_is_refused(tmp_path, monkeypatch):
+    monkeypatch.setattr(api, "render", never_render)
+    scene = small_scene(tmp_path, name="x.png")
+    result = run("render", scene, "-o", scene)
+    assert result.exit_code == 2 and "is the input file" in one_line(result)
+    assert scene.read_text() == GOOD
+
+
+def test_missing_output_folders_are_created(tmp_path):
+    output = tmp_path / "new" / "deeper" / "out.png"
+    result = run("render", small_scene(tmp_path), "-o", output, "--aov-dir", tmp_path / "new" / "aovs")
+    assert result.exit_code == 0, result.output
+    assert read_image(output).shape == (16, 16, 3) and any((tmp_path / "new" / "aovs").glob("*.exr"))
+    assert result.output.strip().splitlines()[0].startswith(f"wrote {output} ")
