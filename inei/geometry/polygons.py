@@ -1,5 +1,11 @@
 """Polygons to triangles: fans for triangles and quads, ear clipping for n-gons.
 
+Ear clipping takes time quadratic in the corners, so it is bounded: a polygon of more than
+:data:`EAR_CLIP_MAX_CORNERS` corners, or any polygon once the file's ear clipping has
+used :data:`EAR_CLIP_MAX_WORK` (n (n + :data:`EAR_CLIP_OVERHEAD_CORNERS`) per polygon of n
+corners), becomes a fan instead, in linear time. A convex polygon's fan is exact; for a concave one the fan may overlap
+itself, and one warning says how many polygons were so treated.
+
 Every routine works on points moved to the polygon's centroid first, so coordinates far
 from the origin (14678 in tinyobjloader issue 295) keep their precision. The polygon's
 plane comes from Newell's normal, which is the area-weighted normal of any simple
@@ -7,10 +13,18 @@ polygon, convex or not, and stays meaningful when some corners are collinear.
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 AREA_TOLERANCE = 1e-12
 """Signed areas below this fraction of the polygon's squared extent count as zero."""
+EAR_CLIP_MAX_CORNERS = 1000
+"""Largest polygon that is ear clipped (about half a second); larger ones become fans."""
+EAR_CLIP_OVERHEAD_CORNERS = 400
+"""Ear clipping's fixed cost per corner, counted as this many corners of work (n (n + 400))."""
+EAR_CLIP_MAX_WORK = 3 * 10**7
+"""Most ear-clipping work (about 10 s) for one call; later polygons become fans."""
 
 
 def newell_normal(points: np.ndarray) -> np.ndarray:
@@ -37,6 +51,32 @@ def _fan(count: int) -> np.ndarray:
     return np.stack([np.zeros(count - 2, int), np.arange(1, count - 1), np.arange(2, count)], axis=1)
 
 
+def _plane_coordinates(points: np.ndarray):
+    """(n, 2) coordinates of the corners in their plane (counter-clockwise), or None if it has no area."""
+    local = points - points.mean(axis=0)
+    normal = newell_normal(local)
+    length = np.linalg.norm(normal)
+    if not np.isfinite(length) or length == 0:
+        return None
+    normal = normal / length
+    helper = np.eye(3)[np.argmin(np.abs(normal))]
+    axis_u = np.cross(normal, helper)
+    axis_u /= np.linalg.norm(axis_u)
+    axis_v = np.cross(normal, axis_u)
+    return np.stack([local @ axis_u, local @ axis_v], axis=1)
+
+
+def is_convex(points: np.ndarray) -> bool:
+    """Whether a polygon turns the same way at every corner (collinear corners allowed), in O(n)."""
+    xy = _plane_coordinates(points)
+    if xy is None:
+        return False
+    extent = np.ptp(xy, axis=0).max()
+    edges = np.roll(xy, -1, axis=0) - xy
+    turn = _cross_2d(np.roll(edges, 1, axis=0), edges)
+    return bool((turn >= -AREA_TOLERANCE * extent * extent).all())
+
+
 def ear_clip(points: np.ndarray) -> np.ndarray:
     """Triangulate one simple polygon (convex or concave) by ear clipping.
 
@@ -60,17 +100,9 @@ def ear_clip(points: np.ndarray) -> np.ndarray:
     count = len(points)
     if count == 3:
         return np.array([[0, 1, 2]])
-    local = points - points.mean(axis=0)
-    normal = newell_normal(local)
-    length = np.linalg.norm(normal)
-    if not np.isfinite(length) or length == 0:
+    xy = _plane_coordinates(points)  # counter-clockwise in (u, v)
+    if xy is None:
         return _fan(count)
-    normal = normal / length
-    helper = np.eye(3)[np.argmin(np.abs(normal))]
-    axis_u = np.cross(normal, helper)
-    axis_u /= np.linalg.norm(axis_u)
-    axis_v = np.cross(normal, axis_u)
-    xy = np.stack([local @ axis_u, local @ axis_v], axis=1)  # counter-clockwise in (u, v)
     extent = np.ptp(xy, axis=0).max()
     epsilon = AREA_TOLERANCE * extent * extent
 
@@ -102,7 +134,7 @@ def ear_clip(points: np.ndarray) -> np.ndarray:
     return np.array(triangles)
 
 
-def triangulate_polygons(points: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def triangulate_polygons(points: np.ndarray, counts: np.ndarray, source=None) -> tuple[np.ndarray, np.ndarray]:
     """Triangulate polygons stored one after another.
 
     Parameters
@@ -111,6 +143,8 @@ def triangulate_polygons(points: np.ndarray, counts: np.ndarray) -> tuple[np.nda
         Corner positions of all polygons, polygon after polygon.
     counts : (P,) int
         Corners per polygon; polygons with fewer than 3 give no triangles.
+    source : str or path-like, optional
+        The file the polygons came from, named in the warning about fans.
 
     Returns
     -------
@@ -141,10 +175,22 @@ def triangulate_polygons(points: np.ndarray, counts: np.ndarray) -> tuple[np.nda
         pieces.append(np.take_along_axis(corners[:, None, :].repeat(2, axis=1), split, axis=2).reshape(-1, 3))
         owners.append(quad.repeat(2))
 
+    work, fanned = 0, 0
     for index in np.flatnonzero(counts > 4):
         start, count = starts[index], counts[index]
-        pieces.append(start + ear_clip(points[start:start + count]))
+        corners = points[start:start + count]
+        cost = count * (count + EAR_CLIP_OVERHEAD_CORNERS)
+        if count <= EAR_CLIP_MAX_CORNERS and work + cost <= EAR_CLIP_MAX_WORK:
+            work += cost
+            pieces.append(start + ear_clip(corners))
+        else:
+            fanned += not is_convex(corners)
+            pieces.append(start + _fan(count))
         owners.append(np.full(count - 2, index))
+    if fanned:
+        warnings.warn(f"{source}: " * (source is not None) + f"{fanned} concave polygon(s) past the ear-clipping bound ({EAR_CLIP_MAX_CORNERS} corners, "
+                      "or the work bound in all) were split as fans and may overlap",
+                      stacklevel=2)
 
     triangles = np.concatenate(pieces).astype(np.int64).reshape(-1, 3)
     polygon = np.concatenate(owners).astype(np.int64)

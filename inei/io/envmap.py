@@ -24,8 +24,9 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from ..budget import require
 from ..errors import InputError
-from .files import read_input_bytes
+from .inputs import quoted, read_input_bytes
 
 RADIANCE_SIGNATURES = (b"#?RADIANCE", b"#?RGBE")
 RGBE_FORMAT = b"32-bit_rle_rgbe"
@@ -33,6 +34,8 @@ RGBE_EXPONENT_BIAS = 136            # 128 for the exponent, 8 for the mantissa's
 RLE_MIN_WIDTH, RLE_MAX_WIDTH = 8, 0x7FFF
 RLE_RUN_FLAG = 128
 MAX_HEADER_BYTES = 64 * 1024
+MAX_RESOLUTION_DIGITS = 9
+DECODED_BYTES_PER_PIXEL = 4 + 4 + 24 + 8 + 12  # RGBE bytes, exponent, float64 RGB and factor, float32 RGB
 
 # Error codes of the scanline decoder
 DECODE_OK = 0
@@ -115,19 +118,24 @@ def read_radiance_hdr(path: str | os.PathLike) -> np.ndarray:
         if line.startswith(b"FORMAT="):
             value = line[len(b"FORMAT="):].strip()
             if value != RGBE_FORMAT:
-                raise InputError(path, "image", f"unsupported Radiance format {value.decode(errors='replace')!r}")
+                raise InputError(path, "image", f"unsupported Radiance format {quoted(value.decode(errors='replace'))}")
     resolution_end = data.find(b"\n", header_end + 2)
     if resolution_end < 0:
         raise InputError(path, "image", "missing resolution line")
     tokens = data[header_end + 2:resolution_end].split()
     if len(tokens) != 4 or tokens[0] not in (b"-Y", b"+Y") or tokens[2] != b"+X":
-        raise InputError(path, "image", f"unsupported resolution line {data[header_end + 2:resolution_end]!r}")
-    try:
-        height, width = int(tokens[1]), int(tokens[3])
-    except ValueError:
-        raise InputError(path, "image", "malformed resolution line") from None
+        raise InputError(path, "image", "unsupported resolution line (expected -Y H +X W or +Y H +X W)")
+    if not all(token.isdigit() and len(token) <= MAX_RESOLUTION_DIGITS for token in (tokens[1], tokens[3])):
+        raise InputError(path, "image", "malformed resolution line")
+    height, width = int(tokens[1]), int(tokens[3])
     if width < 1 or height < 1:
         raise InputError(path, "image", f"empty image ({width}x{height})")
+    # a flat scanline takes 4 bytes a pixel; an encoded one its 4-byte start and 2 bytes a run
+    least = height * min(4 * width, 4 + 4 * 2 * -(-width // (RLE_RUN_FLAG - 1)))
+    if least > len(data) - resolution_end - 1:
+        raise InputError(path, "image", f"corrupt Radiance HDR: file is truncated ({width} x {height} pixels "
+                                        f"cannot fit in {len(data) - resolution_end - 1} bytes)")
+    require(width * height * DECODED_BYTES_PER_PIXEL, f"a {width} x {height} environment map", path, "image")
     rgbe = np.zeros((height, width, 4), np.uint8)
     status = _decode_scanlines(np.frombuffer(data, np.uint8), resolution_end + 1, width, height, rgbe)
     if status != DECODE_OK:

@@ -12,6 +12,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
+from .inputs import read_input_bytes  # noqa: F401  (readers import it from here too)
+
 TEMP_TOKEN_BYTES = 6
 
 
@@ -50,16 +52,3 @@ def atomic_write(path: str | os.PathLike) -> Iterator[Path]:
     finally:
         # Only left behind when the body or the replace failed.
         temp.unlink(missing_ok=True)
-
-
-def read_input_bytes(path: str | os.PathLike, field: str) -> bytes:
-    """The bytes of an input file; a missing or unreadable file is an InputError naming ``field``."""
-    from ..errors import InputError
-
-    path = Path(path)
-    try:
-        return path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(path, field, "file not found") from None
-    except OSError as error:
-        raise InputError(path, field, f"cannot read: {error.strerror or error}") from None

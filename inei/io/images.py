@@ -17,20 +17,30 @@ suffix     reader
 =========  =========================================================================
 
 Alpha is dropped and one grey channel is repeated into R, G and B.
+
+Readers refuse what is not a regular file, check the decoded size against the memory
+budget (:func:`inei.budget.require`) before decoding, and turn a library's complaint
+about a corrupt file into one line (OpenEXR's own output on the terminal is caught).
 """
 from __future__ import annotations
 
 import os
+import re
 import struct
+import sys
+import tempfile
 import zlib
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterator
 
 import numpy as np
 
 from ..errors import InputError
 from ..image import EIGHT_BIT_MAX, encode_8bit, srgb_decode
+from ..budget import require
 from .files import atomic_write
+from .inputs import check_input_file, read_input_bytes
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 PNG_CHANNELS_BY_COLOUR_TYPE = {0: 1, 2: 3, 4: 2, 6: 4}  # grey, RGB, grey+alpha, RGBA
@@ -38,6 +48,8 @@ SIXTEEN_BIT_MAX = 65535
 
 RGB_CHANNELS = ("R", "G", "B")
 EXR_COMPRESSION_NAME = "ZIP_COMPRESSION"
+EXR_ERROR_CODE = re.compile(r"EXR_ERR_[A-Z_]+")
+DECODED_BYTES_PER_SAMPLE = 16  # a float64 per channel sample while decoding, and the float32 result
 
 
 # --- writers ---------------------------------------------------------------------------
@@ -149,6 +161,7 @@ def _as_rgb(array: np.ndarray, path: Path) -> np.ndarray:
 
 def _png_header(path: Path) -> tuple[int, int, int, int, int]:
     """(width, height, bit depth, colour type, interlace) from a PNG's IHDR chunk."""
+    check_input_file(path, "image")
     with open(path, "rb") as file:
         head = file.read(len(PNG_SIGNATURE) + 8 + 13)
     if len(head) < len(PNG_SIGNATURE) + 8 + 13 or not head.startswith(PNG_SIGNATURE) or head[12:16] != b"IHDR":
@@ -209,7 +222,9 @@ def _read_png16(path: Path, width: int, height: int, colour_type: int, interlace
     if colour_type not in PNG_CHANNELS_BY_COLOUR_TYPE:
         raise InputError(path, "image", f"16-bit PNG with colour type {colour_type} is not valid")
     n_channels = PNG_CHANNELS_BY_COLOUR_TYPE[colour_type]
-    data = Path(path).read_bytes()
+    require(width * height * n_channels * (2 + DECODED_BYTES_PER_SAMPLE), f"a {width} x {height} PNG image",
+            path, "image")
+    data = read_input_bytes(path, "image")
     compressed = bytearray()
     position = len(PNG_SIGNATURE)
     while position + 8 <= len(data):
@@ -221,8 +236,8 @@ def _read_png16(path: Path, width: int, height: int, colour_type: int, interlace
         position += 12 + length
     bpp = 2 * n_channels
     stride = width * bpp
-    try:
-        raw = zlib.decompress(bytes(compressed))
+    try:  # no more than the header promises, however well the data compresses
+        raw = zlib.decompressobj().decompress(bytes(compressed), height * (stride + 1))
     except zlib.error as error:
         raise InputError(path, "image", f"corrupt PNG data: {error}") from None
     if len(raw) < height * (stride + 1):
@@ -247,30 +262,85 @@ def _read_png(path: Path, *, srgb: bool = False) -> np.ndarray:
 def _read_pillow(path: Path, *, srgb: bool = False) -> np.ndarray:
     from PIL import Image, UnidentifiedImageError
 
+    check_input_file(path, "image")
     try:
         with Image.open(path) as image:
+            width, height = image.size
+            require(width * height * len(RGB_CHANNELS) * DECODED_BYTES_PER_SAMPLE, f"a {width} x {height} image",
+                    path, "image")
             if image.mode in ("I;16", "I;16B", "I;16L"):
                 values = np.asarray(image, dtype=np.float64) / SIXTEEN_BIT_MAX
             else:
                 if image.mode not in ("L", "LA", "RGB", "RGBA"):
                     image = image.convert("RGBA" if "transparency" in image.info or "A" in image.mode else "RGB")
                 values = np.asarray(image, dtype=np.float64) / EIGHT_BIT_MAX
-    except (UnidentifiedImageError, OSError) as error:
-        raise InputError(path, "image", f"cannot read image: {error}") from None
+    except Image.DecompressionBombError:
+        raise InputError(path, "image", "more pixels than Pillow's decompression-bomb limit allows") from None
+    except UnidentifiedImageError:
+        raise InputError(path, "image", "not an image file that Pillow can read") from None
+    except (OSError, ValueError, SyntaxError) as error:  # truncated or corrupt data
+        raise InputError(path, "image", f"corrupt image: {_one_line(error, path)}") from None
     return _decode(_as_rgb(values, path), srgb)
+
+
+def _one_line(error: BaseException, path: Path) -> str:
+    """A library's error as one short line, without the file name it may repeat."""
+    lines = str(error).replace(str(path), "the file").strip().splitlines()
+    return lines[0][:120] if lines else type(error).__name__
 
 
 def _decode(rgb: np.ndarray, srgb: bool) -> np.ndarray:
     return srgb_decode(rgb).astype(np.float32) if srgb else rgb
 
 
+@contextmanager
+def _captured_native_output() -> Iterator[list]:
+    """Catch what C libraries print to file descriptors 1 and 2; yields a list that gets the text."""
+    captured: list = []
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    with tempfile.TemporaryFile() as sink:
+        try:
+            os.dup2(sink.fileno(), 1)
+            os.dup2(sink.fileno(), 2)
+            yield captured
+        finally:
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            for descriptor in saved:
+                os.close(descriptor)
+            sink.seek(0)
+            captured.append(sink.read().decode("utf-8", errors="replace"))
+
+
+def _exr_problem(error: BaseException, native: str, path: Path) -> str:
+    """One line for a corrupt EXR: OpenEXR's error code if it printed one, else its exception."""
+    code = EXR_ERROR_CODE.search(native)
+    if code:
+        return f"corrupt OpenEXR file ({code.group()})"
+    if isinstance(error, UnicodeDecodeError):
+        return "corrupt OpenEXR header (an attribute that is not text)"
+    return f"cannot read OpenEXR file: {_one_line(error, path)}"
+
+
 def _read_exr(path: Path, *, srgb: bool = False) -> np.ndarray:
     import OpenEXR
 
+    check_input_file(path, "image")
+    native = []
     try:
-        channels = OpenEXR.File(str(path), separate_channels=True).channels()
+        with _captured_native_output() as native:
+            header = OpenEXR.File(str(path), header_only=True).header()
+            low, high = (np.asarray(corner, dtype=np.int64) for corner in header["dataWindow"])
+            width, height = (high - low + 1).tolist()
+            samples = width * height * max(len(header.get("channels", ())), 1)
+            require(samples * DECODED_BYTES_PER_SAMPLE, f"a {width} x {height} OpenEXR image", path, "image")
+            channels = OpenEXR.File(str(path), separate_channels=True).channels()
+    except InputError:
+        raise
     except Exception as error:  # the binding raises plain Exception subclasses
-        raise InputError(path, "image", f"cannot read OpenEXR file: {error}") from None
+        raise InputError(path, "image", _exr_problem(error, "".join(native), path)) from None
     if all(name in channels for name in RGB_CHANNELS):
         planes = [channels[name].pixels for name in RGB_CHANNELS]
     elif "Y" in channels:
@@ -281,12 +351,14 @@ def _read_exr(path: Path, *, srgb: bool = False) -> np.ndarray:
 
 
 def _read_npy(path: Path, *, srgb: bool = False) -> np.ndarray:
+    check_input_file(path, "image")
     try:
-        array = np.load(path, allow_pickle=False)
-    except (ValueError, OSError) as error:
-        raise InputError(path, "image", f"cannot read NumPy file: {error}") from None
+        array = np.load(path, allow_pickle=False, mmap_mode="r")  # the header only, until used
+    except (ValueError, OSError, EOFError) as error:
+        raise InputError(path, "image", f"cannot read NumPy file: {_one_line(error, path)}") from None
     if not np.issubdtype(array.dtype, np.number):
         raise InputError(path, "image", f"expected numbers, got dtype {array.dtype}")
+    require(array.size * DECODED_BYTES_PER_SAMPLE, f"a {array.shape} NumPy image", path, "image")
     return _as_rgb(array.astype(np.float32), path)
 
 
@@ -320,6 +392,5 @@ def read_image(path: str | os.PathLike, *, srgb: bool = False) -> np.ndarray:
     reader = READERS.get(path.suffix.lower())
     if reader is None:
         raise InputError(path, "image", f"unknown image format {path.suffix!r}; expected one of {sorted(READERS)}")
-    if not path.is_file():
-        raise InputError(path, "image", "no such file")
+    check_input_file(path, "image")
     return reader(path, srgb=srgb)

@@ -45,7 +45,7 @@ from pathlib import Path
 from typing import Optional
 
 from ..errors import InputError
-from .files import read_input_bytes
+from .inputs import MTL_FILE_MAX_BYTES, quoted, read_input_bytes, resolve_inside
 from ..materials import Material
 from ..vecmath import RGB
 from ._text import decode_text, logical_lines, parse_float, parse_floats, strip_comment
@@ -133,7 +133,8 @@ def material_name(text: str) -> str:
 def _colour(keyword: str, tokens: list[str], file, where: str) -> Optional[RGB]:
     """``K r [g b]``; ``spectral`` and ``xyz`` forms are skipped with a warning."""
     if tokens and tokens[0].lower() in ("spectral", "xyz"):
-        warnings.warn(f"{file}: {where}: {keyword} {tokens[0]} colours are not supported; ignored", stacklevel=4)
+        warnings.warn(f"{file}: {where}: {keyword} {tokens[0].lower()} colours are not supported; ignored",
+                      stacklevel=4)
         return None
     if len(tokens) not in (1, 3):
         raise InputError(file, where, f"{keyword} needs 1 or 3 numbers, got {len(tokens)}")
@@ -143,7 +144,7 @@ def _colour(keyword: str, tokens: list[str], file, where: str) -> Optional[RGB]:
     return (values[0], values[1], values[2])
 
 
-def _texture(keyword: str, line: str, file, where: str, base_dir: Path) -> Optional[TextureMap]:
+def _texture(keyword: str, line: str, file, where: str, base_dir: Path, root=None) -> Optional[TextureMap]:
     """``map_Kd [-option args ...] file name.png [-option args ...]``.
 
     Options may come before or after the name; the name is what is left, and may contain
@@ -171,13 +172,15 @@ def _texture(keyword: str, line: str, file, where: str, base_dir: Path) -> Optio
             arguments.append(token)
             position += 1
         if len(arguments) < fewest:
-            raise InputError(file, where, f"{keyword} option {option} needs {fewest} argument(s)")
+            raise InputError(file, where, f"{quoted(keyword)} option {option} needs {fewest} argument(s)")
         options[option] = tuple(arguments)
     if not name_spans:
-        warnings.warn(f"{file}: {where}: {keyword} names no file; ignored", stacklevel=4)
+        warnings.warn(f"{file}: {where}: {quoted(keyword)} names no file; ignored", stacklevel=4)
         return None
     filename = line[name_spans[0][1]:name_spans[-1][2]]
-    return TextureMap(filename, base_dir / filename.replace("\\", "/"), options)
+    path = base_dir / filename.replace("\\", "/")
+    resolve_inside(root, path, file, where, written=filename)
+    return TextureMap(filename, path, options)
 
 
 def _material(name: str, values: dict, illum: Optional[int]) -> Material:
@@ -222,7 +225,8 @@ def _dissolve(values: dict) -> float:
     return 1.0
 
 
-def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLike = ".") -> dict[str, MtlRecord]:
+def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLike = ".",
+              root=None) -> dict[str, MtlRecord]:
     """Parse MTL text into records by material name (a later duplicate replaces, with a warning).
 
     Parameters
@@ -233,6 +237,11 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
         Named in errors and warnings.
     base_dir : path-like
         Folder that texture file names are relative to.
+    root : path-like, optional
+        Texture files must resolve inside this folder (:func:`~inei.io.inputs.resolve_inside`).
+
+    Text that is not a material library (no ``newmtl`` before other statements) is
+    ignored with a warning that quotes none of it.
     """
     base_dir = Path(base_dir)
     records: dict[str, MtlRecord] = {}
@@ -243,14 +252,15 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
             return
         name, line, values, textures, illum = current
         if name in records:
-            warnings.warn(f"{file}: line {line}: material {name!r} defined again; the later one is used",
+            warnings.warn(f"{file}: line {line}: material {quoted(name)} defined again; the later one is used",
                           stacklevel=3)
         try:
             material = _material(name, values, illum)
         except ValueError as error:  # Material's own checks
-            raise InputError(file, f"line {line}", f"material {name!r}: {error}") from None
+            raise InputError(file, f"line {line}", f"material {quoted(name)}: {error}") from None
         records[name] = MtlRecord(name, material, illum, _dissolve(values), values, textures, str(file), line)
 
+    skipped = []  # lines of statements before the first newmtl
     for number, raw in logical_lines(text):
         stripped = raw.strip()
         if not stripped or stripped.startswith("#"):
@@ -262,12 +272,12 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
             finish()
             current = (material_name(rest), number, {}, {}, None)
             continue
-        if current is None:
-            warnings.warn(f"{file}: {where}: {keyword} before any newmtl; ignored", stacklevel=2)
+        if current is None:  # nothing quoted: the file may not be a material library at all
+            skipped.append(number)
             continue
         values, textures = current[2], current[3]
         if lower.startswith("map_") or lower in TEXTURE_KEYWORDS:
-            texture = _texture(keyword, stripped, file, where, base_dir)
+            texture = _texture(keyword, stripped, file, where, base_dir, root)
             if texture is not None:
                 textures[lower] = texture
             continue
@@ -278,7 +288,7 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
             if colour is None:
                 continue
             if min(colour) < 0:
-                raise InputError(file, where, f"{spelling} must not be negative, got {' '.join(tokens)}")
+                raise InputError(file, where, f"{spelling} must not be negative")
             values[spelling] = colour
         elif lower in SCALAR_KEYWORDS:
             spelling = SCALAR_KEYWORDS[lower]
@@ -286,14 +296,15 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
                 raise InputError(file, where, f"{spelling} needs one number, got {len(tokens)}")
             value = parse_float(tokens[0], file, where, spelling)
             if value < 0:
-                raise InputError(file, where, f"{spelling} must not be negative, got {tokens[0]}")
+                raise InputError(file, where, f"{spelling} must not be negative, got {value:g}")
             if spelling in UNIT_INTERVAL and value > 1:
-                raise InputError(file, where, f"{spelling} must lie in [0, 1], got {tokens[0]}")
+                raise InputError(file, where, f"{spelling} must lie in [0, 1], got {value:g}")
             values[spelling] = (value,)
         elif lower == "illum":
             if len(tokens) != 1 or not re.fullmatch(r"[+-]?\d+", tokens[0]):
-                raise InputError(file, where, f"illum needs one whole number, got {' '.join(tokens)!r}")
-            illum = int(tokens[0])
+                raise InputError(file, where, f"illum needs one whole number, got {len(tokens)} token(s) "
+                                             f"starting {quoted(tokens[0]) if tokens else 'nothing'}")
+            illum = int(tokens[0]) if len(tokens[0]) <= len(str(ILLUM_MAX)) + 1 else ILLUM_MAX + 1
             if illum < 0:
                 raise InputError(file, where, f"illum must not be negative, got {illum}")
             if illum > ILLUM_MAX:
@@ -303,11 +314,14 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
             current = current[:4] + (illum,)
         # other statements (vendor extensions) are ignored
     finish()
+    if skipped:
+        what = "not a material library (no newmtl)" if not records else f"{len(skipped)} statement(s) before any newmtl"
+        warnings.warn(f"{file}: line {skipped[0]}: {what}; ignored", stacklevel=2)
     return records
 
 
-def read_mtl(path: str | PathLike) -> dict[str, MtlRecord]:
-    """Read an MTL file (see :func:`parse_mtl`); texture names resolve beside it."""
+def read_mtl(path: str | PathLike, root=None) -> dict[str, MtlRecord]:
+    """Read an MTL file (see :func:`parse_mtl`); texture names resolve beside it (inside ``root``)."""
     path = Path(path)
-    data = read_input_bytes(path, "mtllib")
-    return parse_mtl(decode_text(data, path), path, path.parent)
+    data = read_input_bytes(path, "mtllib", max_bytes=MTL_FILE_MAX_BYTES)
+    return parse_mtl(decode_text(data, path), path, path.parent, root)

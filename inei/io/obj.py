@@ -48,7 +48,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from .files import read_input_bytes
+from .inputs import quoted, read_input_bytes, resolve_inside
 from ..geometry.mesh import TriangleMesh
 from ..geometry.polygons import triangulate_polygons
 from ..materials import Material
@@ -64,6 +64,7 @@ FAST_FACES = (  # positive indices only, one corner form per line: (pattern, slo
     (re.compile(r"\d+//\d+(?:[ \t]+\d+//\d+)*"), (True, False, True), "//"),
     (re.compile(r"\d+/\d+(?:[ \t]+\d+/\d+)*"), (True, True, False), "/"),
 )
+MAX_LISTED = 5  # names a warning lists before "and N more"
 MTLLIB_NAME = re.compile(r"(?:\\\s|\S)+")  # a run of non-blanks, or backslash-escaped blanks
 
 VERTEX_TOKEN_COUNTS = {3: "x y z", 4: "x y z w", 6: "x y z r g b", 7: "x y z r g b a"}
@@ -73,6 +74,8 @@ IGNORED_KEYWORDS = frozenset({
     "ctech", "stech", "bevel", "c_interp", "d_interp", "res", "call", "csh", "vw", "t",
 })
 MISSING = -1  # an empty vt or vn slot
+MAX_INDEX_DIGITS = 18  # an index with more digits is out of range of any file (and of int64)
+OBJ_MEMORY_PER_BYTE = 12  # Python lists of floats and ints hold about this much per byte of OBJ text
 FALLBACK_NORMAL = (0.0, 0.0, 1.0)  # for a vertex that only zero-area faces use
 
 
@@ -142,7 +145,7 @@ class _Reader:
         if len(tokens) >= 6:  # colours are skipped, but must still be numbers (nan allowed)
             for token in tokens[3:]:
                 if not (FLOAT_TOKEN.fullmatch(token) or NON_FINITE_TOKEN.fullmatch(token)):
-                    raise InputError(self.file, where, f"vertex colour {token!r} is not a number")
+                    raise InputError(self.file, where, f"vertex colour {quoted(token)} is not a number")
             tokens = tokens[:3]
         values = self.numbers(" ".join(tokens), where, "vertex coordinate")
         if len(values) == 4:
@@ -171,15 +174,17 @@ class _Reader:
         """A 1-based or negative OBJ index -> 0-based (positive ones are range-checked later)."""
         if text == "":
             if kind == "vertex":
-                raise InputError(self.file, where, f"face corner {corner!r} has no vertex index")
+                raise InputError(self.file, where, f"face corner {quoted(corner)} has no vertex index")
             return MISSING
+        if len(text.lstrip("+-")) > MAX_INDEX_DIGITS:
+            raise InputError(self.file, where, f"{kind} index in face corner {quoted(corner)} is out of range")
         value = int(text)
         if value > 0:
             return value - 1
         if value == 0:
-            raise InputError(self.file, where, f"{kind} index 0 in face corner {corner!r}: OBJ indices start at 1")
+            raise InputError(self.file, where, f"{kind} index 0 in face corner {quoted(corner)}: OBJ indices start at 1")
         if count + value < 0:
-            raise InputError(self.file, where, f"relative {kind} index {value} in face corner {corner!r} "
+            raise InputError(self.file, where, f"relative {kind} index in face corner {quoted(corner)} "
                                                f"reaches before the first {kind} ({count} defined so far)")
         return count + value
 
@@ -187,9 +192,12 @@ class _Reader:
         """Corners of the common forms with positive indices; 0 when the slow path must look."""
         for pattern, slots, separator in FAST_FACES:
             if pattern.fullmatch(text):
-                values = [int(token) for token in (text.replace(separator, " ") if separator else text).split()]
-                if 0 in values:
+                tokens = (text.replace(separator, " ") if separator else text).split()
+                if any(len(token) > MAX_INDEX_DIGITS for token in tokens):
                     return 0  # the slow path names the corner
+                values = [int(token) for token in tokens]
+                if 0 in values:
+                    return 0
                 width = sum(slots)
                 columns = iter(range(width))
                 for store, present in zip((self.corner_v, self.corner_vt, self.corner_vn), slots):
@@ -209,7 +217,7 @@ class _Reader:
         if text and not FACE.fullmatch(text):
             for token in text.split():
                 if not re.fullmatch(CORNER, token):
-                    raise InputError(self.file, where, f"face corner {token!r} is not v, v/vt, v//vn or v/vt/vn")
+                    raise InputError(self.file, where, f"face corner {quoted(token)} is not v, v/vt, v//vn or v/vt/vn")
         corners = text.split()
         counts = (len(self.positions), len(self.texcoords), len(self.normals))
         for corner in corners:
@@ -268,16 +276,17 @@ class _Reader:
             self.unknown.setdefault(keyword, number)
 
 
-def _find_library(name: str, folders: list[Path]):
+def _find_library(name: str, folders: list[Path], root, file, where: str):
+    """The first folder's ``name`` that is a file; with ``root``, it must lie inside it."""
     for folder in folders:
         for candidate in dict.fromkeys((name, name.replace("\\", "/"))):
             path = folder / candidate
             if path.is_file():
-                return path
+                return resolve_inside(root, path, file, where, written=name)
     return None
 
 
-def _materials(reader: _Reader, folders: list[Path], strict: bool, used):
+def _materials(reader: _Reader, folders: list[Path], strict: bool, used, root=None):
     """Read the libraries and resolve the ``usemtl`` names of faces.
 
     Returns the materials for the ids in ``used`` (in that order), the libraries read and
@@ -286,22 +295,22 @@ def _materials(reader: _Reader, folders: list[Path], strict: bool, used):
     file = reader.file
     libraries, records = [], {}
     for number, names in reader.libraries:
-        found = [_find_library(name, folders) for name in names]
+        found = [_find_library(name, folders, root, file, f"line {number}") for name in names]
         missing = [name for name, path in zip(names, found) if path is None]
         if len(missing) == len(names):
             looked = ", ".join(str(folder) for folder in folders)
             message = (f"material librar{'y' if len(names) == 1 else 'ies'} "
-                       f"{', '.join(map(repr, names))} not found (looked in {looked})")
+                       f"{', '.join((quoted(name, keep_end=True) for name in names))} not found (looked in {looked})")
             if strict:
                 raise InputError(file, f"line {number}", message)
             warnings.warn(f"{file}: line {number}: {message}; using default materials", stacklevel=4)
         elif missing:
-            warnings.warn(f"{file}: line {number}: material libraries {', '.join(map(repr, missing))} "
+            warnings.warn(f"{file}: line {number}: material libraries {', '.join((quoted(name, keep_end=True) for name in missing))} "
                           "not found; the others were read", stacklevel=4)
         for path in found:
             if path is not None and path not in libraries:
                 libraries.append(path)
-                for name, record in read_mtl(path).items():
+                for name, record in read_mtl(path, root).items():
                     records.setdefault(name, record)
 
     names = list(reader.material_ids)
@@ -314,12 +323,12 @@ def _materials(reader: _Reader, folders: list[Path], strict: bool, used):
         else:
             if name and strict:
                 raise InputError(file, f"line {reader.material_lines[name]}",
-                                 f"usemtl {name!r}: no material library defines it")
+                                 f"usemtl {quoted(name)}: no material library defines it")
             if name:
                 unknown.append(name)
             materials.append(Material(name=name))
     if unknown:
-        warnings.warn(f"{file}: materials {', '.join(map(repr, unknown))} are not defined; "
+        warnings.warn(f"{file}: materials {', '.join(map(quoted, unknown[:MAX_LISTED]))} are not defined; "
                       "using the default material", stacklevel=4)
     return materials, libraries, records
 
@@ -349,7 +358,7 @@ def _repair_normals(mesh: TriangleMesh, file) -> None:
         mesh.normals = given
 
 
-def read_obj(path: str | PathLike, strict_materials: bool = False, search_paths=()) -> ObjFile:
+def read_obj(path: str | PathLike, strict_materials: bool = False, search_paths=(), root=None) -> ObjFile:
     """Read an OBJ file and its materials (see the module docstring).
 
     Parameters
@@ -360,24 +369,30 @@ def read_obj(path: str | PathLike, strict_materials: bool = False, search_paths=
         Missing material libraries and unknown ``usemtl`` names are errors, not warnings.
     search_paths : sequence of path-like
         Further folders to look for ``mtllib`` files in, after the OBJ's own folder.
+    root : path-like, optional
+        Material libraries (and their textures) must resolve inside this folder, symlinks
+        followed; ``None`` allows any path.
 
     Returns
     -------
     ObjFile
     """
     file = Path(path)
-    data = read_input_bytes(file, "mesh")
+    data = read_input_bytes(file, "mesh", expansion=OBJ_MEMORY_PER_BYTE)
 
     reader = _Reader(file)
     for number, line in logical_lines(decode_text(data, file)):
         reader.statement(number, line)
-    if reader.unknown:
-        listed = ", ".join(f"{keyword!r} (line {number})" for keyword, number in reader.unknown.items())
-        warnings.warn(f"{file}: ignored unknown statements {listed}", stacklevel=2)
 
     counts = np.array(reader.face_counts, dtype=np.int64)
-    if not (counts >= 3).any():
+    if not (counts >= 3).any():  # also what a file that is not OBJ at all gets: nothing quoted
         raise InputError(file, "faces", "mesh has no faces")
+    if reader.unknown:
+        listed = ", ".join(f"{quoted(keyword)} (line {number})"
+                           for keyword, number in list(reader.unknown.items())[:MAX_LISTED])
+        more = len(reader.unknown) - MAX_LISTED
+        warnings.warn(f"{file}: ignored unknown statements {listed}" + (f" and {more} more" if more > 0 else ""),
+                      stacklevel=2)
     if (counts < 3).any():
         warnings.warn(f"{file}: dropped {int((counts < 3).sum())} face(s) with fewer than 3 corners", stacklevel=2)
     keep_corner = np.repeat(counts >= 3, counts)
@@ -412,10 +427,10 @@ def read_obj(path: str | PathLike, strict_materials: bool = False, search_paths=
     keys, vertex_of_corner = np.unique(np.stack(columns, axis=1), axis=0, return_inverse=True)
     vertex_of_corner = vertex_of_corner.reshape(-1)
 
-    triangles, polygon = triangulate_polygons(positions[v], counts)
+    triangles, polygon = triangulate_polygons(positions[v], counts, file)
     used, face_materials = np.unique(np.array(reader.face_materials)[kept][polygon], return_inverse=True)
     materials, libraries, records = _materials(reader, [file.parent, *map(Path, search_paths)],
-                                               strict_materials, used)
+                                               strict_materials, used, root)
     groups_used, face_groups = np.unique(np.array(reader.face_groups)[kept][polygon], return_inverse=True)
     group_names = list(reader.group_ids)
 
@@ -434,6 +449,6 @@ def read_obj(path: str | PathLike, strict_materials: bool = False, search_paths=
                    libraries, records)
 
 
-def load_obj(path: str | PathLike, strict_materials: bool = False, search_paths=()) -> TriangleMesh:
+def load_obj(path: str | PathLike, strict_materials: bool = False, search_paths=(), root=None) -> TriangleMesh:
     """Read an OBJ file into one triangle mesh (all groups merged); see :func:`read_obj`."""
-    return read_obj(path, strict_materials, search_paths).mesh
+    return read_obj(path, strict_materials, search_paths, root).mesh

@@ -26,7 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from .files import read_input_bytes
+from ..budget import require
+from .inputs import quoted, read_input_bytes
 from ..geometry.mesh import TriangleMesh
 from ..geometry.polygons import triangulate_polygons
 from ..materials import Material
@@ -41,6 +42,10 @@ FORMATS = {"ascii": None, "binary_little_endian": "<", "binary_big_endian": ">"}
 UV_NAMES = (("s", "t"), ("u", "v"), ("texture_u", "texture_v"), ("texture_s", "texture_t"))
 FACE_LIST_NAMES = ("vertex_indices", "vertex_index")
 END_HEADER = re.compile(rb"^end_header[ \t]*(\r\n|\n|\r)", re.MULTILINE)
+PLY_MEMORY_PER_BYTE = 8          # float64 copies of float32 values, plus the triangulation
+ASCII_MEMORY_PER_BYTE = 40       # a Python string per token, then a float64 each
+ASCII_MIN_VALUE_BYTES = 2        # one digit and one blank: the least an ascii value takes
+MAX_ELEMENT_NAME = 40
 
 
 @dataclass
@@ -66,10 +71,29 @@ def _header(data: bytes, file) -> tuple[str | None, list, int]:
     match = END_HEADER.search(data)
     if match is None:
         if re.search(rb"^end_header[ \t]*$", data, re.MULTILINE):
-            return _header_lines(data[:len(data)], file) + (len(data),)
+            order, elements = _header_lines(data, file)
+            _check_counts(elements, order, 0, file)
+            return order, elements, len(data)
         raise InputError(file, "header", "no end_header line")
     order, elements = _header_lines(data[:match.start()], file)
+    _check_counts(elements, order, len(data) - match.end(), file)
     return order, elements, match.end()
+
+
+def _min_row_bytes(element: Element, order: str | None) -> int:
+    """The fewest payload bytes one row of ``element`` can take (empty lists)."""
+    if order is None:
+        return ASCII_MIN_VALUE_BYTES * len(element.properties)
+    return sum(np.dtype(p.count_dtype or p.dtype).itemsize for p in element.properties)
+
+
+def _check_counts(elements: list, order: str | None, payload_bytes: int, file) -> None:
+    """Refuse header counts that the payload cannot hold, before any row is read."""
+    for element in elements:
+        least = max(_min_row_bytes(element, order), 1)
+        if element.count * least > payload_bytes:
+            raise InputError(file, element.name, f"payload ends early: the header declares {element.count} rows, "
+                                                 f"more than the {payload_bytes}-byte payload can hold")
 
 
 def _header_lines(header: bytes, file) -> tuple[str | None, list]:
@@ -82,27 +106,28 @@ def _header_lines(header: bytes, file) -> tuple[str | None, list]:
             continue
         if tokens[0] == "format":
             if len(tokens) < 2 or tokens[1] not in FORMATS:
-                raise InputError(file, where, f"unknown format {' '.join(tokens[1:])!r}")
+                raise InputError(file, where, f"unknown format {quoted(' '.join(tokens[1:]))}")
             fmt, order = tokens[1], FORMATS[tokens[1]]
         elif tokens[0] == "element":
-            if len(tokens) != 3 or not tokens[2].isdigit():
-                raise InputError(file, where, f"expected 'element NAME COUNT', got {line.strip()!r}")
-            elements.append(Element(tokens[1], int(tokens[2])))
+            if len(tokens) != 3 or not (tokens[2].isascii() and tokens[2].isdigit()) or len(tokens[2]) > 18:
+                raise InputError(file, where, "expected 'element NAME COUNT' with a whole-number COUNT")
+            elements.append(Element(tokens[1][:MAX_ELEMENT_NAME], int(tokens[2])))
         elif tokens[0] == "property":
             if not elements:
                 raise InputError(file, where, "property before any element")
             if len(tokens) == 5 and tokens[1] == "list":
                 if tokens[2] not in PLY_TYPES or tokens[3] not in PLY_TYPES:
-                    raise InputError(file, where, f"unknown list types {tokens[2]!r}, {tokens[3]!r}")
+                    raise InputError(file, where, f"unknown list types {quoted(tokens[2])}, {quoted(tokens[3])}")
                 if PLY_TYPES[tokens[2]][0] == "f":
-                    raise InputError(file, where, f"list count type {tokens[2]!r} is not an integer type")
+                    raise InputError(file, where, f"list count type {quoted(tokens[2])} is not an integer type")
                 elements[-1].properties.append(Property(tokens[4], PLY_TYPES[tokens[3]], PLY_TYPES[tokens[2]]))
             elif len(tokens) == 3 and tokens[1] in PLY_TYPES:
                 elements[-1].properties.append(Property(tokens[2], PLY_TYPES[tokens[1]]))
             else:
-                raise InputError(file, where, f"cannot read property line {line.strip()!r}")
+                raise InputError(file, where, "expected 'property TYPE NAME' or 'property list COUNT_TYPE TYPE NAME' "
+                                              "with PLY types")
         else:
-            raise InputError(file, where, f"unknown header keyword {tokens[0]!r}")
+            raise InputError(file, where, f"unknown header keyword {quoted(tokens[0])}")
     if fmt is None:
         raise InputError(file, "header", "no format line")
     return order, elements
@@ -129,6 +154,7 @@ def _binary_element(data: bytes, offset: int, element: Element, order: str, file
             if position + size > len(data):
                 raise InputError(file, element.name, "payload ends early (truncated file)")
             count = int(np.frombuffer(data, order + p.count_dtype, 1, position)[0])
+            _check_list_count(count, position + size, np.dtype(p.dtype).itemsize, len(data), element, 0, file)
             first_counts.append(count)
             position += size + count * np.dtype(p.dtype).itemsize
         fields = []
@@ -153,6 +179,15 @@ def _binary_element(data: bytes, offset: int, element: Element, order: str, file
                                              f"{element.count * row.itemsize} bytes, {len(data) - offset} left")
     rows = np.frombuffer(data, row, element.count, offset)
     return {p.name: rows[p.name].astype(np.float64) for p in properties}, end
+
+
+def _check_list_count(count: int, offset: int, item_size: int, size: int, element: Element, row: int, file):
+    """A list length read from a binary payload must be >= 0 and fit in what is left."""
+    if count < 0:
+        raise InputError(file, element.name, f"row {row} (byte {offset}): negative list length {count}")
+    if offset + count * item_size > size:
+        raise InputError(file, element.name, f"row {row} (byte {offset}): payload ends early "
+                                             f"(a list of {count} items)")
 
 
 def _from_rows(rows: np.ndarray, properties: list) -> dict:
@@ -184,6 +219,7 @@ def _binary_rows(data: bytes, offset: int, element: Element, order: str, file) -
                 else:
                     count = int(np.frombuffer(data, order + p.count_dtype, 1, offset)[0])
                     offset += count_size
+                    _check_list_count(count, offset, size, len(data), element, row, file)
                     items[p.name].append(np.frombuffer(data, order + p.dtype, count, offset))
                     counts[p.name][row] = count
                     offset += count * size
@@ -206,12 +242,13 @@ def _empty(p: Property):
 
 
 def _ascii_elements(payload: bytes, elements: list, file) -> dict:
+    require(len(payload) * ASCII_MEMORY_PER_BYTE, f"reading a {len(payload)}-byte ascii PLY payload", file, "payload")
     tokens = payload.decode("ascii", errors="replace").split()
     try:
         numbers = np.array(tokens, dtype=np.float64)
     except ValueError:
-        bad = next(token for token in tokens if not _is_number(token))
-        raise InputError(file, "payload", f"{bad!r} is not a number") from None
+        index = next(k for k, token in enumerate(tokens) if not _is_number(token))
+        raise InputError(file, "payload", f"value {index + 1} ({quoted(tokens[index])}) is not a number") from None
     cursor = 0
     values = {}
     for element in elements:
@@ -225,6 +262,15 @@ def _is_number(token: str) -> bool:
         return True
     except ValueError:
         return False
+
+
+def _ascii_count(value: float, left: int, element: Element, row: int, file) -> int:
+    """A list length in an ascii payload: a whole number >= 0 that the values left can hold."""
+    if not (np.isfinite(value) and value >= 0 and value == int(value)):
+        raise InputError(file, element.name, f"row {row}: list length {value:g} is not a count")
+    if value > left:
+        raise InputError(file, element.name, f"row {row}: payload ends early (a list of {value:g} items)")
+    return int(value)
 
 
 def _ascii_element(numbers: np.ndarray, cursor: int, element: Element, file) -> tuple[dict, int]:
@@ -249,7 +295,7 @@ def _ascii_element(numbers: np.ndarray, cursor: int, element: Element, file) -> 
             widths.append(1)
             position += 1
         else:
-            count = int(numbers[position])
+            count = _ascii_count(numbers[position], len(numbers) - position - 1, element, 0, file)
             widths.append(1 + count)
             position += 1 + count
     row = sum(widths)
@@ -277,11 +323,7 @@ def _ascii_element(numbers: np.ndarray, cursor: int, element: Element, file) -> 
                 scalars[p.name][r] = numbers[cursor]
                 cursor += 1
             else:
-                count = numbers[cursor]
-                if count < 0 or count != int(count):
-                    raise InputError(file, element.name, f"list length {count} in row {r} is not a count")
-                count = int(count)
-                need(cursor + 1 + count)
+                count = _ascii_count(numbers[cursor], len(numbers) - cursor - 1, element, r, file)
                 items[p.name].append(numbers[cursor + 1:cursor + 1 + count])
                 counts[p.name][r] = count
                 cursor += 1 + count
@@ -297,7 +339,7 @@ def _ascii_element(numbers: np.ndarray, cursor: int, element: Element, file) -> 
 
 def _read_header(path: str | PathLike) -> tuple[Path, bytes, str | None, list, int]:
     file = Path(path)
-    data = read_input_bytes(file, "mesh")
+    data = read_input_bytes(file, "mesh", expansion=PLY_MEMORY_PER_BYTE)
     return (file, data) + _header(data, file)
 
 
@@ -319,7 +361,7 @@ def read_ply_elements(path: str | PathLike) -> tuple[list, dict]:
     return elements, _payload(file, data, order, elements, offset)
 
 
-def load_ply(path: str | PathLike, strict_materials: bool = False) -> TriangleMesh:
+def load_ply(path: str | PathLike, strict_materials: bool = False, root=None) -> TriangleMesh:
     """Read a PLY mesh (see the module docstring).
 
     Parameters
@@ -329,6 +371,8 @@ def load_ply(path: str | PathLike, strict_materials: bool = False) -> TriangleMe
     strict_materials : bool
         Accepted so all mesh loaders share one signature; PLY has no materials (the mesh
         gets the default :class:`~inei.materials.Material`).
+    root : path-like, optional
+        Accepted for the same reason: a PLY file names no other files.
     """
     file, data, order, elements, offset = _read_header(path)
     declared = {element.name: element for element in elements}
@@ -352,16 +396,19 @@ def load_ply(path: str | PathLike, strict_materials: bool = False) -> TriangleMe
     if not lists or len(face[lists[0]][1]) == 0:
         raise InputError(file, "faces", "mesh has no faces")
     indices, counts = face[lists[0]]
-    if len(indices) and (indices.min() < 0 or indices.max() >= len(positions)):
-        bad = indices[(indices < 0) | (indices >= len(positions))][0]
-        raise InputError(file, "face", f"vertex index {int(bad)} out of range ({len(positions)} vertices)")
+    bad = ~(np.isfinite(indices) & (indices >= 0) & (indices < len(positions)) & (indices == np.floor(indices)))
+    if bad.any():
+        corner = int(np.argmax(bad))
+        face_row = int(np.searchsorted(np.cumsum(counts), corner, side="right"))
+        raise InputError(file, "face", f"face {face_row}: vertex index {float(indices[corner]):g} is not one of the "
+                                       f"{len(positions)} vertices")
     if not np.isfinite(positions).all():
         row = int(np.argmax(~np.isfinite(positions).all(axis=1)))
         raise InputError(file, "vertex", f"vertex {row} {positions[row].tolist()} is not finite")
     if (counts < 3).any():
         warnings.warn(f"{file}: dropped {int((counts < 3).sum())} face(s) with fewer than 3 corners", stacklevel=2)
     indices = indices.astype(np.int64)
-    corners, _ = triangulate_polygons(positions[indices], counts)
+    corners, _ = triangulate_polygons(positions[indices], counts, file)
     faces = indices[corners]
 
     normals = None

@@ -2,11 +2,21 @@
 
 Scene building itself reads no files: :class:`SceneFolder` gives it the meshes and environment
 maps a scene names, relative to the scene file's folder.
+
+Bounds before parsing: a scene file is at most :data:`~inei.io.inputs.SCENE_FILE_MAX_BYTES`
+of UTF-8 (a byte-order mark is skipped), and arrays and inline tables nest at most
+:data:`MAX_TOML_NESTING` deep (``tomllib`` recurses once per level, so a deeper file would
+end in a ``RecursionError``). With ``root`` given, the scene file and every file it names
+must resolve inside that folder (:func:`~inei.io.inputs.resolve_inside`).
 """
 from __future__ import annotations
 
+import codecs
+import os
+import re
 import tomllib
 from pathlib import Path
+from typing import Optional
 
 from pydantic import ValidationError
 
@@ -15,7 +25,15 @@ from ..geometry.mesh import TriangleMesh
 from ..scene.build import Scene, build_scene
 from ..scene.schema import SceneSpec
 from .envmap import read_envmap
+from .inputs import SCENE_FILE_MAX_BYTES, read_input_bytes, resolve_inside
 from .meshes import load_mesh
+
+MAX_TOML_NESTING = 32
+"""Deepest nesting of ``[`` and ``{`` (arrays, inline tables, table headers) a scene may use."""
+
+# What the nesting scan skips or counts: strings (multi-line first), comments, brackets.
+_TOML_TOKENS = re.compile(r'''"""(?:[^\\]|\\.)*?"""|\'\'\'.*?\'\'\'|"(?:[^"\\\n]|\\.)*"|'[^'\n]*'|#[^\n]*|[\[\]{}]''',
+                          re.DOTALL)
 
 # pydantic appends the union member's tag to the location; these are not field names.
 _UNION_TAGS = {"directional", "point", "spot", "rect", "disk", "sphere", "sky", "gradient_sky", "sun", "envmap",
@@ -43,19 +61,42 @@ def validation_error_line(path, error: ValidationError) -> InputError:
     return InputError(path, _location(first["loc"]), message)
 
 
+def toml_nesting(text: str, limit: int = MAX_TOML_NESTING) -> Optional[int]:
+    """The line where ``[``/``{`` nesting first passes ``limit``, or ``None`` (strings and comments skipped)."""
+    depth = 0
+    for match in _TOML_TOKENS.finditer(text):
+        token = match.group()
+        if token in "[{":
+            depth += 1
+            if depth > limit:
+                return text.count("\n", 0, match.start()) + 1
+        elif token in "]}":
+            depth = max(depth - 1, 0)
+    return None
+
+
+def read_scene_text(path) -> str:
+    """A scene file's text: bounded in size, UTF-8 with or without a byte-order mark."""
+    data = read_input_bytes(path, "scene", max_bytes=SCENE_FILE_MAX_BYTES)
+    try:
+        return data.removeprefix(codecs.BOM_UTF8).decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise InputError(path, "scene", f"not UTF-8 text (byte {error.start})") from None
+
+
 def read_scene_spec(path) -> SceneSpec:
     """Parse and validate a TOML scene file."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(path, "scene", "file not found") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(path, "scene", f"cannot read: {error}") from None
+    text = read_scene_text(path)
+    deep = toml_nesting(text)
+    if deep is not None:
+        raise InputError(path, "toml", f"line {deep}: arrays and tables nest deeper than {MAX_TOML_NESTING} levels")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        raise InputError(path, "toml", str(error)) from None
+        raise InputError(path, "toml", str(error).splitlines()[0] if str(error) else "invalid TOML") from None
+    except RecursionError:  # a guard: the nesting scan should have refused the file
+        raise InputError(path, "toml", "nested too deeply") from None
     try:
         return SceneSpec.model_validate(data)
     except ValidationError as error:
@@ -63,19 +104,32 @@ def read_scene_spec(path) -> SceneSpec:
 
 
 class SceneFolder:
-    """The files a scene names, read relative to its folder (:class:`inei.scene.build.Resources`)."""
+    """The files a scene names, read relative to its folder (:class:`inei.scene.build.Resources`).
 
-    def __init__(self, folder):
+    Parameters
+    ----------
+    folder : path-like
+        The scene file's folder; relative names resolve against it.
+    root : path-like, optional
+        Every file named (and every file those name: MTL libraries) must resolve inside
+        ``root``, symlinks followed; ``None`` allows any path.
+    """
+
+    def __init__(self, folder, root: Optional[os.PathLike | str] = None):
         self.folder = Path(folder)
+        self.root = root
+
+    def _resolve(self, path: str, field: Optional[str]) -> Path:
+        return resolve_inside(self.root, self.folder / path, None, field, written=path)
 
     def mesh(self, path: str) -> TriangleMesh:
-        mesh_path = self.folder / path
+        mesh_path = self._resolve(path, None)
         if not mesh_path.is_file():
             raise InputError(None, None, f"file not found: {path}")
-        return load_mesh(mesh_path, strict_materials=True)
+        return load_mesh(mesh_path, strict_materials=True, root=self.root)
 
     def environment_map(self, path: str):
-        map_path = self.folder / path
+        map_path = self._resolve(path, "path")
         if not map_path.is_file():
             raise InputError(None, "path", f"environment map not found: {map_path}")
         try:
@@ -84,7 +138,12 @@ class SceneFolder:
             raise InputError(None, "path", f"{map_path}: {error.problem}") from None
 
 
-def load_scene(path) -> Scene:
-    """Read, validate and build a TOML scene file."""
+def load_scene(path, root: Optional[os.PathLike | str] = None) -> Scene:
+    """Read, validate and build a TOML scene file.
+
+    With ``root``, the scene file and everything it names must resolve inside ``root``
+    (for scenes that come from other people); ``None`` (the CLI) allows any path.
+    """
     path = Path(path)
-    return build_scene(read_scene_spec(path), SceneFolder(path.parent), path)
+    resolve_inside(root, path, path, "scene")
+    return build_scene(read_scene_spec(path), SceneFolder(path.parent, root), path)

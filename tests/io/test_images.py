@@ -160,7 +160,7 @@ def test_unknown_suffix_and_missing_file(tmp_path):
     assert caught.value.field == "image" and "unknown image format" in caught.value.problem
     with pytest.raises(InputError) as caught:
         read_image(tmp_path / "absent.png")
-    assert "no such file" in caught.value.problem
+    assert "not found" in caught.value.problem
 
 
 def test_corrupt_files(tmp_path):

@@ -574,7 +574,7 @@ def test_mcguire_cornell_box():
 def test_glossy_cornell_box_mtllib_relative_to_another_root():
     path = MCGUIRE / "pathed" / "scenes" / "cornell-glossy" / "CornellBox-Glossy.obj"
     _, messages = with_warnings(path)
-    assert any("scenes/cornell-glossy/CornellBox-Glossy.mtl" in m and "not found" in m for m in messages)
+    assert any("cornell-glossy/CornellBox-Glossy.mtl" in m and "not found" in m for m in messages)  # cut to 40
     obj = quietly(path, search_paths=[MCGUIRE / "pathed"])
     assert [m.name for m in obj.mesh.materials] == ["floor", "ceiling", "backWall", "rightWall", "leftWall", "light"]
     sphere = obj.material_records["sphere"].material  # defined, though this copy has no sphere faces
