@@ -28,11 +28,17 @@ _SETTING_CHOICES = {
 _POSITIVE_INTEGERS = ("spp", "width", "height")
 
 
-def load_scene(path: Union[str, Path]) -> Scene:
-    """Read, validate and build a TOML scene file."""
+def load_scene(path: Union[str, Path], root: Union[str, Path, None] = None) -> Scene:
+    """Read, validate and build a TOML scene file.
+
+    ``root``: for scenes from other people, the scene file and every file it names (meshes,
+    MTL libraries, textures, environment maps) must resolve inside this folder, symlinks
+    followed; ``..``, absolute paths and links out of it are an ``InputError``. ``None``
+    (the CLI) allows any path.
+    """
     from .io.scene_file import load_scene as load_scene_file
 
-    return load_scene_file(path)
+    return load_scene_file(path, root=root)
 
 
 def apply_overrides(scene: Scene, **overrides) -> Scene:
@@ -79,7 +85,8 @@ def with_matched_blinn_exponents(scene: Scene) -> Scene:
 
 
 def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: Optional[float] = None,
-           progress: Optional[Callable[[int, Optional[int]], None]] = None, **overrides) -> RenderResult:
+           progress: Optional[Callable[[int, Optional[int]], None]] = None, root: Union[str, Path, None] = None,
+           **overrides) -> RenderResult:
     """Render a scene (or a scene file) with optional overrides of its render settings.
 
     Parameters
@@ -92,6 +99,8 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
         Seconds a progressive integrator may take (path, whitted, ao).
     progress : callable, optional
         Called as ``progress(done, total)`` while rendering.
+    root : path, optional
+        For a scene file: confine it and what it names to this folder (:func:`load_scene`).
     **overrides
         Any render setting (``spp``, ``specular``, ``convention``, ``shading``,
         ``integrator``, ``seed``, ``max_depth``, ``blinn_match`` ...) and ``width`` / ``height``.
@@ -99,7 +108,7 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     from .integrators.settings import warn_unused_settings
 
     if not isinstance(scene, Scene):
-        scene = load_scene(scene)
+        scene = load_scene(scene, root=root)
     scene = with_matched_blinn_exponents(apply_overrides(scene, **overrides))
     settings = scene.settings
     given = scene.given_settings | {k for k, v in overrides.items() if v is not None and k not in ("width", "height")}

@@ -24,13 +24,14 @@ about a corrupt file into one line (OpenEXR's own output on the terminal is caug
 """
 from __future__ import annotations
 
+import io
 import os
 import re
 import struct
 import sys
 import tempfile
 import zlib
-from contextlib import contextmanager
+from contextlib import contextmanager, redirect_stderr, redirect_stdout
 from pathlib import Path
 from typing import Callable, Iterator
 
@@ -295,23 +296,28 @@ def _decode(rgb: np.ndarray, srgb: bool) -> np.ndarray:
 
 @contextmanager
 def _captured_native_output() -> Iterator[list]:
-    """Catch what C libraries print to file descriptors 1 and 2; yields a list that gets the text."""
+    """Catch what a library prints (file descriptors 1 and 2, and ``sys.stdout``/``stderr``).
+
+    Yields a list that receives the text when the block ends.
+    """
     captured: list = []
     sys.stdout.flush()
     sys.stderr.flush()
     saved = [os.dup(1), os.dup(2)]
+    python_text = io.StringIO()
     with tempfile.TemporaryFile() as sink:
         try:
             os.dup2(sink.fileno(), 1)
             os.dup2(sink.fileno(), 2)
-            yield captured
+            with redirect_stdout(python_text), redirect_stderr(python_text):
+                yield captured
         finally:
             os.dup2(saved[0], 1)
             os.dup2(saved[1], 2)
             for descriptor in saved:
                 os.close(descriptor)
             sink.seek(0)
-            captured.append(sink.read().decode("utf-8", errors="replace"))
+            captured.append(sink.read().decode("utf-8", errors="replace") + python_text.getvalue())
 
 
 def _exr_problem(error: BaseException, native: str, path: Path) -> str:

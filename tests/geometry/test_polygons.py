@@ -1,7 +1,10 @@
 """Polygon triangulation: ear clipping tiles concave polygons, far from the origin too."""
+import warnings
+
 import numpy as np
 import pytest
 
+from inei.geometry import polygons
 from inei.geometry.polygons import ear_clip, newell_normal, triangulate_polygons
 
 L_SHAPE = [(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)]  # area 3, reflex corner at (1, 1)
@@ -74,3 +77,38 @@ def test_mixed_polygons_keep_their_order():
     assert owner.tolist() == [0, 1, 1, 1, 1, 3, 3]
     assert triangles[0].tolist() == [0, 1, 2] and triangles[-2:].min() == 11  # the 2-gon gives nothing
     assert triangles.min() >= 0 and triangles.max() < len(points)
+
+
+def star(corners: int) -> np.ndarray:
+    """A star polygon in the z = 0 plane: concave at every other corner."""
+    angles = np.linspace(0, 2 * np.pi, corners, endpoint=False)
+    radius = np.where(np.arange(corners) % 2 == 0, 1.0, 0.5)
+    return np.stack([radius * np.cos(angles), radius * np.sin(angles), np.zeros(corners)], axis=1)
+
+
+def test_a_million_corner_polygon_becomes_a_fan_with_a_warning():
+    corners = 10**6
+    with pytest.warns(UserWarning, match="bunny.obj: 1 concave polygon"):
+        triangles, polygon = triangulate_polygons(star(corners), np.array([corners]), "bunny.obj")
+    assert triangles.shape == (corners - 2, 3) and (polygon == 0).all()
+    assert (triangles[:, 0] == 0).all() and (triangles[:, 2] - triangles[:, 1] == 1).all()
+
+
+def test_a_large_convex_polygon_is_fanned_without_a_warning():
+    corners = polygons.EAR_CLIP_MAX_CORNERS + 1
+    angles = np.linspace(0, 2 * np.pi, corners, endpoint=False)
+    circle = np.stack([np.cos(angles), np.sin(angles), np.zeros(corners)], axis=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        triangles, _ = triangulate_polygons(circle, np.array([corners]))
+    assert len(triangles) == corners - 2 and polygons.is_convex(circle) and not polygons.is_convex(star(12))
+
+
+def test_the_work_bound_covers_many_polygons(monkeypatch):
+    comb = lift(COMB)
+    monkeypatch.setattr(polygons, "EAR_CLIP_MAX_WORK", 3 * len(COMB) * (len(COMB) + polygons.EAR_CLIP_OVERHEAD_CORNERS))
+    points = np.concatenate([comb] * 5)
+    with pytest.warns(UserWarning, match="2 concave polygon"):
+        triangles, _ = triangulate_polygons(points, np.full(5, len(COMB)))
+    first = ear_clip(comb)
+    assert (triangles[:len(first)] == first).all()  # those within the bound are ear clipped as before

@@ -102,3 +102,44 @@ def test_radiance_reader_rejects_bad_files(tmp_path):
         assert name in str(error.value)
     with pytest.raises(InputError):
         read_envmap(tmp_path / "missing.hdr")
+
+
+# --- hostile headers -------------------------------------------------------------------------
+
+HEADER = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n"
+
+
+def test_a_header_promising_3e10_floats_is_refused_before_allocating(tmp_path):
+    path = tmp_path / "bomb.hdr"
+    path.write_bytes(HEADER + b"-Y 100000 +X 100000\n" + b"\x02\x02" * 10)
+    with pytest.raises(InputError) as info:
+        read_radiance_hdr(path)
+    assert "truncated" in info.value.problem and "100000 x 100000" in info.value.problem
+
+
+def test_a_large_map_past_the_memory_budget_is_refused(tmp_path):
+    from inei.budget import memory_limit
+
+    path = tmp_path / "large.hdr"
+    path.write_bytes(HEADER + b"-Y 64 +X 64\n" + bytes([128, 128, 128, 129]) * 64 * 64)
+    assert read_radiance_hdr(path).shape == (64, 64, 3)
+    with memory_limit(64 * 64 * 10), pytest.raises(InputError, match="64 x 64 environment map would take"):
+        read_radiance_hdr(path)
+
+
+@pytest.mark.parametrize("line", [b"-Y " + b"9" * 5000 + b" +X 4", b"-Y 2 +X -4", b"+X 2 +Y 2 " + b"s" * 100])
+def test_bad_resolution_lines_give_one_short_line(tmp_path, line):
+    path = tmp_path / "bad.hdr"
+    path.write_bytes(HEADER + line + b"\n" + b"\0" * 64)
+    with pytest.raises(InputError) as info:
+        read_radiance_hdr(path)
+    assert "resolution line" in info.value.problem and len(info.value.problem) < 100
+
+
+def test_a_fifo_map_is_refused(tmp_path):
+    import os
+
+    fifo = tmp_path / "sky.hdr"
+    os.mkfifo(fifo)
+    with pytest.raises(InputError, match="not a regular file"):
+        read_envmap(fifo)

@@ -228,3 +228,64 @@ def test_write_exr_failure_leaves_no_file(tmp_path, monkeypatch):
 
 def test_readers_registry_names_suffixes():
     assert {".png", ".exr", ".npy"} <= set(images.READERS)
+
+
+# --- corrupt and hostile files --------------------------------------------------------------
+
+def corrupted_exrs(tmp_path):
+    """An EXR cut short, one with its pixel data overwritten, and one with a broken header."""
+    good = tmp_path / "good.exr"
+    write_exr(good, np.ones((64, 64, 3), np.float32))
+    data = good.read_bytes()
+    cases = {"cut": data[:len(data) // 2], "pixels": data[:-200] + b"\xff" * 200,
+             "header": data[:20] + b"\xff\xfe" * 10 + data[40:]}
+    for name, content in cases.items():
+        (tmp_path / f"{name}.exr").write_bytes(content)
+    return [tmp_path / f"{name}.exr" for name in cases]
+
+
+def test_a_corrupt_exr_gives_one_line_and_prints_nothing(tmp_path, capfd):
+    for path in corrupted_exrs(tmp_path):
+        with pytest.raises(InputError) as info:
+            read_image(path)
+        assert "\n" not in str(info.value) and str(info.value).count(str(path)) == 1
+        assert "OpenEXR" in info.value.problem
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
+
+
+def test_an_exr_past_the_memory_budget_is_refused_from_its_header(tmp_path):
+    from inei.budget import memory_limit
+
+    path = tmp_path / "big.exr"
+    write_exr(path, np.ones((32, 32, 3), np.float32))
+    with memory_limit(1000), pytest.raises(InputError, match="32 x 32 OpenEXR image would take"):
+        read_image(path)
+
+
+def test_a_decompression_bomb_is_one_line(tmp_path, monkeypatch):
+    path = tmp_path / "bomb.png"
+    Image.new("RGB", (64, 64)).save(path)
+    monkeypatch.setattr(Image, "MAX_IMAGE_PIXELS", 100)  # Pillow refuses at twice this
+    with pytest.raises(InputError, match="decompression-bomb"):
+        read_image(path)
+
+
+def test_a_file_that_is_not_an_image_is_not_quoted(tmp_path):
+    path = tmp_path / "passwd.jpg"
+    path.write_text("root:x:0:0:secret:/root:/bin/bash\n")
+    with pytest.raises(InputError) as info:
+        read_image(path)
+    assert "secret" not in str(info.value)
+
+
+def test_a_16_bit_png_past_the_budget_is_refused_before_inflating(tmp_path):
+    from inei.budget import memory_limit
+
+    path = tmp_path / "deep.png"
+    Image.fromarray(np.zeros((32, 32), np.uint16)).save(path)
+    header = path.read_bytes()
+    if header[24] != 16:
+        pytest.skip("Pillow did not write a 16-bit PNG")
+    with memory_limit(1000), pytest.raises(InputError, match="would take"):
+        read_image(path)

@@ -266,3 +266,21 @@ def test_missing_library_file(tmp_path):
 def test_statements_before_newmtl_warn():
     with pytest.warns(UserWarning, match="before any newmtl"):
         assert parse_mtl("Kd 1 1 1\nnewmtl a\n", "x.mtl")["a"].material.diffuse == (0.8, 0.8, 0.8)
+
+
+def test_statements_before_newmtl_are_counted_not_quoted():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        records = parse_mtl("secret-word 1 2 3\nnewmtl a\nKd 1 0 0\n", "lib.mtl")
+    assert list(records) == ["a"]
+    (message,) = [str(w.message) for w in caught]
+    assert message == "lib.mtl: line 1: 1 statement(s) before any newmtl; ignored"
+
+
+def test_long_tokens_are_cut_in_messages():
+    with pytest.raises(InputError) as info:
+        parse_mtl("newmtl a\nillum " + "7" * 5000 + "x\n", "lib.mtl")
+    assert len(str(info.value)) < 200
+    with pytest.raises(InputError) as info:
+        parse_mtl("newmtl " + "n" * 500 + "\nKd -1 0 0\n", "lib.mtl")
+    assert "n" * 41 not in str(info.value)

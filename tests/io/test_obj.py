@@ -602,3 +602,56 @@ def test_utf16_without_bom_is_rejected_clearly(tmp_path):
 
 def test_missing_file(tmp_path):
     expect_error(tmp_path / "absent.obj", "mesh", "file not found")
+
+
+# ------------------------------------------------------------------ hostile indices and contents
+
+TRIANGLE = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
+
+
+@pytest.mark.parametrize("corner", ["18446744073709551617", "-18446744073709551617", "9" * 5000,
+                                    "1/" + "9" * 30, "1//" + "9" * 5000])
+def test_indices_beyond_64_bits_are_out_of_range(tmp_path, corner):
+    error = expect_error(write(tmp_path, TRIANGLE + f"f 1 2 {corner}\n"), "line 4", "out of range")
+    assert len(error.line()) < 200  # the 5000 digits are not quoted
+
+
+def test_index_zero_and_past_the_end(tmp_path):
+    expect_error(write(tmp_path, TRIANGLE + "f 1 2 0\n"), "line 4", "index 0")
+    expect_error(write(tmp_path, TRIANGLE + "f 1 2 4\n"), "line 4", "out of range")
+
+
+def test_a_file_that_is_not_obj_is_not_quoted(tmp_path):
+    path = write(tmp_path, "root:x:0:0:secret-password:/root:/bin/bash\nexport TOKEN=secret\n")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with pytest.raises(InputError) as info:
+            read_obj(path)
+    assert info.value.problem == "mesh has no faces" and not caught
+    assert "secret" not in str(info.value)
+
+
+def test_a_non_mtl_library_is_read_without_quoting_it(tmp_path):
+    (tmp_path / "shadow").write_text("root:$6$secret-hash:19000:0:99999:7:::\nbin:*:19000:0:99999:7:::\n")
+    obj, messages = with_warnings(write(tmp_path, "mtllib shadow\n" + TRIANGLE + "f 1 2 3\n"))
+    assert len(obj.mesh.faces) == 1
+    assert any("shadow: line 1: not a material library" in m for m in messages)
+    assert not any("secret" in m or "99999" in m for m in messages), messages
+
+
+def test_unknown_statements_are_listed_briefly(tmp_path):
+    unknown = "".join(f"keyword{k} {'x' * 100}\n" for k in range(20))
+    _, messages = with_warnings(write(tmp_path, unknown + TRIANGLE + "f 1 2 3\n"))
+    (message,) = messages
+    assert "'keyword0' (line 1)" in message and "and 15 more" in message and "x" * 41 not in message
+
+
+def test_a_polygon_past_the_ear_clipping_bound_becomes_a_fan_with_a_warning(tmp_path):
+    corners = 20_000
+    angles = np.linspace(0, 2 * np.pi, corners, endpoint=False)
+    radius = np.where(np.arange(corners) % 2 == 0, 1.0, 0.5)  # a star: concave at every other corner
+    vertices = "".join(f"v {r * np.cos(a):.6f} {r * np.sin(a):.6f} 0\n" for a, r in zip(angles, radius))
+    path = write(tmp_path, vertices + "f " + " ".join(map(str, range(1, corners + 1))) + "\n")
+    mesh, messages = with_warnings(path)
+    assert len(mesh.mesh.faces) == corners - 2
+    assert any(str(path) in m and "split as fans" in m for m in messages)

@@ -281,3 +281,82 @@ def test_garbage_in_an_ascii_payload_fails(tmp_path):
 
 def test_missing_file(tmp_path):
     expect_error(tmp_path / "absent.ply", "mesh", "file not found")
+
+
+# ------------------------------------------------------------------ hostile counts, indices and types
+
+HEADER = "ply\nformat {fmt} 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n" \
+         "element face {faces}\nproperty list {count} {index} vertex_indices\nend_header\n"
+TRIANGLE = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], "<f4").tobytes()
+
+
+def binary_ply(tmp_path, body: bytes, faces=1, count="uchar", index="int") -> Path:
+    path = tmp_path / "hostile.ply"
+    path.write_bytes(HEADER.format(fmt="binary_little_endian", faces=faces, count=count, index=index).encode()
+                     + TRIANGLE + body)
+    return path
+
+
+def ascii_ply(tmp_path, faces_text: str, faces=1, index="int") -> Path:
+    path = tmp_path / "hostile.ply"
+    path.write_text(HEADER.format(fmt="ascii", faces=faces, count="uchar", index=index)
+                    + "0 0 0\n1 0 0\n0 1 0\n" + faces_text)
+    return path
+
+
+def test_a_negative_binary_list_count_names_the_row(tmp_path):
+    path = binary_ply(tmp_path, np.array([-3], "i1").tobytes() + np.arange(3, dtype="<i4").tobytes(), count="char")
+    expect_error(path, "face", "row 0", "negative list length -3")
+
+
+def test_a_list_count_past_the_end_of_the_file(tmp_path):
+    body = np.array([3], "u1").tobytes() + np.arange(3, dtype="<i4").tobytes()
+    body += np.array([2**31 - 1], "<i4").tobytes()  # the second face claims two billion corners
+    path = binary_ply(tmp_path, body, faces=2, count="int")
+    expect_error(path, "face", "row 1", "payload ends early")
+
+
+def test_a_header_count_the_file_cannot_hold_is_refused_before_reading(tmp_path):
+    path = binary_ply(tmp_path, np.array([3], "u1").tobytes() + np.arange(3, dtype="<i4").tobytes(),
+                      faces=10**15)
+    expect_error(path, "face", "declares 1000000000000000 rows")
+
+
+def test_a_header_count_with_too_many_digits(tmp_path):
+    path = tmp_path / "digits.ply"
+    path.write_text("ply\nformat ascii 1.0\nelement vertex " + "9" * 5000 + "\nend_header\n")
+    expect_error(path, "header line 3", "whole-number COUNT")
+
+
+@pytest.mark.parametrize("index", ["-9223372036854775808", "1e300", "nan", "inf", "1.5", "-1", "3"])
+def test_bad_ascii_indices_name_the_face(tmp_path, index):
+    expect_error(ascii_ply(tmp_path, f"3 0 1 {index}\n"), "face", "face 0", "is not one of the 3 vertices")
+
+
+@pytest.mark.parametrize("count", ["nan", "inf", "-1", "2.5", "1e30"])
+def test_bad_ascii_list_counts(tmp_path, count):
+    expect_error(ascii_ply(tmp_path, f"{count} 0 1 2\n"), "face", "row 0")
+
+
+@pytest.mark.parametrize("value", [np.nan, np.inf, -1.0, 1e30, 2.5])
+def test_float_indices_that_are_not_vertex_numbers(tmp_path, value):
+    body = np.array([3], "u1").tobytes() + np.array([0, 1, value], "<f4").tobytes()
+    expect_error(binary_ply(tmp_path, body, index="float"), "face", "face 0")
+
+
+def test_float_indices_that_are_whole_numbers_load(tmp_path):
+    body = np.array([3], "u1").tobytes() + np.array([0, 1, 2], "<f4").tobytes()
+    assert load_ply(binary_ply(tmp_path, body, index="float")).faces.tolist() == [[0, 1, 2]]
+
+
+def test_messages_quote_no_more_than_a_short_token(tmp_path):
+    path = tmp_path / "long.ply"
+    path.write_text("ply\nformat ascii 1.0\n" + "secret" * 50 + " x\nend_header\n")
+    with pytest.raises(InputError) as info:
+        load_ply(path)
+    assert "secret" * 7 not in str(info.value) and "header line 3" in str(info.value)
+    path.write_text("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                    "end_header\n" + "secret" * 50 + "\n")
+    with pytest.raises(InputError) as info:
+        read_ply_elements(path)
+    assert "secret" * 7 not in str(info.value) and "value 1" in str(info.value)
