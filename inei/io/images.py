@@ -327,6 +327,8 @@ def _exr_problem(error: BaseException, native: str, path: Path) -> str:
         return f"corrupt OpenEXR file ({code.group()})"
     if isinstance(error, UnicodeDecodeError):
         return "corrupt OpenEXR header (an attribute that is not text)"
+    if str(path) in str(error):  # "Unable to open '<path>' for read", "Invalid or missing attribute ..."
+        return "not an OpenEXR file, or its header is corrupt"
     return f"cannot read OpenEXR file: {_one_line(error, path)}"
 
 
