@@ -12,6 +12,7 @@ import re
 from os import PathLike
 
 from ..errors import InputError
+from .inputs import quoted
 
 FLOAT = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
 FLOAT_TOKEN = re.compile(FLOAT)
@@ -84,10 +85,10 @@ def parse_float(token: str, file, field: str, what: str) -> float:
         value = float(token)
         if value - value == 0:  # finite (``1e999`` overflows to inf)
             return value
-        raise InputError(file, field, f"{what} {token!r} overflows to infinity")
+        raise InputError(file, field, f"{what} {quoted(token)} overflows to infinity")
     if NON_FINITE_TOKEN.fullmatch(token):
-        raise InputError(file, field, f"{what} {token!r} is not a finite number")
-    raise InputError(file, field, f"{what} {token!r} is not a number")
+        raise InputError(file, field, f"{what} {quoted(token)} is not a finite number")
+    raise InputError(file, field, f"{what} {quoted(token)} is not a number")
 
 
 def parse_floats(tokens, file, field: str, what: str) -> list[float]:

@@ -25,9 +25,10 @@ from ..geometry.mesh import TriangleMesh
 from ..scene.build import Scene, build_scene
 from ..scene.schema import SceneSpec
 from .envmap import read_envmap
-from .inputs import SCENE_FILE_MAX_BYTES, read_input_bytes, resolve_inside
+from .inputs import MAX_QUOTED, SCENE_FILE_MAX_BYTES, read_input_bytes, resolve_inside
 from .meshes import load_mesh
 
+_TOML_POSITION = re.compile(r"\(at (?:line \d+, column \d+|end of document)\)$")
 MAX_TOML_NESTING = 32
 """Deepest nesting of ``[`` and ``{`` (arrays, inline tables, table headers) a scene may use."""
 
@@ -48,7 +49,7 @@ def _location(loc: tuple) -> str:
         elif str(part).lower().replace(" ", "") in _UNION_TAGS or str(part).startswith(("function-", "tuple[", "literal[")):
             continue
         else:
-            text += ("." if text else "") + str(part)
+            text += ("." if text else "") + str(part)[:MAX_QUOTED]
     return text or "scene"
 
 
@@ -75,6 +76,15 @@ def toml_nesting(text: str, limit: int = MAX_TOML_NESTING) -> Optional[int]:
     return None
 
 
+def _toml_problem(error: tomllib.TOMLDecodeError) -> str:
+    """tomllib's message, with any key or character it quotes cut short, and its position."""
+    message = (str(error).splitlines() or ["invalid TOML"])[0]
+    position = _TOML_POSITION.search(message)
+    if position is None or position.start() <= 2 * MAX_QUOTED:
+        return message[:3 * MAX_QUOTED]
+    return message[:MAX_QUOTED].rstrip() + "… " + position.group()
+
+
 def read_scene_text(path) -> str:
     """A scene file's text: bounded in size, UTF-8 with or without a byte-order mark."""
     data = read_input_bytes(path, "scene", max_bytes=SCENE_FILE_MAX_BYTES)
@@ -94,7 +104,7 @@ def read_scene_spec(path) -> SceneSpec:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        raise InputError(path, "toml", str(error).splitlines()[0] if str(error) else "invalid TOML") from None
+        raise InputError(path, "toml", _toml_problem(error)) from None
     except RecursionError:  # a guard: the nesting scan should have refused the file
         raise InputError(path, "toml", "nested too deeply") from None
     try:

@@ -82,7 +82,30 @@ def test_every_staged_obj_and_ply_loads_or_fails_with_an_input_error():
             try:
                 mesh = load_mesh(path)
             except InputError as error:
-                assert error.file == str(path)
+                assert error.file == str(path) and "\n" not in str(error)
+                assert len(error.problem) < 200  # no file contents, only a short token
                 continue
             assert len(mesh.faces) > 0 and mesh.faces.max() < len(mesh.positions)
             assert mesh.face_materials.max() < len(mesh.materials)
+
+
+@pytest.mark.slow
+@needs_assets
+def test_every_staged_image_map_and_library_reads_or_fails_with_one_line(capfd):
+    """HDR, EXR, PNG, JPEG and MTL files of the peers: a result or a one-line InputError, nothing printed."""
+    from inei.io.envmap import read_envmap
+    from inei.io.images import read_image
+    from inei.io.mtl import read_mtl
+
+    readers = {".hdr": read_envmap, ".exr": read_envmap, ".png": read_image, ".jpg": read_image,
+               ".mtl": read_mtl}
+    files = [p for p in ASSETS.rglob("*") if p.suffix.lower() in readers and p.stat().st_size < 8_000_000]
+    assert len(files) > 50
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for path in files:
+            try:
+                readers[path.suffix.lower()](path)
+            except InputError as error:
+                assert "\n" not in str(error) and len(error.problem) < 200, str(error)
+    assert capfd.readouterr() == ("", "")

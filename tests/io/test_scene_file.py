@@ -180,3 +180,13 @@ def test_render_passes_the_root_on(root):
     path = write_scene(root, 'mesh = "../../outside.obj"')
     with pytest.raises(InputError, match="resolves outside the allowed folder"):
         inei.render(path, root=root)
+
+
+def test_toml_and_schema_messages_quote_keys_briefly(tmp_path):
+    path = tmp_path / "keys.toml"
+    path.write_text(scene_text() + "\n[extra]\nvalue = {" + "k" * 300 + " = 1, " + "k" * 300 + " = 2}\n")
+    error = refused(path)
+    assert error.field == "toml" and "k" * 41 not in error.problem and "(at line" in error.problem
+    path.write_text(scene_text() + "\n[" + "k" * 300 + "]\nx = 1\n")
+    error = refused(path)
+    assert error.problem == "unknown key" and "k" * 41 not in error.line()
