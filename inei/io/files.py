@@ -18,6 +18,8 @@ from typing import Iterable, Iterator, Optional
 
 from ..errors import InputError
 
+from .inputs import read_input_bytes  # noqa: F401  (readers import it from here too)
+
 TEMP_TOKEN_BYTES = 6
 NAME_MAX_BYTES = 255      # the longest file name (in bytes) of Linux, macOS and Windows file systems
 
@@ -149,15 +151,3 @@ def _check_file(path: Path, field: str, inputs) -> None:
             raise InputError(path, field, f"is the input file {source}; choose another output")
     check_output_folder(path.parent, field, file=path)
 
-
-def read_input_bytes(path: str | os.PathLike, field: str) -> bytes:
-    """The bytes of an input file; a missing or unreadable file is an InputError naming ``field``."""
-    from ..errors import InputError
-
-    path = Path(path)
-    try:
-        return path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(path, field, "file not found") from None
-    except OSError as error:
-        raise InputError(path, field, f"cannot read: {error.strerror or error}") from None

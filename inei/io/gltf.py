@@ -41,6 +41,7 @@ from ..materials import Material, MetallicRoughness, TextureRef, material_from_m
 from ..materials.texture_ref import GLTF_MAG_FILTER, GLTF_MIN_FILTER, GLTF_WRAP
 from ..scene.build import RenderSettings, Scene, SceneObject
 from .files import read_input_bytes
+from .inputs import resolve_inside
 
 # Extensions inei understands; a file whose extensionsRequired names another is refused.
 SUPPORTED_EXTENSIONS = frozenset({"KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_unlit"})
@@ -145,8 +146,8 @@ def _document(path: Path):
 class _Reader:
     """Resolves a document's references (buffers, accessors, images), each checked."""
 
-    def __init__(self, path: Path, document, binary: Optional[bytes]):
-        self.path, self.document, self.binary = Path(path), document, binary
+    def __init__(self, path: Path, document, binary: Optional[bytes], root=None):
+        self.path, self.document, self.binary, self.root = Path(path), document, binary, root
         self.folder = self.path.parent
         self._buffers: dict[int, bytes] = {}
 
@@ -170,7 +171,7 @@ class _Reader:
                 return base64.b64decode(payload, validate=True)
             except (binascii.Error, ValueError):
                 self.fail(where, "the data URI is not valid base64")
-        target = self.folder / unquote(uri)
+        target = resolve_inside(self.root, self.folder / unquote(uri), self.path, where, written=unquote(uri))
         try:
             return read_input_bytes(target, where)
         except InputError as error:
@@ -616,7 +617,7 @@ def framing_camera(mesh: Optional[TriangleMesh]) -> Camera:
 
 # --- the whole file ---------------------------------------------------------------------
 
-def read_gltf(path) -> GltfScene:
+def read_gltf(path, root=None) -> GltfScene:
     """Map a glTF file onto inei's descriptions (:class:`GltfScene`).
 
     Raises
@@ -624,11 +625,11 @@ def read_gltf(path) -> GltfScene:
     InputError
         ``file: json-path: problem`` for an unreadable or malformed file, a reference out of
         range, a cyclic node graph, a missing buffer or image, or a required extension that
-        inei lacks.
+        inei lacks; with ``root``, a buffer or image outside it.
     """
     path = Path(path)
     document, binary = _document(path)
-    reader = _Reader(path, document, binary)
+    reader = _Reader(path, document, binary, root)
     asset = document.asset
     if asset is None or not str(asset.version or "").startswith("2."):
         reader.fail("asset.version", "only glTF 2.0 is supported")
@@ -690,20 +691,20 @@ def read_gltf(path) -> GltfScene:
                      light_descriptions=descriptions)
 
 
-def load_gltf(path, strict_materials: bool = False) -> TriangleMesh:
+def load_gltf(path, strict_materials: bool = False, root=None) -> TriangleMesh:
     """The triangles of a glTF file's default scene as one world-space mesh (the mesh loader).
 
     Lights and cameras are left out: an inei scene that names the file as an object brings
     its own. ``strict_materials`` is accepted for the loader registry (glTF materials are
     always checked).
     """
-    scene = read_gltf(path)
+    scene = read_gltf(path, root)
     if scene.mesh is None:
         raise InputError(path, "meshes", "the default scene has no triangles")
     return scene.mesh
 
 
-def load_gltf_scene(path) -> Scene:
+def load_gltf_scene(path, root=None) -> Scene:
     """A glTF file as a whole inei scene: its triangles, placed lights and first camera.
 
     Without a camera, one on +z frames the model; without lights, a headlight (a white
@@ -711,7 +712,7 @@ def load_gltf_scene(path) -> Scene:
     defaults, with two-sided lighting when any material is doubleSided.
     """
     path = Path(path)
-    gltf = read_gltf(path)
+    gltf = read_gltf(path, root)
     mesh = gltf.mesh.without_degenerate_faces() if gltf.mesh is not None else None
     objects = [SceneObject(mesh=mesh, name=mesh.name)] if mesh is not None and len(mesh.faces) else []
     materials = {m.name: m for m in (gltf.mesh.materials if gltf.mesh is not None else [])}

@@ -213,3 +213,18 @@ def test_an_orthographic_camera(tmp_path):
     camera = read_gltf(path).camera
     assert camera.orthographic and camera.view_height == 2.0 and camera.width == 2 * camera.height
     assert camera.position == (0.0, 0.0, 5.0) and np.allclose(camera.basis()[2], (0, 0, 1))
+
+
+def test_a_buffer_outside_the_root_is_refused(tmp_path):
+    """Confinement: a glTF file inside ``root`` may not name a buffer outside it."""
+    import shutil
+
+    root = tmp_path / "root"
+    root.mkdir()
+    document = json.loads(BOXES[0].read_text())
+    shutil.copy(BOXES[0].with_name(document["buffers"][0]["uri"]), tmp_path / "outside.bin")
+    document["buffers"][0]["uri"] = "../outside.bin"
+    (root / "box.gltf").write_text(json.dumps(document))
+    assert read_gltf(root / "box.gltf").mesh is not None          # the CLI's freedom
+    with pytest.raises(InputError, match=r"buffers\[0\]\.uri: '../outside.bin' resolves outside the allowed folder"):
+        load_scene(root / "box.gltf", root=root)
