@@ -8,24 +8,24 @@
 from __future__ import annotations
 
 import time
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
-from typing import Callable, Optional, Union
+from typing import Annotated, Callable, Optional, Union
 
+import numpy as np
+from pydantic import Field, Strict, TypeAdapter, ValidationError
+
+from .budget import require
 from .errors import InputError
 from .result import RenderResult
 from .scene.build import RenderSettings, Scene
+from .scene.schema import PixelCount, RenderSpec
 
-# Overrides that are render settings, with the values each may take.
-_SETTING_CHOICES = {
-    "specular": ("blinn", "phong"),
-    "convention": ("lecture", "opengl"),
-    "shading": ("phong", "gouraud", "flat"),
-    "integrator": ("local", "whitted", "path", "ao"),
-    "encoding": ("auto", "clamp", "srgb"),
-    "blinn_match": ("none", "rule", "fit"),
-}
-_POSITIVE_INTEGERS = ("spp", "width", "height")
+_PIXEL_COUNT = TypeAdapter(PixelCount)
+_TIME_BUDGET = TypeAdapter(Optional[Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]])
+
+RENDER_BYTES_PER_PIXEL = 512
+"""Estimated bytes per pixel of any render: the image, its float64 accumulators and the term buffers."""
 
 
 def load_scene(path: Union[str, Path]) -> Scene:
@@ -35,23 +35,51 @@ def load_scene(path: Union[str, Path]) -> Scene:
     return load_scene_file(path)
 
 
+def _plain(value):
+    """NumPy scalars as Python numbers, so that strict validation judges the value, not its type."""
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def _validated(adapter: TypeAdapter, value, name: str):
+    try:
+        return adapter.validate_python(value)
+    except ValidationError as error:
+        raise InputError(None, name, error.errors()[0]["msg"].removeprefix("Value error, ")) from None
+
+
 def apply_overrides(scene: Scene, **overrides) -> Scene:
-    """A copy of ``scene`` with render overrides (``None`` values are ignored)."""
-    overrides = {k: v for k, v in overrides.items() if v is not None}
-    for name, value in overrides.items():
-        if name in _SETTING_CHOICES and value not in _SETTING_CHOICES[name]:
-            raise InputError(None, name, f"must be one of {', '.join(_SETTING_CHOICES[name])}, got {value!r}")
-        if name in _POSITIVE_INTEGERS and (not isinstance(value, int) or value < 1):
-            raise InputError(None, name, f"must be a positive integer, got {value!r}")
+    """A copy of ``scene`` with render overrides (``None`` values are ignored).
+
+    Overrides go through the scene file's own validation (:class:`inei.scene.schema.RenderSpec`
+    and the camera's resolution), so they take the same values with the same bounds.
+
+    Raises
+    ------
+    InputError
+        ``(None, setting, problem)`` for an unknown setting or a value the file would refuse.
+    """
+    from .io.scene_file import validation_error_line
+
+    overrides = {k: _plain(v) for k, v in overrides.items() if v is not None}
     camera = scene.camera
     width, height = overrides.pop("width", camera.width), overrides.pop("height", camera.height)
     if (width, height) != (camera.width, camera.height):
+        width, height = (_validated(_PIXEL_COUNT, v, name) for v, name in ((width, "width"), (height, "height")))
         scene = replace(scene, camera=camera.with_resolution(width, height))
-    known = set(RenderSettings.__dataclass_fields__)
-    unknown = set(overrides) - known
+    unknown = set(overrides) - set(RenderSettings.__dataclass_fields__)
     if unknown:
         raise InputError(None, sorted(unknown)[0], "unknown render setting")
-    return scene.with_settings(**overrides) if overrides else scene
+    if not overrides:
+        return scene
+    try:
+        spec = RenderSpec.model_validate({**asdict(scene.settings), **overrides})
+    except ValidationError as error:
+        raise validation_error_line(None, error) from None
+    return scene.with_settings(**{name: getattr(spec, name) for name in overrides})
 
 
 def with_matched_blinn_exponents(scene: Scene) -> Scene:
@@ -89,7 +117,7 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     aovs : bool
         Also return the term buffers (``result.aovs``).
     time_budget : float, optional
-        Seconds a progressive integrator may take (path, whitted, ao).
+        Seconds a progressive integrator may take (path, whitted, ao): finite and > 0.
     progress : callable, optional
         Called as ``progress(done, total)`` while rendering.
     **overrides
@@ -98,10 +126,13 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     """
     from .integrators.settings import warn_unused_settings
 
+    time_budget = _validated(_TIME_BUDGET, _plain(time_budget), "time_budget")
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
     scene = with_matched_blinn_exponents(apply_overrides(scene, **overrides))
     settings = scene.settings
+    width, height = scene.camera.width, scene.camera.height
+    require(width * height * RENDER_BYTES_PER_PIXEL, f"a {width} x {height} image", scene.path, "camera.resolution")
     given = scene.given_settings | {k for k, v in overrides.items() if v is not None and k not in ("width", "height")}
     warn_unused_settings(settings.integrator, given, str(scene.path) if scene.path else None)
     started = time.perf_counter()

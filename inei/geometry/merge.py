@@ -6,7 +6,8 @@ from functools import cached_property
 
 import numpy as np
 
-from .mesh import face_normals
+from ..errors import InputError
+from .mesh import face_normals, index_problem
 
 
 @dataclass
@@ -52,6 +53,9 @@ def merge_objects(objects) -> MergedGeometry:
     vertex_offset = 0
     for object_index, scene_object in enumerate(objects):
         mesh = scene_object.mesh
+        problem = index_problem(mesh, len(mesh.materials))   # the kernels index without bounds checks
+        if problem:
+            raise InputError(None, f"objects[{object_index}]", problem)
         local_to_global = []
         for material in mesh.materials:
             key = id(material)

@@ -6,6 +6,37 @@ from typing import Optional
 
 import numpy as np
 
+from ..errors import InputError
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    """A read-only view: the compiled kernels index with these arrays, so they may not change under them."""
+    view = array.view()
+    view.setflags(write=False)
+    return view
+
+
+def index_problem(mesh: "TriangleMesh", material_count: int) -> str | None:
+    """What makes ``mesh`` unsafe to hand to a kernel (an index out of range, a wrong shape), or None.
+
+    Checked where meshes enter the renderers (:func:`inei.geometry.merge.merge_objects`):
+    a kernel reads ``positions[faces]`` and ``materials[face_materials]`` without bounds checks.
+    """
+    vertex_count = len(mesh.positions)
+    faces, face_materials = np.asarray(mesh.faces), np.asarray(mesh.face_materials)
+    if faces.ndim != 2 or faces.shape[1] != 3:
+        return f"faces must be an (F, 3) array, got shape {faces.shape}"
+    if len(faces) and (faces.min() < 0 or faces.max() >= vertex_count):
+        return f"face indices must lie in [0, {vertex_count}), got [{faces.min()}, {faces.max()}]"
+    if face_materials.shape != (len(faces),):
+        return f"face_materials must have one entry per face, got shape {face_materials.shape}"
+    if len(faces) and (face_materials.min() < 0 or face_materials.max() >= max(material_count, 1)):
+        return f"face material indices must lie in [0, {max(material_count, 1)})"
+    for name in ("normals", "uvs"):
+        values = getattr(mesh, name)
+        if values is not None and len(values) != vertex_count:
+            return f"{name} must have one row per vertex ({vertex_count}), got {len(values)}"
+    return None
 
 
 def face_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -37,6 +68,9 @@ class TriangleMesh:
         object without materials is given the default ``Material()``.
     name : str
         Name for messages.
+
+    The arrays are read-only views (a new mesh is made to change them), and face indices
+    are checked against the vertex count: the renderers' compiled kernels index with them.
     """
 
     positions: np.ndarray
@@ -48,13 +82,18 @@ class TriangleMesh:
     name: str = "mesh"
 
     def __post_init__(self):
-        self.positions = np.ascontiguousarray(self.positions, dtype=np.float64).reshape(-1, 3)
-        self.faces = np.ascontiguousarray(self.faces, dtype=np.int32).reshape(-1, 3)
+        self.positions = _frozen(np.ascontiguousarray(self.positions, dtype=np.float64).reshape(-1, 3))
+        faces = np.asarray(self.faces)
+        if faces.size and not (faces.min() >= 0 and faces.max() < len(self.positions)):  # before int32 can wrap
+            raise InputError(None, "faces", f"vertex indices must lie in [0, {len(self.positions)})")
+        self.faces = _frozen(np.ascontiguousarray(faces, dtype=np.int32).reshape(-1, 3))
         if self.face_materials is None:
             self.face_materials = np.zeros(len(self.faces), dtype=np.int32)
-        self.face_materials = np.ascontiguousarray(self.face_materials, dtype=np.int32)
+        self.face_materials = _frozen(np.ascontiguousarray(self.face_materials, dtype=np.int32))
         if self.normals is not None:
-            self.normals = np.ascontiguousarray(self.normals, dtype=np.float64).reshape(-1, 3)
+            self.normals = _frozen(np.ascontiguousarray(self.normals, dtype=np.float64).reshape(-1, 3))
+        if self.uvs is not None:
+            self.uvs = _frozen(np.ascontiguousarray(self.uvs, dtype=np.float64))
 
     @property
     def face_normals(self) -> np.ndarray:

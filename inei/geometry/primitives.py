@@ -12,7 +12,9 @@ from typing import Optional
 
 import numpy as np
 
+from ..budget import require
 from ..errors import InputError
+from ..limits import MAX_COORDINATE, MAX_SUBDIVISIONS
 from .mesh import TriangleMesh
 
 TEAPOT_PATCHES = Path(__file__).resolve().parents[1] / "data" / "teapot.bpt"
@@ -32,6 +34,44 @@ the handle's end meets a body seam, the two surfaces only touch."""
 
 POLE_NUDGE = 1e-3
 """Parameter step off a degenerate patch edge (a pole) to find a normal there."""
+
+MESH_BYTES_PER_VERTEX = 256
+"""Estimated bytes a built vertex takes: float64 position, normal and UV with the temporaries
+of building, transforming and merging it."""
+MESH_BYTES_PER_FACE = 128
+"""Estimated bytes a built triangle takes (its indices and the temporaries around them)."""
+
+
+def _length(value, name: str) -> float:
+    """A finite length in (0, MAX_COORDINATE]."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise InputError(None, name, f"must be a number, got {value!r}") from None
+    if not (math.isfinite(number) and 0 < number <= MAX_COORDINATE):
+        raise InputError(None, name, f"must lie in (0, {MAX_COORDINATE:g}], got {value!r}")
+    return number
+
+
+def _components(size, count: int) -> list[float]:
+    """A size as ``count`` numbers (a scalar is repeated)."""
+    try:
+        return [float(s) for s in np.broadcast_to(np.asarray(size, float), (count,))]
+    except (TypeError, ValueError):
+        raise InputError(None, "size", f"must be 1 or {count} lengths, got {size!r}") from None
+
+
+def _count(value, name: str, minimum: int) -> int:
+    """An integer in [minimum, MAX_SUBDIVISIONS] (not a bool, not a float)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not minimum <= value <= MAX_SUBDIVISIONS:
+        raise InputError(None, name, f"must be an integer in [{minimum}, {MAX_SUBDIVISIONS}], got {value!r}")
+    return int(value)
+
+
+def require_mesh_memory(vertices: int, faces: int, what: str, field: str) -> None:
+    """Refuse a mesh of ``vertices`` and ``faces`` before building it if it would pass the memory budget."""
+    require(vertices * MESH_BYTES_PER_VERTEX + faces * MESH_BYTES_PER_FACE,
+            f"{what} of {vertices} vertices and {faces} triangles", None, field)
 
 
 # --------------------------------------------------------------------------------------
@@ -57,10 +97,9 @@ def sphere(radius: float = 1.0, segments: int = 64, rings: int = 32) -> Triangle
         position / radius; ``2 segments (rings - 1)`` triangles; closed (every edge is
         shared by two faces). No UVs (the seam is shared so the mesh stays closed).
     """
-    if not radius > 0:
-        raise ValueError(f"radius must be > 0, got {radius!r}")
-    if segments < 3 or rings < 2:
-        raise ValueError(f"need segments >= 3 and rings >= 2, got {segments} and {rings}")
+    radius = _length(radius, "radius")
+    segments, rings = _count(segments, "segments", 3), _count(rings, "rings", 2)
+    require_mesh_memory(2 + segments * (rings - 1), 2 * segments * (rings - 1), "a sphere", "rings")
     theta = np.pi * np.arange(1, rings) / rings  # polar angle of each inner ring
     phi = 2 * np.pi * np.arange(segments) / segments
     sin_theta = np.sin(theta)[:, None]
@@ -90,8 +129,8 @@ def sphere_with_triangles(triangles: int, radius: float = 1.0) -> TriangleMesh:
     Takes ``segments = 2 rings`` (equal angular steps in both directions), so the count is
     ``4 rings (rings - 1)``, and picks the ``rings`` that comes closest.
     """
-    if triangles < 1:
-        raise ValueError(f"triangles must be >= 1, got {triangles!r}")
+    if isinstance(triangles, bool) or not isinstance(triangles, (int, np.integer)) or triangles < 1:
+        raise InputError(None, "triangles", f"must be an integer >= 1, got {triangles!r}")
     rings = max(2, round((1 + math.sqrt(1 + triangles)) / 2))
     return sphere(radius, segments=2 * rings, rings=rings)
 
@@ -111,10 +150,9 @@ def plane(size=(2.0, 2.0), subdivisions: int = 1) -> TriangleMesh:
     TriangleMesh
         Normals +y; UVs with u along +x and v along -z, both in [0, 1].
     """
-    size_x, size_z = (float(s) for s in np.broadcast_to(np.asarray(size, float), (2,)))
-    if not (size_x > 0 and size_z > 0) or subdivisions < 1:
-        raise ValueError(f"need a positive size and subdivisions >= 1, got {size!r}, {subdivisions!r}")
-    n = int(subdivisions)
+    size_x, size_z = (_length(s, "size") for s in _components(size, 2))
+    n = _count(subdivisions, "subdivisions", 1)
+    require_mesh_memory((n + 1) ** 2, 2 * n * n, "a plane", "subdivisions")
     steps = np.linspace(0.0, 1.0, n + 1)
     u, w = np.meshgrid(steps, steps, indexing="xy")  # u across x, w across z (row = z step)
     positions = np.stack([(u - 0.5) * size_x, np.zeros_like(u), (w - 0.5) * size_z], axis=-1).reshape(-1, 3)
@@ -141,9 +179,7 @@ def box(size=(1.0, 1.0, 1.0)) -> TriangleMesh:
         24 vertices (4 per face, each with the face's normal and UVs (0,0)-(1,1)) and
         12 triangles.
     """
-    half = 0.5 * np.broadcast_to(np.asarray(size, float), (3,))
-    if not (half > 0).all():
-        raise ValueError(f"size must be positive, got {size!r}")
+    half = 0.5 * np.array([_length(s, "size") for s in _components(size, 3)])
     positions, normals, uvs, faces = [], [], [], []
     corner_uvs = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     for axis in range(3):
@@ -322,9 +358,9 @@ def tessellate_bezier(control: np.ndarray, subdivisions: int = 8, name: str = "b
         Seam vertices are shared (so smooth normals are continuous); a vertex normal is
         the normalised mean of the analytic normals of the patch corners welded into it.
     """
-    if subdivisions < 1:
-        raise ValueError(f"subdivisions must be >= 1, got {subdivisions!r}")
-    n = int(subdivisions)
+    n = _count(subdivisions, "subdivisions", 1)
+    # Before welding: (n + 1)² points per patch, twice over for the welding's temporaries
+    require_mesh_memory(2 * len(control) * (n + 1) ** 2, 2 * len(control) * n * n, f"a {name}", "subdivisions")
     t = np.linspace(0.0, 1.0, n + 1)
     points, _, _ = bezier_surface(control, t, t)
     normals = _patch_normals(control, t, t)

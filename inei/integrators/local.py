@@ -30,6 +30,7 @@ from typing import Callable, Optional
 import numpy as np
 from numba import njit, prange
 
+from ..budget import require
 from ..camera import stratified_offsets
 from ..geometry.merge import MergedGeometry, merge_objects
 from ..geometry import visibility
@@ -37,6 +38,9 @@ from ..shading import kernels
 from .result import IntegratorResult
 
 SHADING_MODES = ("phong", "gouraud", "flat")
+LOCAL_BYTES_PER_SAMPLE = 256
+"""Estimated bytes per sample of the local model: its hit record, G-buffer entries (point, normal,
+material, side), shaded colour and the slot that resolves it into its pixel."""
 
 
 @dataclass
@@ -189,6 +193,9 @@ class LocalRenderer:
 
     def __init__(self, scene):
         self.scene = scene
+        camera, spp = scene.camera, scene.settings.spp
+        require(camera.width * camera.height * spp * LOCAL_BYTES_PER_SAMPLE,
+                f"{spp} samples per pixel of a {camera.width} x {camera.height} image", scene.path, "render.spp")
         self.geometry = merge_objects(scene.objects)
         self.visibility = primary_visibility(self.geometry, scene.camera, scene.settings.spp)
         self._inputs: dict[tuple, kernels.GBuffer] = {}

@@ -5,6 +5,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..limits import finite_image
+
 
 @dataclass
 class IntegratorResult:
@@ -21,9 +23,16 @@ class IntegratorResult:
     interrupted : bool
         True when Ctrl-C (KeyboardInterrupt) stopped a progressive render early;
         ``image`` then holds what was accumulated until then.
+
+    The image is the last place a non-finite value could hide: it is passed through
+    :func:`inei.limits.finite_image` (NaN → 0, clamped to ±``MAX_PIXEL_VALUE``).
     """
 
     image: np.ndarray
     aovs: dict = field(default_factory=dict)
     spp: int = 0
     interrupted: bool = False
+
+    def __post_init__(self):
+        image = np.asarray(self.image)
+        self.image = finite_image(image if image.flags.writeable else image.copy())

@@ -11,12 +11,13 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError
-from ..vecmath import FASTMATH, add, as_rgb, as_vector, dot, scale, sub
+from ..limits import MAX_COORDINATE, MAX_LIGHT_COLOUR, bounded_rgb
+from ..vecmath import FASTMATH, add, as_vector, dot, scale, sub
 
 
 def radiance_of(value, name: str = "radiance") -> tuple[float, float, float]:
-    """A finite, non-negative RGB radiance (W/(m² sr)) from a scalar or a triple."""
-    return as_rgb(value, name, non_negative=True)
+    """An RGB radiance (W/(m² sr)) in [0, MAX_LIGHT_COLOUR] from a scalar or a triple."""
+    return bounded_rgb(value, name, MAX_LIGHT_COLOUR)
 
 
 def unit_normal(value, name: str = "normal") -> tuple[float, float, float]:
@@ -24,8 +25,8 @@ def unit_normal(value, name: str = "normal") -> tuple[float, float, float]:
 
 
 def positive_length(value, name: str) -> float:
-    if not (math.isfinite(value) and value > 0):
-        raise InputError(None, name, f"must be > 0 (zero area otherwise), got {value!r}")
+    if not (math.isfinite(value) and 0 < value <= MAX_COORDINATE):
+        raise InputError(None, name, f"must lie in (0, {MAX_COORDINATE:g}] (zero area otherwise), got {value!r}")
     return float(value)
 
 

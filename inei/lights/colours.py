@@ -1,7 +1,7 @@
 """What the lecture's three lights share: the colours L_amb, L_diff, L_spec and the unit bridge.
 
 Every local light has ``ambient``, ``diffuse`` and ``specular`` colours (L_amb, L_diff,
-L_spec in the lecture), linear RGB, each >= 0.
+L_spec in the lecture), linear RGB, each in [0, ``inei.limits.MAX_LIGHT_COLOUR``].
 
 The unit bridge. The local model's diffuse term of a point light is
 I_diff = K_diff L_diff cos θ · d(r); the path tracer's is f_r I cos θ d(r) with the
@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from ..vecmath import as_rgb
+from ..limits import MAX_LIGHT_COLOUR, bounded_rgb
 
 UNIT_BRIDGE_FACTOR = math.pi
 """A local light of diffuse colour L_diff has intensity (irradiance) π L_diff in the path tracer."""
@@ -26,9 +26,9 @@ COLOUR_NAMES = ("ambient", "diffuse", "specular")
 
 
 def check_colours(light) -> None:
-    """Replace a frozen light's ambient, diffuse and specular by checked RGB triples (>= 0)."""
+    """Replace a frozen light's ambient, diffuse and specular by checked RGB triples in [0, MAX_LIGHT_COLOUR]."""
     for name in COLOUR_NAMES:
-        object.__setattr__(light, name, as_rgb(getattr(light, name), name, non_negative=True))
+        object.__setattr__(light, name, bounded_rgb(getattr(light, name), name, MAX_LIGHT_COLOUR))
 
 
 def pack_colours(light, rows, e: int) -> None:

@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError
+from ..limits import MAX_COORDINATE, MAX_INTENSITY, bounded_number
 from ..sampling import rescale_in_step, search_cdf
 from ..vecmath import FASTMATH, LUMINANCE_WEIGHTS, TWO_PI
 from .kinds import ENVMAP
@@ -40,10 +41,8 @@ class EnvironmentMap:
         if not np.all(np.isfinite(image)) or np.any(image < 0):
             raise InputError(None, "image", "must hold finite radiances >= 0")
         object.__setattr__(self, "image", image)
-        if not (math.isfinite(self.intensity) and self.intensity >= 0):
-            raise InputError(None, "intensity", f"must be >= 0, got {self.intensity!r}")
-        if not math.isfinite(self.rotation):
-            raise InputError(None, "rotation", f"must be finite, got {self.rotation!r}")
+        object.__setattr__(self, "intensity", bounded_number(self.intensity, "intensity", 0.0, MAX_INTENSITY))
+        object.__setattr__(self, "rotation", bounded_number(self.rotation, "rotation", -MAX_COORDINATE, MAX_COORDINATE))
 
 
 def tables(image: np.ndarray):

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from numba import njit
 
 from ..errors import InputError
+from ..limits import MAX_EXPONENT, bounded_number
 from ..vecmath import RGB, FASTMATH, as_vector, dot, row3, scale
 from . import point
 from .colours import check_colours
@@ -43,12 +44,11 @@ class SpotLight:
         object.__setattr__(self, "position", as_vector(self.position, "position"))
         object.__setattr__(self, "direction", as_vector(self.direction, "direction", unit=True))
         object.__setattr__(self, "attenuation", as_attenuation(self.attenuation))
-        if not math.isfinite(self.spot_exponent) or self.spot_exponent < 0:
-            raise InputError(None, "spot_exponent", f"must be >= 0, got {self.spot_exponent!r}")
+        exponent = bounded_number(self.spot_exponent, "spot_exponent", 0.0, MAX_EXPONENT)
         cutoff = float(self.spot_cutoff)
         if not (0.0 <= cutoff <= MAX_CONE_DEGREES or cutoff == NO_CUTOFF_DEGREES):
             raise InputError(None, "spot_cutoff", f"must lie in [0, 90] degrees or be 180, got {self.spot_cutoff!r}")
-        object.__setattr__(self, "spot_exponent", float(self.spot_exponent))
+        object.__setattr__(self, "spot_exponent", exponent)
         object.__setattr__(self, "spot_cutoff", cutoff)
         check_colours(self)
 

@@ -12,6 +12,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError
+from ..limits import MIN_SUN_DIAMETER
 from ..sampling import square_to_uniform_cone, uniform_cone_pdf
 from ..vecmath import FASTMATH, dot, neg, row3, to_world
 from .area import radiance_of, unit_normal
@@ -34,8 +35,9 @@ class SunLight:
     def __post_init__(self):
         object.__setattr__(self, "direction", unit_normal(self.direction, "direction"))
         object.__setattr__(self, "radiance", radiance_of(self.radiance))
-        if not 0 < self.angular_diameter < 180:
-            raise InputError(None, "angular_diameter", f"must lie in (0, 180) degrees, got {self.angular_diameter!r}")
+        if not MIN_SUN_DIAMETER <= self.angular_diameter < 180:
+            raise InputError(None, "angular_diameter",
+                             f"must lie in [{MIN_SUN_DIAMETER:g}, 180) degrees, got {self.angular_diameter!r}")
 
     @property
     def cos_half_angle(self) -> float:

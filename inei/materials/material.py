@@ -6,12 +6,15 @@ Defaults are OpenGL's fixed-function defaults (``glMaterial``).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from typing import Optional
 
 import numpy as np
 
-from ..vecmath import RGB, as_rgb
+from ..errors import InputError
+from ..limits import MAX_COLOUR, MAX_COORDINATE, MAX_EXPONENT, MAX_IOR, MIN_IOR, bounded_number, bounded_rgb
+from ..vecmath import RGB
 
 SPECULAR_MODELS = ("blinn", "phong")
 DEFAULT_SPECULAR_MODEL = "blinn"
@@ -61,15 +64,13 @@ class Material:
     name: str = ""
 
     def __post_init__(self):
+        # The same ranges as the scene file's (inei.limits)
         for colour in ("ambient", "diffuse", "specular", "emission", "mirror", "transmission"):
-            object.__setattr__(self, colour, as_rgb(getattr(self, colour), colour))
-        if not np.isfinite(self.shininess) or self.shininess < 0:
-            raise ValueError(f"shininess must be >= 0, got {self.shininess!r}")
-        object.__setattr__(self, "shininess", float(self.shininess))
+            object.__setattr__(self, colour, bounded_rgb(getattr(self, colour), colour, MAX_COLOUR))
+        object.__setattr__(self, "shininess", bounded_number(self.shininess, "shininess", 0.0, MAX_EXPONENT))
         if self.specular_model is not None and self.specular_model not in SPECULAR_MODELS:
-            raise ValueError(f"specular_model must be one of {SPECULAR_MODELS}, got {self.specular_model!r}")
-        if not np.isfinite(self.ior) or self.ior <= 0:
-            raise ValueError(f"ior must be > 0, got {self.ior!r}")
+            raise InputError(None, "specular_model", f"must be one of {SPECULAR_MODELS}, got {self.specular_model!r}")
+        object.__setattr__(self, "ior", bounded_number(self.ior, "ior", MIN_IOR, MAX_IOR))
 
     @property
     def back_material(self) -> "Material":
@@ -94,14 +95,12 @@ class Subsurface:
     anisotropy: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "albedo", as_rgb(self.albedo, "albedo"))
-        object.__setattr__(self, "mean_free_path", as_rgb(self.mean_free_path, "mean_free_path"))
-        if any(a < 0 or a > 1 for a in self.albedo):
-            raise ValueError(f"albedo must lie in [0, 1], got {self.albedo!r}")
+        object.__setattr__(self, "albedo", bounded_rgb(self.albedo, "albedo", 1.0))
+        object.__setattr__(self, "mean_free_path", bounded_rgb(self.mean_free_path, "mean_free_path", MAX_COORDINATE))
         if any(m <= 0 for m in self.mean_free_path):
-            raise ValueError(f"mean_free_path must be > 0, got {self.mean_free_path!r}")
-        if not -1 < self.anisotropy < 1:
-            raise ValueError(f"anisotropy must lie in (-1, 1), got {self.anisotropy!r}")
+            raise InputError(None, "mean_free_path", f"must be > 0, got {self.mean_free_path!r}")
+        if not (math.isfinite(self.anisotropy) and -1 < self.anisotropy < 1):
+            raise InputError(None, "anisotropy", f"must lie in (-1, 1), got {self.anisotropy!r}")
 
     @property
     def sigma_t(self) -> np.ndarray:

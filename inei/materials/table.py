@@ -11,6 +11,7 @@ from typing import NamedTuple, Optional, Sequence
 
 import numpy as np
 
+from ..limits import MAX_IOR, MIN_IOR
 from ..vecmath import LUMINANCE_WEIGHTS
 from .bsdf import blinn_phong_normalisation, phong_normalisation
 from .material import Material, resolve_specular_model
@@ -136,7 +137,8 @@ def pack_materials(materials: Sequence[Material], specular: Optional[str] = None
         fields["phong"][row] = phong
         fields["lobe_normalisation"][row] = (phong_normalisation if phong else blinn_phong_normalisation)(
             material.shininess)
-        fields["ior"][row] = material.ior
+        # Fresnel and Snell divide by η²: whatever a Material holds, the kernels see η in [MIN_IOR, MAX_IOR]
+        fields["ior"][row] = np.clip(np.nan_to_num(material.ior, nan=1.0), MIN_IOR, MAX_IOR)
         if material.subsurface is not None:
             fields["has_medium"][row] = True
             fields["sigma_s"][row] = material.subsurface.sigma_s

@@ -123,15 +123,14 @@ def build_material(name: str, spec: schema.MaterialSpec, specs: dict, file, seen
             sigma_t = sigma_s + sigma_a
             if np.any(sigma_t <= 0):
                 raise InputError(file, f"materials.{name}.subsurface", "sigma_s + sigma_a must be > 0")
-            subsurface = Subsurface(albedo=tuple(sigma_s / sigma_t), mean_free_path=tuple(1.0 / sigma_t),
-                                    anisotropy=s.anisotropy)
+            albedo, mean_free_path = tuple(sigma_s / sigma_t), tuple(1.0 / sigma_t)
         else:
-            try:
-                subsurface = Subsurface(albedo=_rgb(s.albedo if s.albedo is not None else 0.8),
-                                        mean_free_path=_rgb(s.mean_free_path if s.mean_free_path is not None else 0.1),
-                                        anisotropy=s.anisotropy)
-            except ValueError as error:
-                raise InputError(file, f"materials.{name}.subsurface", str(error)) from None
+            albedo = _rgb(s.albedo if s.albedo is not None else 0.8)
+            mean_free_path = _rgb(s.mean_free_path if s.mean_free_path is not None else 0.1)
+        try:
+            subsurface = Subsurface(albedo=albedo, mean_free_path=mean_free_path, anisotropy=s.anisotropy)
+        except InputError as error:
+            raise InputError(file, f"materials.{name}.subsurface.{error.field}", error.problem) from None
     return Material(ambient=_rgb(spec.ambient), diffuse=_rgb(spec.diffuse), specular=_rgb(spec.specular),
                     shininess=spec.shininess, emission=_rgb(spec.emission), specular_model=spec.specular_model,
                     back=back, mirror=_rgb(spec.mirror), transmission=_rgb(spec.transmission), ior=spec.ior,
@@ -234,7 +233,7 @@ def build_primitive(spec: schema.ObjectSpec) -> TriangleMesh:
         options = {}
         if spec.size is not None:
             if isinstance(spec.size, tuple) and len(spec.size) != 3:
-                raise ValueError("a box size needs 3 components")
+                raise InputError(None, "size", "a box size needs 3 components")
             options["size"] = tuple(float(c) for c in np.broadcast_to(np.asarray(spec.size, float), (3,)))
         return primitives.box(**options)
     options = {"subdivisions": spec.subdivisions} if spec.subdivisions is not None else {}
@@ -262,7 +261,10 @@ def build_object(index: int, spec: schema.ObjectSpec, materials: dict, resources
             raise InputError(file, f"{field_name}.mesh", error.problem) from None
         name = spec.name or Path(spec.mesh).stem
     else:
-        mesh = build_primitive(spec)
+        try:
+            mesh = build_primitive(spec)
+        except InputError as error:   # a primitive's own check names its parameter
+            raise InputError(file, f"{field_name}.{error.field}", error.problem) from None
         name = spec.name or spec.primitive
     if spec.material is not None:
         if spec.material not in materials:
@@ -305,7 +307,10 @@ def build_scene(spec: schema.SceneSpec, resources: Resources, path: Optional[Pat
     lights, emitters = [], []
     for index, light in enumerate(spec.lights):
         if light.type in ("directional", "point", "spot"):
-            lights.append(build_local_light(light))
+            try:
+                lights.append(build_local_light(light))
+            except InputError as error:   # the light's own check names its parameter
+                raise InputError(file, f"lights[{index}].{error.field}", error.problem) from None
         else:
             emitters.append(build_emitter(light, resources, file, f"lights[{index}]"))
     objects = [build_object(i, o, materials, resources, file) for i, o in enumerate(spec.objects)]

@@ -34,11 +34,21 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict as StrictType, field_validator, model_validator
 
-Vector3 = tuple[float, float, float]
-Colour = Union[float, tuple[float, float, float]]
+from ..errors import InputError
+from ..limits import (MAX_COLOUR, MAX_COORDINATE, MAX_DEPTH, MAX_EXPONENT, MAX_INTENSITY, MAX_IOR, MAX_LIGHTS,
+                      MAX_RESOLUTION, MAX_SEED, MAX_SPP, MAX_SUBDIVISIONS, MIN_IOR, MIN_SUN_DIAMETER, bounded_rgb)
+
+# Numbers are strict: a bool or a string is not a number, a float is not an integer.
+Real = Annotated[float, StrictType()]
+Vector3 = tuple[Real, Real, Real]
+Colour = Union[Real, tuple[Real, Real, Real]]
 NonNegativeColour = Colour
+Intensity = Annotated[float, StrictType(), Field(ge=0, le=MAX_INTENSITY, allow_inf_nan=False)]
+Exponent = Annotated[float, StrictType(), Field(ge=0, le=MAX_EXPONENT, allow_inf_nan=False)]
+Length = Annotated[float, StrictType(), Field(gt=0, le=MAX_COORDINATE, allow_inf_nan=False)]
+PixelCount = Annotated[int, StrictType(), Field(ge=1, le=MAX_RESOLUTION)]
 
 
 class Strict(BaseModel):
@@ -46,18 +56,22 @@ class Strict(BaseModel):
 
 
 def _finite(value, name="value"):
+    """Finite numbers of magnitude at most MAX_COORDINATE (positions, sizes, angles)."""
     items = value if isinstance(value, (tuple, list)) else (value,)
     for item in items:
         if not math.isfinite(item):
             raise ValueError(f"{name} must be finite (got {value!r})")
+        if abs(item) > MAX_COORDINATE:
+            raise ValueError(f"{name} must lie in [-{MAX_COORDINATE:g}, {MAX_COORDINATE:g}] (got {value!r})")
     return value
 
 
-def _non_negative(value):
-    _finite(value)
-    items = value if isinstance(value, (tuple, list)) else (value,)
-    if any(item < 0 for item in items):
-        raise ValueError(f"must be >= 0 (got {value!r})")
+def _non_negative(value, maximum=MAX_COLOUR):
+    """A colour in [0, maximum]: the check ``Material`` and the lights make (inei.limits.bounded_rgb)."""
+    try:
+        bounded_rgb(value, "colour", maximum)
+    except InputError as error:
+        raise ValueError(error.problem) from None
     return value
 
 
@@ -73,7 +87,7 @@ class CameraSpec(Strict):
     look_at: Vector3 = (0.0, 0.0, 0.0)
     up: Vector3 = (0.0, 1.0, 0.0)
     fov: float = Field(40.0, gt=0, lt=180, description="vertical field of view, degrees")
-    resolution: tuple[int, int] = (512, 512)
+    resolution: tuple[PixelCount, PixelCount] = Field((512, 512), description=f"pixels, each in [1, {MAX_RESOLUTION}]")
 
     @field_validator("position", "look_at")
     @classmethod
@@ -98,17 +112,17 @@ class RenderSpec(Strict):
     specular: Optional[Literal["blinn", "phong"]] = None
     convention: Literal["lecture", "opengl"] = "lecture"
     shading: Literal["phong", "gouraud", "flat"] = "phong"
-    spp: int = Field(1, ge=1)
+    spp: Annotated[int, StrictType()] = Field(1, ge=1, le=MAX_SPP)
     global_ambient: NonNegativeColour = 0.0
     background: NonNegativeColour = 0.0
-    local_viewer: bool = True
-    two_sided: bool = False
-    clamp: Optional[bool] = None
-    separate_specular: bool = False
+    local_viewer: Annotated[bool, StrictType()] = True
+    two_sided: Annotated[bool, StrictType()] = False
+    clamp: Optional[Annotated[bool, StrictType()]] = None
+    separate_specular: Annotated[bool, StrictType()] = False
     encoding: Literal["auto", "clamp", "srgb"] = "auto"
-    max_depth: int = Field(8, ge=0)
-    seed: int = Field(0, ge=0)
-    ao_distance: float = Field(1.0, gt=0)
+    max_depth: Annotated[int, StrictType()] = Field(8, ge=0, le=MAX_DEPTH)
+    seed: Annotated[int, StrictType()] = Field(0, ge=0, le=MAX_SEED)
+    ao_distance: Real = Field(1.0, gt=0)
     blinn_match: Literal["none", "rule", "fit"] = "none"
 
     @field_validator("global_ambient", "background")
@@ -122,7 +136,7 @@ class SubsurfaceSpec(Strict):
     mean_free_path: Optional[Colour] = None
     sigma_s: Optional[Colour] = None
     sigma_a: Optional[Colour] = None
-    anisotropy: float = Field(0.0, gt=-1, lt=1)
+    anisotropy: Real = Field(0.0, gt=-1, lt=1)
 
     @model_validator(mode="after")
     def _one_parameterisation(self):
@@ -133,7 +147,7 @@ class SubsurfaceSpec(Strict):
         for name in ("albedo", "mean_free_path", "sigma_s", "sigma_a"):
             value = getattr(self, name)
             if value is not None:
-                _non_negative(value)
+                _non_negative(value, MAX_COORDINATE)
         if self.albedo is not None:
             items = self.albedo if isinstance(self.albedo, tuple) else (self.albedo,)
             if any(a > 1 for a in items):
@@ -145,13 +159,13 @@ class MaterialSpec(Strict):
     ambient: NonNegativeColour = 0.2
     diffuse: NonNegativeColour = 0.8
     specular: NonNegativeColour = 0.0
-    shininess: float = Field(0.0, ge=0)
+    shininess: Exponent = 0.0
     emission: NonNegativeColour = 0.0
     specular_model: Optional[Literal["blinn", "phong"]] = None
     back: Optional[str] = None
     mirror: NonNegativeColour = 0.0
     transmission: NonNegativeColour = 0.0
-    ior: float = Field(1.0, gt=0)
+    ior: Real = Field(1.0, ge=MIN_IOR, le=MAX_IOR, allow_inf_nan=False)
     subsurface: Optional[SubsurfaceSpec] = None
 
     @field_validator("ambient", "diffuse", "specular", "emission", "mirror", "transmission")
@@ -173,7 +187,7 @@ class _LightColours(Strict):
     diffuse: Optional[NonNegativeColour] = None
     specular: Optional[NonNegativeColour] = None
     color: NonNegativeColour = 1.0
-    intensity: float = Field(1.0, ge=0)
+    intensity: Intensity = 1.0
 
     @field_validator("ambient", "diffuse", "specular", "color")
     @classmethod
@@ -208,8 +222,8 @@ class PointLightSpec(_LightColours):
 class SpotLightSpec(PointLightSpec):
     type: Literal["spot"]
     direction: Vector3 = (0.0, 0.0, -1.0)
-    spot_exponent: float = Field(0.0, ge=0)
-    spot_cutoff: float = Field(180.0, description="degrees, in [0, 90] or 180 for none")
+    spot_exponent: Exponent = 0.0
+    spot_cutoff: Real = Field(180.0, description="degrees, in [0, 90] or 180 for none")
 
     _direction = field_validator("direction")(classmethod(lambda cls, v: _non_zero(v)))
 
@@ -223,7 +237,7 @@ class SpotLightSpec(PointLightSpec):
 
 class _Emitter(Strict):
     radiance: NonNegativeColour = 1.0
-    intensity: float = Field(1.0, ge=0)
+    intensity: Intensity = 1.0
 
     @field_validator("radiance")
     @classmethod
@@ -235,7 +249,7 @@ class RectLightSpec(_Emitter):
     type: Literal["rect"]
     position: Vector3
     normal: Vector3 = (0.0, -1.0, 0.0)
-    size: tuple[float, float] = (1.0, 1.0)
+    size: tuple[Length, Length] = (1.0, 1.0)
     two_sided: bool = False
 
     _normal = field_validator("normal")(classmethod(lambda cls, v: _non_zero(v)))
@@ -245,7 +259,7 @@ class DiskLightSpec(_Emitter):
     type: Literal["disk"]
     position: Vector3
     normal: Vector3 = (0.0, -1.0, 0.0)
-    radius: float = 0.5
+    radius: Length = 0.5
 
     _normal = field_validator("normal")(classmethod(lambda cls, v: _non_zero(v)))
 
@@ -253,7 +267,7 @@ class DiskLightSpec(_Emitter):
 class SphereLightSpec(_Emitter):
     type: Literal["sphere"]
     position: Vector3
-    radius: float = 0.5
+    radius: Length = 0.5
 
 
 class SkyLightSpec(_Emitter):
@@ -266,7 +280,7 @@ class GradientSkySpec(Strict):
     horizon: NonNegativeColour = (1.0, 1.0, 1.0)
     ground: NonNegativeColour = 0.0
     up: Vector3 = (0.0, 1.0, 0.0)
-    intensity: float = Field(1.0, ge=0)
+    intensity: Intensity = 1.0
 
     @field_validator("zenith", "horizon", "ground")
     @classmethod
@@ -277,7 +291,7 @@ class GradientSkySpec(Strict):
 class SunLightSpec(_Emitter):
     type: Literal["sun"]
     direction: Vector3 = (0.0, -1.0, 0.0)
-    angular_diameter: float = Field(0.53, gt=0, lt=180, description="degrees")
+    angular_diameter: Real = Field(0.53, ge=MIN_SUN_DIAMETER, lt=180, description="degrees")
     irradiance: Optional[NonNegativeColour] = Field(
         None, description="W/m² on a surface facing the sun; replaces radiance (the disk's) when given")
 
@@ -288,8 +302,9 @@ class SunLightSpec(_Emitter):
 class EnvironmentMapSpec(Strict):
     type: Literal["envmap"]
     path: str
-    intensity: float = Field(1.0, ge=0)
-    rotation: float = Field(0.0, description="degrees about the up axis")
+    intensity: Intensity = 1.0
+    rotation: Real = Field(0.0, ge=-MAX_COORDINATE, le=MAX_COORDINATE, allow_inf_nan=False,
+                           description="degrees about the up axis")
 
 
 LightSpec = Annotated[
@@ -304,20 +319,30 @@ class ObjectSpec(Strict):
     material: Optional[str] = None
     translate: Vector3 = (0.0, 0.0, 0.0)
     rotate: Vector3 = Field((0.0, 0.0, 0.0), description="degrees about x, then y, then z")
-    scale: Union[float, Vector3] = 1.0
+    scale: Union[Real, Vector3] = 1.0
     normals: Literal["smooth", "flat"] = "smooth"
-    radius: Optional[float] = Field(None, gt=0)
-    segments: Optional[int] = Field(None, ge=3)
-    rings: Optional[int] = Field(None, ge=2)
-    size: Optional[Union[float, tuple[float, float], Vector3]] = Field(
-        None, description="box: (x, y, z); plane: (x, z) or a scalar")
-    subdivisions: Optional[int] = Field(None, ge=1)
+    radius: Optional[Length] = None
+    segments: Optional[Annotated[int, StrictType()]] = Field(None, ge=3, le=MAX_SUBDIVISIONS)
+    rings: Optional[Annotated[int, StrictType()]] = Field(None, ge=2, le=MAX_SUBDIVISIONS)
+    size: Optional[Union[Real, tuple[Real, Real], Vector3]] = Field(
+        None, description="box: (x, y, z); plane: (x, z) or a scalar; each > 0")
+    subdivisions: Optional[Annotated[int, StrictType()]] = Field(None, ge=1, le=MAX_SUBDIVISIONS)
     name: Optional[str] = None
 
     @field_validator("translate", "rotate")
     @classmethod
     def _vectors(cls, value):
         return _finite(value)
+
+    @field_validator("size")
+    @classmethod
+    def _size(cls, value):
+        if value is not None:
+            _finite(value)
+            items = value if isinstance(value, tuple) else (value,)
+            if any(item <= 0 for item in items):
+                raise ValueError(f"must be > 0 (got {value!r})")
+        return value
 
     @field_validator("scale")
     @classmethod
@@ -339,7 +364,7 @@ class SceneSpec(Strict):
     camera: CameraSpec = CameraSpec()
     render: RenderSpec = RenderSpec()
     materials: dict[str, MaterialSpec] = {}
-    lights: list[LightSpec] = []
+    lights: list[LightSpec] = Field([], max_length=MAX_LIGHTS)
     objects: list[ObjectSpec] = []
     title: Optional[str] = None
     description: Optional[str] = None
