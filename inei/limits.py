@@ -66,8 +66,10 @@ def bounded_rgb(value, name: str, maximum: float = MAX_COLOUR) -> tuple[float, f
         raise InputError(None, name, f"must be a number or 3 numbers, got {value!r}") from None
     if not np.all(np.isfinite(array)):
         raise InputError(None, name, f"must be finite, got {value!r}")
-    if np.any(array < 0) or np.any(array > maximum):
-        raise InputError(None, name, f"must lie in [0, {maximum:g}], got {value!r}")
+    if np.any(array < 0):
+        raise InputError(None, name, f"must be >= 0, got {value!r}")
+    if np.any(array > maximum):
+        raise InputError(None, name, f"must be <= {maximum:g}, got {value!r}")
     return (float(array[0]), float(array[1]), float(array[2]))
 
 

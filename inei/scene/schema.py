@@ -249,7 +249,7 @@ class RectLightSpec(_Emitter):
     type: Literal["rect"]
     position: Vector3
     normal: Vector3 = (0.0, -1.0, 0.0)
-    size: tuple[Length, Length] = (1.0, 1.0)
+    size: tuple[Real, Real] = Field((1.0, 1.0), description="each > 0 (checked by RectLight)")
     two_sided: bool = False
 
     _normal = field_validator("normal")(classmethod(lambda cls, v: _non_zero(v)))
@@ -259,7 +259,7 @@ class DiskLightSpec(_Emitter):
     type: Literal["disk"]
     position: Vector3
     normal: Vector3 = (0.0, -1.0, 0.0)
-    radius: Length = 0.5
+    radius: Real = Field(0.5, description="> 0 (checked by the light)")
 
     _normal = field_validator("normal")(classmethod(lambda cls, v: _non_zero(v)))
 
@@ -267,7 +267,7 @@ class DiskLightSpec(_Emitter):
 class SphereLightSpec(_Emitter):
     type: Literal["sphere"]
     position: Vector3
-    radius: Length = 0.5
+    radius: Real = Field(0.5, description="> 0 (checked by the light)")
 
 
 class SkyLightSpec(_Emitter):
