@@ -7,9 +7,11 @@ refuses is refused from Python too. ``docs/scene_format.md`` lists them.
 The colour bounds are chosen so that no product the renderers form can overflow: a light's
 colour (at most ``MAX_COLOUR × MAX_INTENSITY``) times a material colour (``MAX_COLOUR``)
 times the largest distance attenuation (``1 / ATTENUATION_DENOMINATOR_FLOOR`` = 1e12)
-times ``MAX_LIGHTS`` stays far below float32's 3.4e38. What a path's throughput can
-still grow to (a box of mirrors of reflectance 1e6) is caught by the last guard,
-:func:`finite_image`, which clamps every pixel to ``MAX_PIXEL_VALUE``.
+times ``MAX_LIGHTS`` stays far below float32's 3.4e38; ``mirror`` and ``transmission`` are
+fractions (``MAX_REFLECTANCE``), so a chain of mirrors does not amplify. What a path's
+throughput can still grow to (a closed box of diffuse reflectance 1e6, bounce after bounce)
+is caught by the last guard, :func:`finite_image`: NaN → 0, every value clamped to
+``MAX_PIXEL_VALUE``.
 """
 from __future__ import annotations
 
@@ -21,6 +23,9 @@ from .errors import InputError
 
 MAX_COLOUR = 1e6
 """Largest component of a colour: reflectances, emission, light colours, radiance."""
+MAX_REFLECTANCE = 1.0
+"""Largest ``mirror`` and ``transmission``: fractions of the light that goes on, so that a chain of
+mirror bounces (Whitted's weight, the path tracer's throughput) can never grow without bound."""
 MAX_INTENSITY = 1e6
 """Largest ``intensity`` multiplier of a light."""
 MAX_LIGHT_COLOUR = MAX_COLOUR * MAX_INTENSITY

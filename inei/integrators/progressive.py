@@ -21,6 +21,8 @@ from typing import Callable, Optional
 import numpy as np
 from numba import parallel_chunksize
 
+from ..limits import finite_image
+
 TILE_SIZE = 32
 PASS_SECONDS = 0.5
 CALL_SAMPLES = 1 << 19
@@ -126,7 +128,7 @@ class Progressive:
         Ends the render: the sums are turned into means in place.
         """
         self._normalise()
-        return self.accumulator.astype(np.float32)
+        return finite_image(self.accumulator).astype(np.float32)   # within float32, before the cast
 
     def term(self, first: int, channels: int) -> np.ndarray:
         """Mean of term channels ``first`` … ``first + channels − 1``, (H, W[, channels]) float32.

@@ -13,7 +13,7 @@ from typing import Optional
 import numpy as np
 
 from ..errors import InputError
-from ..limits import MAX_COLOUR, MAX_COORDINATE, MAX_EXPONENT, MAX_IOR, MIN_IOR, bounded_number, bounded_rgb
+from ..limits import MAX_COLOUR, MAX_REFLECTANCE, MAX_COORDINATE, MAX_EXPONENT, MAX_IOR, MIN_IOR, bounded_number, bounded_rgb
 from ..vecmath import RGB
 
 SPECULAR_MODELS = ("blinn", "phong")
@@ -41,11 +41,14 @@ class Material:
     back : Material or None
         Material of back faces under two-sided lighting (``None``: same as front).
     mirror : RGB
-        Perfect mirror reflectance (path tracer and Whitted; MTL illum 3).
+        Perfect mirror reflectance in [0, 1] (path tracer and Whitted; MTL illum 3).
     transmission : RGB
-        Specular transmittance of a dielectric (MTL Tf / illum 4-7).
+        Specular transmittance of a dielectric in [0, 1] (MTL Tf / illum 4-7).
     ior : float
-        Index of refraction (MTL Ni).
+        Index of refraction (MTL Ni), in [MIN_IOR, MAX_IOR] = [0.01, 100].
+
+    Every number is checked against :mod:`inei.limits`, as the scene file's are: colours
+    finite in [0, MAX_COLOUR], ``shininess`` in [0, MAX_EXPONENT].
     subsurface : Subsurface or None
         Random-walk subsurface scattering inside a closed mesh (path tracer).
     """
@@ -65,8 +68,10 @@ class Material:
 
     def __post_init__(self):
         # The same ranges as the scene file's (inei.limits)
-        for colour in ("ambient", "diffuse", "specular", "emission", "mirror", "transmission"):
+        for colour in ("ambient", "diffuse", "specular", "emission"):
             object.__setattr__(self, colour, bounded_rgb(getattr(self, colour), colour, MAX_COLOUR))
+        for fraction in ("mirror", "transmission"):
+            object.__setattr__(self, fraction, bounded_rgb(getattr(self, fraction), fraction, MAX_REFLECTANCE))
         object.__setattr__(self, "shininess", bounded_number(self.shininess, "shininess", 0.0, MAX_EXPONENT))
         if self.specular_model is not None and self.specular_model not in SPECULAR_MODELS:
             raise InputError(None, "specular_model", f"must be one of {SPECULAR_MODELS}, got {self.specular_model!r}")

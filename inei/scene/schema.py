@@ -38,7 +38,7 @@ from pydantic import BaseModel, ConfigDict, Field, Strict as StrictType, field_v
 
 from ..errors import InputError
 from ..limits import (MAX_COLOUR, MAX_COORDINATE, MAX_DEPTH, MAX_EXPONENT, MAX_INTENSITY, MAX_IOR, MAX_LIGHTS,
-                      MAX_RESOLUTION, MAX_SEED, MAX_SPP, MAX_SUBDIVISIONS, MIN_IOR, MIN_SUN_DIAMETER, bounded_rgb)
+                      MAX_REFLECTANCE, MAX_RESOLUTION, MAX_SEED, MAX_SPP, MAX_SUBDIVISIONS, MIN_IOR, MIN_SUN_DIAMETER, bounded_rgb)
 
 # Numbers are strict: a bool or a string is not a number, a float is not an integer.
 Real = Annotated[float, StrictType()]
@@ -168,10 +168,15 @@ class MaterialSpec(Strict):
     ior: Real = Field(1.0, ge=MIN_IOR, le=MAX_IOR, allow_inf_nan=False)
     subsurface: Optional[SubsurfaceSpec] = None
 
-    @field_validator("ambient", "diffuse", "specular", "emission", "mirror", "transmission")
+    @field_validator("ambient", "diffuse", "specular", "emission")
     @classmethod
     def _colours(cls, value):
         return _non_negative(value)
+
+    @field_validator("mirror", "transmission")
+    @classmethod
+    def _fractions(cls, value):
+        return _non_negative(value, MAX_REFLECTANCE)
 
     @field_validator("shininess", "ior")
     @classmethod

@@ -201,3 +201,41 @@ def test_bernstein_partition_of_unity_and_derivative():
     h = 1e-6
     numeric = (primitives.bernstein(t + h) - primitives.bernstein(t - h)) / (2 * h)
     np.testing.assert_allclose(primitives.bernstein_derivative(t), numeric, atol=1e-6)
+
+
+# --- bad parameters (issue 13): one InputError naming the parameter, no warnings, no allocation first
+
+
+@pytest.mark.parametrize("build, field", [
+    (lambda: primitives.plane(size=0), "size"), (lambda: primitives.plane(size=(-1, 1)), "size"),
+    (lambda: primitives.plane(size=math.inf), "size"), (lambda: primitives.plane(size=math.nan), "size"),
+    (lambda: primitives.box(size=(1, 0, 1)), "size"), (lambda: primitives.box(size=math.nan), "size"),
+    (lambda: primitives.sphere(radius=math.inf), "radius"), (lambda: primitives.sphere(radius=0), "radius"),
+    (lambda: primitives.sphere(segments=2), "segments"), (lambda: primitives.sphere(rings=2.5), "rings"),
+    (lambda: primitives.plane(subdivisions=True), "subdivisions"), (lambda: primitives.teapot(subdivisions=0), "subdivisions"),
+])
+def test_bad_primitive_parameters_are_input_errors_without_warnings(build, field):
+    """An infinite radius once gave 'invalid value encountered in multiply' (inf × 0) before any check."""
+    import warnings
+
+    from inei.errors import InputError
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InputError) as error:
+            build()
+    assert error.value.field == field
+
+
+@pytest.mark.parametrize("build, what", [
+    (lambda: primitives.plane(subdivisions=20000), "a plane of"),
+    (lambda: primitives.sphere(rings=20000, segments=20000), "a sphere of"),
+    (lambda: primitives.teapot(subdivisions=2000), "a teapot of"),
+])
+def test_primitives_past_the_memory_budget_are_refused_before_building(build, what):
+    from inei.budget import memory_limit
+    from inei.errors import InputError
+
+    with memory_limit(2**30), pytest.raises(InputError) as error:
+        build()
+    assert what in error.value.problem and "memory limit" in error.value.problem
