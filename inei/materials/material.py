@@ -6,12 +6,15 @@ Defaults are OpenGL's fixed-function defaults (``glMaterial``).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from typing import Optional
 
 import numpy as np
 
-from ..vecmath import RGB, as_rgb
+from ..errors import InputError
+from ..limits import MAX_COLOUR, MAX_REFLECTANCE, MAX_COORDINATE, MAX_EXPONENT, MAX_IOR, MIN_IOR, bounded_number, bounded_rgb
+from ..vecmath import RGB
 from .metallic_roughness import MetallicRoughness, classic_from_metallic_roughness
 
 SPECULAR_MODELS = ("blinn", "phong")
@@ -39,11 +42,14 @@ class Material:
     back : Material or None
         Material of back faces under two-sided lighting (``None``: same as front).
     mirror : RGB
-        Perfect mirror reflectance (path tracer and Whitted; MTL illum 3).
+        Perfect mirror reflectance in [0, 1] (path tracer and Whitted; MTL illum 3).
     transmission : RGB
-        Specular transmittance of a dielectric (MTL Tf / illum 4-7).
+        Specular transmittance of a dielectric in [0, 1] (MTL Tf / illum 4-7).
     ior : float
-        Index of refraction (MTL Ni).
+        Index of refraction (MTL Ni), in [MIN_IOR, MAX_IOR] = [0.01, 100].
+
+    Every number is checked against :mod:`inei.limits`, as the scene file's are: colours
+    finite in [0, MAX_COLOUR], ``shininess`` in [0, MAX_EXPONENT].
     subsurface : Subsurface or None
         Random-walk subsurface scattering inside a closed mesh (path tracer).
     metallic_roughness : MetallicRoughness or None
@@ -66,15 +72,15 @@ class Material:
     metallic_roughness: Optional["MetallicRoughness"] = None
 
     def __post_init__(self):
-        for colour in ("ambient", "diffuse", "specular", "emission", "mirror", "transmission"):
-            object.__setattr__(self, colour, as_rgb(getattr(self, colour), colour))
-        if not np.isfinite(self.shininess) or self.shininess < 0:
-            raise ValueError(f"shininess must be >= 0, got {self.shininess!r}")
-        object.__setattr__(self, "shininess", float(self.shininess))
+        # The same ranges as the scene file's (inei.limits)
+        for colour in ("ambient", "diffuse", "specular", "emission"):
+            object.__setattr__(self, colour, bounded_rgb(getattr(self, colour), colour, MAX_COLOUR))
+        for fraction in ("mirror", "transmission"):
+            object.__setattr__(self, fraction, bounded_rgb(getattr(self, fraction), fraction, MAX_REFLECTANCE))
+        object.__setattr__(self, "shininess", bounded_number(self.shininess, "shininess", 0.0, MAX_EXPONENT))
         if self.specular_model is not None and self.specular_model not in SPECULAR_MODELS:
-            raise ValueError(f"specular_model must be one of {SPECULAR_MODELS}, got {self.specular_model!r}")
-        if not np.isfinite(self.ior) or self.ior <= 0:
-            raise ValueError(f"ior must be > 0, got {self.ior!r}")
+            raise InputError(None, "specular_model", f"must be one of {SPECULAR_MODELS}, got {self.specular_model!r}")
+        object.__setattr__(self, "ior", bounded_number(self.ior, "ior", MIN_IOR, MAX_IOR))
 
     @property
     def back_material(self) -> "Material":
@@ -99,14 +105,12 @@ class Subsurface:
     anisotropy: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "albedo", as_rgb(self.albedo, "albedo"))
-        object.__setattr__(self, "mean_free_path", as_rgb(self.mean_free_path, "mean_free_path"))
-        if any(a < 0 or a > 1 for a in self.albedo):
-            raise ValueError(f"albedo must lie in [0, 1], got {self.albedo!r}")
+        object.__setattr__(self, "albedo", bounded_rgb(self.albedo, "albedo", 1.0))
+        object.__setattr__(self, "mean_free_path", bounded_rgb(self.mean_free_path, "mean_free_path", MAX_COORDINATE))
         if any(m <= 0 for m in self.mean_free_path):
-            raise ValueError(f"mean_free_path must be > 0, got {self.mean_free_path!r}")
-        if not -1 < self.anisotropy < 1:
-            raise ValueError(f"anisotropy must lie in (-1, 1), got {self.anisotropy!r}")
+            raise InputError(None, "mean_free_path", f"must be > 0, got {self.mean_free_path!r}")
+        if not (math.isfinite(self.anisotropy) and -1 < self.anisotropy < 1):
+            raise InputError(None, "anisotropy", f"must lie in (-1, 1), got {self.anisotropy!r}")
 
     @property
     def sigma_t(self) -> np.ndarray:
