@@ -25,7 +25,7 @@ import json
 import math
 import struct
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Optional
 from urllib.parse import unquote
@@ -657,8 +657,8 @@ def read_gltf(path, root=None) -> GltfScene:
             part = _primitive(reader, m, p, primitive, 0)     # the geometry first, then its material
             slot = material_slot(primitive.material if primitive.material is not None else -1)
             if part is not None and len(part.faces) and _visible(material_list[slot]):
-                part.face_materials[:] = slot
-                part.normals = part.vertex_normals()
+                part = replace(part, face_materials=np.full(len(part.faces), slot, np.int32),
+                               normals=part.vertex_normals())
                 parts.append(part)
         meshes.append(parts)
     for index, node in enumerate(document.nodes or []):

@@ -16,18 +16,22 @@ for now (an interim mapping until a GGX BRDF lands).
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 
+from ..limits import MAX_EXPONENT
 from ..vecmath import RGB, as_rgb
 from .texture_ref import TextureRef
 
 # F0 of dielectrics (an index of refraction of 1.5): ((n − 1)/(n + 1))² = 0.04.
 DIELECTRIC_F0 = 0.04
-# Smallest microfacet α = ρ²: keeps K_shi = 2/α² − 2 finite for a perfectly smooth surface.
-MIN_ALPHA = 0.01
+# Smallest microfacet α = ρ²: keeps K_shi = 2/α² − 2 within the largest exponent a material
+# may have (inei.limits.MAX_EXPONENT) for a perfectly smooth surface (α_min ≈ 0.0141).
+MIN_ALPHA = math.sqrt(2.0 / (MAX_EXPONENT + 2.0))
 ALPHA_MODES = ("OPAQUE", "MASK", "BLEND")
 
 
