@@ -1,0 +1,100 @@
+"""The long fuzzing run of issue 13: thousands of hostile and careless cases, and the table of what came of them.
+
+    python scripts/fuzz.py --cases 3000
+
+draws the cases from the strategies of the test suite (``tests/fuzz/strategies.py``), shared
+among the four categories as in the issue, runs them in the oracle's warm worker
+(``tests/fuzz/oracle.py``) and prints, per category, how many were refused cleanly or rendered
+and how many were defective; then each defect class with its count and a reproduction (the
+shortest case that shows it, shrunk to a single mutation where one suffices). ``--seed`` picks
+another reproducible draw; the test suite runs a few hundred cases of the same kinds.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from hypothesis import HealthCheck, Phase, given, settings  # noqa: E402
+
+from tests.fuzz import oracle, strategies  # noqa: E402
+
+CATEGORIES = {  # share of the cases, and the strategy that draws them
+    "mutated scene files (from examples/)": (0.45, strategies.mutated_examples),
+    "scenes generated from the schema": (0.15, strategies.generated_scenes),
+    "mutated OBJ, MTL, PLY, HDR and EXR files (from the assets)": (0.30, strategies.mutated_meshes),
+    "resource abuse, output paths, API overrides": (0.10, strategies.resource_abuse),
+}
+
+
+def draw_cases(strategy, count: int, seed: int) -> list[oracle.Case]:
+    cases = []
+
+    @settings(max_examples=count, derandomize=seed == 0, database=None, deadline=None,
+              phases=[Phase.generate], suppress_health_check=list(HealthCheck))
+    @given(strategy)
+    def collect(case):
+        cases.append(case)
+
+    if seed:
+        from hypothesis import seed as hypothesis_seed
+        collect = hypothesis_seed(seed)(collect)
+    collect()
+    return cases
+
+
+def shrink(worker: oracle.Worker, case: oracle.Case, found: str) -> oracle.Case:
+    """A simpler case with the same defect class, if one of its single mutations shows it."""
+    for simpler in sorted(case.simpler(), key=lambda c: len(c.description)):
+        if found in oracle.defects(worker.run(simpler)):
+            return simpler
+    return case
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cases", type=int, default=3000, help="cases in all (default 3000)")
+    parser.add_argument("--seed", type=int, default=0, help="0: the derandomised draw of the test suite's kind")
+    parser.add_argument("--case-seconds", type=float, default=oracle.CASE_SECONDS, help="alarm per case")
+    args = parser.parse_args(argv)
+
+    started = time.perf_counter()
+    rows, by_class = [], defaultdict(list)
+    with tempfile.TemporaryDirectory(prefix="inei-fuzz-") as base, oracle.Worker(Path(base), args.case_seconds) as worker:
+        for category, (share, strategy) in CATEGORIES.items():
+            cases = draw_cases(strategy(), max(1, round(share * args.cases)), args.seed)
+            clean = defective = 0
+            for case in cases:
+                outcome = worker.run(case)
+                found = oracle.defects(outcome)
+                clean += not found
+                defective += bool(found)
+                for kind in found:
+                    by_class[kind].append(outcome)
+            rows.append((category, len(cases), clean, defective))
+            print(f"... {category}: {len(cases)} cases, {time.perf_counter() - started:.0f} s", file=sys.stderr,
+                  flush=True)
+
+        print("| category | cases | refused cleanly or rendered | defects |")
+        print("|---|---|---|---|")
+        for category, count, clean, defective in rows:
+            print(f"| {category} | {count:,} | {clean:,} | {defective:,} |")
+        total = sum(r[1] for r in rows), sum(r[2] for r in rows), sum(r[3] for r in rows)
+        print(f"| all | {total[0]:,} | {total[1]:,} | {total[2]:,} |")
+        print(f"\n{len(by_class)} defect classes ({time.perf_counter() - started:.0f} s):\n")
+        for kind, outcomes in sorted(by_class.items(), key=lambda item: -len(item[1])):
+            shortest = min(outcomes, key=lambda o: len(o.case.description))
+            example = shrink(worker, shortest.case, kind)
+            categories = ", ".join(sorted({o.case.category for o in outcomes}))
+            print(f"- {kind}  [{len(outcomes)} cases; {categories}]")
+            print(f"    reproduction: {example.description[:600]}")
+            print(f"    stderr: {shortest.stderr.strip()[:200]!r}")
+
+
+if __name__ == "__main__":
+    main()
