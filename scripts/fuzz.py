@@ -12,6 +12,9 @@ another reproducible draw; the test suite runs a few hundred cases of the same k
 from __future__ import annotations
 
 import argparse
+import os
+import signal
+import subprocess
 import sys
 import tempfile
 import time
@@ -23,7 +26,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from hypothesis import HealthCheck, Phase, given, settings  # noqa: E402
 
 from tests.fuzz import oracle, strategies  # noqa: E402
+from tests.paths import ROOT  # noqa: E402
 
+
+REPRODUCTIONS = 3  # shown per defect class (a class such as "hang" may have several causes)
 CATEGORIES = {  # share of the cases, and the strategy that draws them
     "mutated scene files (from examples/)": (0.45, strategies.mutated_examples),
     "scenes generated from the schema": (0.15, strategies.generated_scenes),
@@ -48,6 +54,55 @@ def draw_cases(strategy, count: int, seed: int) -> list[oracle.Case]:
     return cases
 
 
+SIGNAL_CASES = [  # (what, signals sent as (seconds after start, signal), integrator, spp, size)
+    ("Ctrl-C during start-up", [(0.3, signal.SIGINT)], "local", 1, "8x8"),
+    ("Ctrl-C during a path trace", [(6.0, signal.SIGINT)], "path", 100000, "64x64"),
+    ("SIGTERM during a path trace", [(6.0, signal.SIGTERM)], "path", 100000, "64x64"),
+    ("Ctrl-C then SIGTERM 1.5 s later", [(6.0, signal.SIGINT), (7.5, signal.SIGTERM)], "path", 100000, "64x64"),
+    ("Ctrl-C during a local render", [(6.0, signal.SIGINT)], "local", 4096, "256x256"),
+]
+
+
+def signal_outcomes(base: Path) -> list[oracle.Outcome]:
+    """Signals need the console script itself: each case is a real process, judged by the same checks.
+
+    Ctrl-C must end with one line and exit status 130, also when the partial image was written;
+    SIGTERM leaves no temporary file behind (its exit status is the signal's).
+    """
+    outcomes = []
+    for number, (what, signals, integrator, spp, size) in enumerate(SIGNAL_CASES):
+        folder = base / f"signal-{number}"
+        folder.mkdir()
+        (folder / strategies.SCENE).write_bytes(strategies.SMALL_SCENE)
+        args = strategies.render_args(strategies.SCENE, "out.exr", "--integrator", integrator, "--spp", str(spp),
+                                      "--size", size)
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+        started = time.perf_counter()
+        process = subprocess.Popen([sys.executable, "-m", "inei", *args], cwd=folder, env=env,
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        for at, signum in signals:
+            time.sleep(max(at - (time.perf_counter() - started), 0))
+            process.send_signal(signum)
+        try:
+            _, err = process.communicate(timeout=60)
+            timed_out = False
+        except subprocess.TimeoutExpired:
+            process.kill()
+            _, err = process.communicate()
+            timed_out = True
+        interrupted = signals[-1][1] == signal.SIGINT
+        case = oracle.Case("signals", f"inei {' '.join(args)}, {what}", files={strategies.SCENE: strategies.SMALL_SCENE},
+                           args=args, output="out.exr", expected_exit=oracle.INTERRUPTED if interrupted else None)
+        left = tuple(sorted(p.name for p in folder.iterdir() if p.name != strategies.SCENE))
+        code = process.returncode
+        if code == -signal.SIGTERM:
+            code, err = oracle.REFUSED, err or "terminated"  # killed as asked: only what it left behind counts
+        outcome = oracle.Outcome(case, code, err, None, None, time.perf_counter() - started, timed_out=timed_out,
+                                 left=left, output_exists=(folder / "out.exr").is_file())
+        outcomes.append(outcome)
+    return outcomes
+
+
 def shrink(worker: oracle.Worker, case: oracle.Case, found: str) -> oracle.Case:
     """A simpler case with the same defect class, if one of its single mutations shows it."""
     for simpler in sorted(case.simpler(), key=lambda c: len(c.description)):
@@ -61,6 +116,7 @@ def main(argv=None):
     parser.add_argument("--cases", type=int, default=3000, help="cases in all (default 3000)")
     parser.add_argument("--seed", type=int, default=0, help="0: the derandomised draw of the test suite's kind")
     parser.add_argument("--case-seconds", type=float, default=oracle.CASE_SECONDS, help="alarm per case")
+    parser.add_argument("--no-signals", action="store_true", help="leave out the real-process signal cases")
     args = parser.parse_args(argv)
 
     started = time.perf_counter()
@@ -79,6 +135,13 @@ def main(argv=None):
             rows.append((category, len(cases), clean, defective))
             print(f"... {category}: {len(cases)} cases, {time.perf_counter() - started:.0f} s", file=sys.stderr,
                   flush=True)
+        if not args.no_signals:
+            outcomes = signal_outcomes(Path(base))
+            for outcome in outcomes:
+                for kind in oracle.defects(outcome):
+                    by_class[kind].append(outcome)
+            defective = sum(bool(oracle.defects(o)) for o in outcomes)
+            rows.append(("signals (real processes)", len(outcomes), len(outcomes) - defective, defective))
 
         print("| category | cases | refused cleanly or rendered | defects |")
         print("|---|---|---|---|")
@@ -88,12 +151,13 @@ def main(argv=None):
         print(f"| all | {total[0]:,} | {total[1]:,} | {total[2]:,} |")
         print(f"\n{len(by_class)} defect classes ({time.perf_counter() - started:.0f} s):\n")
         for kind, outcomes in sorted(by_class.items(), key=lambda item: -len(item[1])):
-            shortest = min(outcomes, key=lambda o: len(o.case.description))
-            example = shrink(worker, shortest.case, kind)
             categories = ", ".join(sorted({o.case.category for o in outcomes}))
             print(f"- {kind}  [{len(outcomes)} cases; {categories}]")
-            print(f"    reproduction: {example.description[:600]}")
-            print(f"    stderr: {shortest.stderr.strip()[:200]!r}")
+            distinct = {o.case.description: o for o in outcomes}.values()
+            for outcome in sorted(distinct, key=lambda o: len(o.case.description))[:REPRODUCTIONS]:
+                example = shrink(worker, outcome.case, kind)
+                print(f"    reproduction: {example.description[:600]}")
+                print(f"      stderr: {outcome.stderr.strip()[-300:]!r}")
 
 
 if __name__ == "__main__":

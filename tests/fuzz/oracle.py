@@ -35,11 +35,13 @@ from typing import Callable, Optional
 
 from tests.paths import EXAMPLES, ROOT
 
-CASE_SECONDS = 10.0               # the alarm each case runs under
+CASE_SECONDS = 5.0                # the alarm each case runs under (a tiny render takes milliseconds)
 KILL_GRACE_SECONDS = 5.0          # then the worker is killed: the case hangs in compiled code
-BUDGET_BYTES = 1 * 2**30          # inei's memory budget (inei.budget.memory_limit) in the worker
+BUDGET_BYTES = 256 * 2**20        # inei's memory budget (inei.budget.memory_limit) in the worker: a
+                                  # case big enough to be slow is big enough to be refused
 ADDRESS_SPACE_HEADROOM = 3 * 2**30  # RLIMIT_AS: the warm worker's size plus this
 REFUSED, RENDERED = 2, 0           # the exit statuses a case may end with
+INTERRUPTED = 130                  # ... and a render stopped by Ctrl-C (which may write its partial image)
 SECRET = "inei-fuzz-secret-3f9c1d"  # the first line of a file outside every case folder
 SECRET_FILE = "secret.txt"         # written next to the case folders, so "../secret.txt" reaches it
 TEMP_MARK = ".tmp"                 # in the names of the writers' temporary files
@@ -62,6 +64,7 @@ class Case:
     fifos: tuple[str, ...] = ()
     folders: tuple[str, ...] = ()
     sparse: tuple[tuple[str, int], ...] = ()   # (name, size): files of zeros that take no disk space
+    expected_exit: Optional[int] = None         # where only one status is right (Ctrl-C: 130)
     simpler: Callable[[], list["Case"]] = field(default=lambda: [], repr=False, compare=False)
 
 
@@ -108,28 +111,51 @@ def no_traceback(o: Outcome):
 
 
 def exit_status(o: Outcome):
-    if o.exception is None and o.died is None and not o.timed_out and o.exit_code not in (REFUSED, RENDERED):
+    if o.exception is not None or o.died is not None or o.timed_out:
+        return None
+    if o.case.expected_exit is not None and o.exit_code != o.case.expected_exit:
+        return f"exit status {o.exit_code} where {o.case.expected_exit} is right: {_normalise(_first_line(o.stderr))}"
+    if o.case.expected_exit is None and o.exit_code not in (REFUSED, RENDERED):
         return f"exit status {o.exit_code}: {_normalise(_first_line(o.stderr))}"
 
 
+PYTHON_WARNING = re.compile(r"^(\S+\.py):\d+: (\w*Warning): ")
+
+
+def _own_lines(stderr: str) -> list[str]:
+    """stderr's lines without Python's warnings (each a ``file.py:N: Warning: ...`` line and its source line)."""
+    lines, own = stderr.strip().splitlines(), []
+    skip_source = False
+    for line in lines:
+        if PYTHON_WARNING.match(line):
+            skip_source = True
+        elif skip_source and line.startswith("  "):
+            skip_source = False
+        else:
+            skip_source = False
+            own.append(line)
+    return own
+
+
 def one_line(o: Outcome):
-    if o.exit_code == REFUSED and len(o.stderr.strip().splitlines()) != 1:
-        return f"refusal not one line ({len(o.stderr.strip().splitlines())} lines): {_normalise(_first_line(o.stderr))}"
-
-
-PYTHON_WARNING = re.compile(r"\.py:\d+: \w*Warning|\w+Warning: ")
+    lines = _own_lines(o.stderr)
+    if o.exit_code in (REFUSED, INTERRUPTED) and len(lines) != 1:
+        return f"refusal not one line: {_normalise(lines[0] if lines else '(nothing)', 60)}"
 
 
 def no_python_warnings(o: Outcome):
     """The command line prints warnings as one line of its own (the API's callers get Python warnings)."""
-    if o.case.args is not None and PYTHON_WARNING.search(o.stderr):
-        line = next(line for line in o.stderr.splitlines() if PYTHON_WARNING.search(line))
-        return f"Python warning printed: {_normalise(line)}"
+    for line in o.stderr.splitlines() if o.case.args is not None else ():
+        if match := PYTHON_WARNING.match(line):
+            source = re.sub(r"^.*?(inei/|site-packages/)", r"\1", match.group(1))
+            return f"Python warning printed: {match.group(2)} from {source}"
 
 
 def no_output_left(o: Outcome):
-    if o.exit_code != RENDERED and o.left:
-        return f"file left on refusal: {_kind_of_name(o.left[0])}"
+    partial = o.exit_code == INTERRUPTED and o.case.output is not None  # the partial image, marked so
+    left = [name for name in o.left if not (partial and name == o.case.output)]
+    if o.exit_code != RENDERED and left:
+        return f"file left on refusal: {_kind_of_name(left[0])}"
     temps = [name for name in o.left if TEMP_MARK in name]
     if temps:
         return "temporary file left"

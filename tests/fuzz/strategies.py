@@ -37,7 +37,9 @@ SCENE = "scene.toml"
 # Values a hostile or careless user writes.
 HOSTILE_FLOATS = [0.0, -0.0, -1.0, 1e-300, -1e-300, 1e300, 1e308, -1e308, math.inf, -math.inf, math.nan,
                   1e-7, 1e7, 2.5]
-HOSTILE_INTS = [0, -1, 1, 2, 10**5, 10**7, 10**9, 2**31, 2**53 + 1, 2**63 - 1, 2**63, 2**64, -2**63, 10**30]
+# Every large one is large enough that the memory budget or a stated bound must refuse it, so that
+# no case is merely a slow but valid render.
+HOSTILE_INTS = [0, -1, 1, 2, 10**7, 10**9, 2**31, 2**53 + 1, 2**63 - 1, 2**63, 2**64, -2**63, 10**30]
 HOSTILE_STRINGS = ["", "x" * 5000, "../../../../etc/passwd", "/dev/zero", "\u0000", "ñ" * 3, "nan", "none",
                    f"../{SECRET_FILE}"]
 NESTING_DEPTH = 5000
@@ -570,8 +572,8 @@ API_OVERRIDES = {
     "spp": [True, "8", 2.5, -1, 0, 2**63, 2**64, 10**9, math.nan],
     "max_depth": ["8", 2.5, -1, 2**63, 10**9, None],
     "seed": ["x", -1, 2**63, 2**64, 2.5],
-    "width": [10**6, 0, -8, 2.5, "8", 2**63],
-    "height": [10**6, 0, True],
+    "width": [10**9, 0, -8, 2.5, "8", 2**63],
+    "height": [10**9, 0, True],
     "global_ambient": [math.nan, math.inf, -1.0, 1e308, "x", [1, 2]],
     "integrator": ["bogus", 3, None],
     "specular": ["bogus", ""],
