@@ -18,7 +18,6 @@ and bounded memory.
 from __future__ import annotations
 
 import io
-import math
 import os
 import pickle
 import re
@@ -65,7 +64,7 @@ class Case:
     folders: tuple[str, ...] = ()
     sparse: tuple[tuple[str, int], ...] = ()   # (name, size): files of zeros that take no disk space
     expected_exit: Optional[int] = None         # where only one status is right (Ctrl-C: 130)
-    simpler: Callable[[], list["Case"]] = field(default=lambda: [], repr=False, compare=False)
+    simpler: Callable[[], list["Case"]] = field(default=list, repr=False, compare=False)
 
 
 @dataclass
@@ -374,7 +373,8 @@ def _warm_up():
 def _limit_address_space():
     import resource
 
-    size_kib = next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmSize:"))
+    with open("/proc/self/status") as status:
+        size_kib = next(int(line.split()[1]) for line in status if line.startswith("VmSize:"))
     limit = size_kib * 1024 + ADDRESS_SPACE_HEADROOM
     resource.setrlimit(resource.RLIMIT_AS, (limit, resource.getrlimit(resource.RLIMIT_AS)[1]))
 

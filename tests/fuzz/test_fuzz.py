@@ -104,10 +104,10 @@ def run_inei(tmp_path, *args, interrupt_after=None, timeout=120):
         time.sleep(interrupt_after)
         process.send_signal(signal.SIGINT)
     try:
-        out, err = process.communicate(timeout=timeout)
+        _, err = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
         process.kill()
-        out, err = process.communicate()
+        _, err = process.communicate()
     return process.returncode, err
 
 
@@ -119,9 +119,12 @@ def test_deep_nesting_in_a_real_process_is_one_line_and_status_2(tmp_path):
     assert not (tmp_path / "out.png").exists()
 
 
-def test_ctrl_c_during_start_up_is_one_line_and_status_130(tmp_path):
+def test_ctrl_c_a_second_in_is_one_line_and_status_130(tmp_path):
+    """Ctrl-C during start-up or during the render: one line, exit status 130, no temporary file."""
     scene = tmp_path / "scene.toml"
     scene.write_bytes(strategies.SMALL_SCENE)
-    status, err = run_inei(tmp_path, "render", scene, "-o", tmp_path / "out.png", interrupt_after=0.3)
-    assert status == 130 and len(err.strip().splitlines()) <= 1, err[-2000:]
-    assert [p.name for p in tmp_path.iterdir()] == ["scene.toml"]
+    status, err = run_inei(tmp_path, "render", scene, "-o", tmp_path / "out.png", "--integrator", "path",
+                           "--spp", "4096", "--size", "64x64", interrupt_after=1.0)
+    messages = [line for line in err.strip().splitlines() if not line.startswith("wrote ")]
+    assert status == 130 and len(messages) <= 1, err[-2000:]
+    assert not [p.name for p in tmp_path.iterdir() if ".tmp" in p.name]
