@@ -94,6 +94,8 @@ def signal_outcomes(base: Path) -> list[oracle.Outcome]:
         case = oracle.Case("signals", f"inei {' '.join(args)}, {what}", files={strategies.SCENE: strategies.SMALL_SCENE},
                            args=args, output="out.exr", expected_exit=oracle.INTERRUPTED if interrupted else None)
         left = tuple(sorted(p.name for p in folder.iterdir() if p.name != strategies.SCENE))
+        if not interrupted:  # a SIGTERM that came after the image was written leaves it; only temporaries count
+            left = tuple(name for name in left if oracle.TEMP_MARK in name)
         code = process.returncode
         if code == -signal.SIGTERM:
             code, err = oracle.REFUSED, err or "terminated"  # killed as asked: only what it left behind counts
