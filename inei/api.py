@@ -35,6 +35,36 @@ def load_scene(path: Union[str, Path]) -> Scene:
     return load_scene_file(path)
 
 
+def scene_description(path: Union[str, Path]) -> dict:
+    """What a scene file sets, validated, as plain nested data (tables as dicts, arrays as lists or tuples).
+
+    Batch jobs change keys of it and build each variant with :func:`scene_from_description`.
+    """
+    from .io.scene_file import read_scene_spec
+
+    return read_scene_spec(path).model_dump(exclude_unset=True)
+
+
+def scene_from_description(description: dict, path: Union[str, Path]) -> Scene:
+    """Validate and build a :func:`scene_description` (perhaps changed) as the scene file ``path``.
+
+    Files the scene names are read relative to ``path``'s folder; a problem is an
+    :class:`InputError` naming ``path`` and the field, as for the file itself.
+    """
+    from pydantic import ValidationError
+
+    from .io.scene_file import SceneFolder, validation_error_line
+    from .scene.build import build_scene
+    from .scene.schema import SceneSpec
+
+    path = Path(path)
+    try:
+        spec = SceneSpec.model_validate(description)
+    except ValidationError as error:
+        raise validation_error_line(path, error) from None
+    return build_scene(spec, SceneFolder(path.parent), path)
+
+
 def apply_overrides(scene: Scene, **overrides) -> Scene:
     """A copy of ``scene`` with render overrides (``None`` values are ignored)."""
     overrides = {k: v for k, v in overrides.items() if v is not None}
@@ -79,7 +109,8 @@ def with_matched_blinn_exponents(scene: Scene) -> Scene:
 
 
 def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: Optional[float] = None,
-           progress: Optional[Callable[[int, Optional[int]], None]] = None, **overrides) -> RenderResult:
+           progress: Optional[Callable[[int, Optional[int]], None]] = None, first_sample: int = 0,
+           **overrides) -> RenderResult:
     """Render a scene (or a scene file) with optional overrides of its render settings.
 
     Parameters
@@ -92,6 +123,9 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
         Seconds a progressive integrator may take (path, whitted, ao).
     progress : callable, optional
         Called as ``progress(done, total)`` while rendering.
+    first_sample : int
+        Progressive integrators take samples ``first_sample`` … ``first_sample + spp − 1`` of
+        every pixel; ``count × image`` of disjoint ranges add up to the render of their union.
     **overrides
         Any render setting (``spp``, ``specular``, ``convention``, ``shading``,
         ``integrator``, ``seed``, ``max_depth``, ``blinn_match`` ...) and ``width`` / ``height``.
@@ -108,12 +142,14 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     if settings.integrator == "local":
         from .integrators.local import render_local
 
+        if first_sample != 0:
+            raise InputError(None, "first_sample", "only the whitted, path and ao integrators take sample ranges")
         result = render_local(scene, aovs=aovs, progress=progress)
     else:
         from .integrators import path, whitted, ao
 
         integrate = {"path": path.render_path, "whitted": whitted.render_whitted, "ao": ao.render_ao}[settings.integrator]
         result = integrate(scene, spp=settings.spp, time_budget=time_budget, seed=settings.seed,
-                           progress=progress, aovs=aovs)
+                           progress=progress, aovs=aovs, first_sample=first_sample)
     return RenderResult(image=result.image, aovs=result.aovs, encoding=settings.png_encoding, spp=result.spp,
                         interrupted=result.interrupted, seconds=time.perf_counter() - started)

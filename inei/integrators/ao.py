@@ -62,7 +62,7 @@ def ao_settings(settings) -> AOSettings:
 
 
 def render_ao(scene, *, spp: Optional[int] = None, time_budget: Optional[float] = None, seed: Optional[int] = None,
-              progress: Optional[Callable[[int, Optional[int]], None]] = None, aovs: bool = False) -> IntegratorResult:
+              progress: Optional[Callable[[int, Optional[int]], None]] = None, aovs: bool = False, first_sample: int = 0) -> IntegratorResult:
     """Render ambient occlusion (``settings.ao_distance``); arguments as :func:`inei.integrators.path.render_path`."""
     return render_progressive(scene, ao_settings(scene.settings), AOV_NAMES, spp=spp, time_budget=time_budget,
-                              seed=seed, progress=progress, aovs=aovs)
+                              seed=seed, progress=progress, aovs=aovs, first_sample=first_sample)

@@ -342,7 +342,7 @@ def path_settings(settings) -> PathSettings:
 
 def render_path(scene, *, spp: Optional[int] = None, time_budget: Optional[float] = None,
                 seed: Optional[int] = None, progress: Optional[Callable[[int, Optional[int]], None]] = None,
-                aovs: bool = False) -> IntegratorResult:
+                aovs: bool = False, first_sample: int = 0) -> IntegratorResult:
     """Render ``scene`` with the path tracer.
 
     Parameters
@@ -360,6 +360,10 @@ def render_path(scene, *, spp: Optional[int] = None, time_budget: Optional[float
         ``progress(samples_per_pixel_done, total_spp_or_None)`` after every pass.
     aovs : bool
         Also return the term buffers (see the module docstring).
+    first_sample : int
+        Index of the first sample of every pixel: samples ``first_sample`` …
+        ``first_sample + spp − 1`` are taken, so renders of disjoint ranges merge into one
+        (:mod:`inei.batch.split`).
 
     Returns
     -------
@@ -367,4 +371,4 @@ def render_path(scene, *, spp: Optional[int] = None, time_budget: Optional[float
         ``image`` (H, W, 3) float32 radiance; ``interrupted`` after Ctrl-C.
     """
     return render_progressive(scene, path_settings(scene.settings), AOV_NAMES, spp=spp, time_budget=time_budget,
-                              seed=seed, progress=progress, aovs=aovs)
+                              seed=seed, progress=progress, aovs=aovs, first_sample=first_sample)

@@ -68,11 +68,13 @@ class Progressive:
             self.tile_samples[first:first + len(chunk)] += count
 
     def run(self, spp: Optional[int], time_budget: Optional[float] = None,
-            progress: Optional[Callable[[int, Optional[int]], None]] = None) -> bool:
+            progress: Optional[Callable[[int, Optional[int]], None]] = None, first_sample: int = 0) -> bool:
         """Render until ``spp`` samples per pixel or ``time_budget`` seconds; True if interrupted.
 
         With only a time budget, passes continue until the budget is spent (at least one
-        sample per pixel is always taken).
+        sample per pixel is always taken). The samples taken are ``first_sample``,
+        ``first_sample + 1`` …: renders of disjoint sample ranges add up to one render of
+        their union (how a path trace is split across machines).
         """
         if spp is None and time_budget is None:
             raise ValueError("give spp, time_budget or both")
@@ -94,7 +96,7 @@ class Progressive:
                     if remaining <= 0 or pass_count < 1:
                         break
                 pass_started = time.perf_counter()
-                self._pass(done, pass_count)
+                self._pass(first_sample + done, pass_count)
                 done += pass_count
                 elapsed = time.perf_counter() - pass_started
                 seconds_per_sample = elapsed / pass_count

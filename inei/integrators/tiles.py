@@ -154,7 +154,7 @@ def scene_arrays(packed) -> SceneArrays:
 def render_progressive(scene, settings, aov_names, *, spp: Optional[int] = None,
                        time_budget: Optional[float] = None, seed: Optional[int] = None,
                        progress: Optional[Callable[[int, Optional[int]], None]] = None,
-                       aovs: bool = False) -> IntegratorResult:
+                       aovs: bool = False, first_sample: int = 0) -> IntegratorResult:
     """Render ``scene`` progressively with the integrator whose settings NamedTuple is ``settings``.
 
     ``aov_names`` name the integrator's 3-channel term buffers, in the order of its ``terms``.
@@ -171,7 +171,7 @@ def render_progressive(scene, settings, aov_names, *, spp: Optional[int] = None,
                      arrays.lights, view, settings, (accumulator, terms, aovs))
 
     renderer = Progressive(kernel, width, height, 3 * len(aov_names) if aovs else 0)
-    interrupted = renderer.run(spp, time_budget, progress)
+    interrupted = renderer.run(spp, time_budget, progress, first_sample)
     buffers = {name: renderer.term(3 * k, 3) for k, name in enumerate(aov_names)} if aovs else {}
     return IntegratorResult(image=renderer.image(), aovs=buffers, spp=renderer.samples_per_pixel,
                             interrupted=interrupted)

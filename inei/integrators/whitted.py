@@ -226,7 +226,7 @@ def whitted_settings(settings) -> WhittedSettings:
 
 def render_whitted(scene, *, spp: Optional[int] = None, time_budget: Optional[float] = None,
                    seed: Optional[int] = None, progress: Optional[Callable[[int, Optional[int]], None]] = None,
-                   aovs: bool = False) -> IntegratorResult:
+                   aovs: bool = False, first_sample: int = 0) -> IntegratorResult:
     """Render ``scene`` with Whitted ray tracing; arguments as :func:`inei.integrators.path.render_path`."""
     return render_progressive(scene, whitted_settings(scene.settings), AOV_NAMES, spp=spp, time_budget=time_budget,
-                              seed=seed, progress=progress, aovs=aovs)
+                              seed=seed, progress=progress, aovs=aovs, first_sample=first_sample)
