@@ -113,6 +113,7 @@ def render(
     encoding: Optional[str] = typer.Option(None, help="PNG encoding: clamp (OpenGL-like, no gamma) or srgb."),
     aov_dir: Optional[Path] = typer.Option(None, help="Also write every term buffer as DIR/NAME.exr."),
     blinn_match: Optional[str] = BlinnMatchOption,
+    scheduler: Optional[str] = typer.Option(None, help="Split the samples across a Dask cluster: tcp://HOST:PORT."),
 ):
     """Render a scene file to an image."""
     from . import api
@@ -130,9 +131,16 @@ def render(
                                      convention=convention, shading=shading, integrator=integrator, seed=seed,
                                      max_depth=max_depth, encoding=encoding, blinn_match=blinn_match)
         pixels = loaded.camera.width * loaded.camera.height if loaded.settings.integrator != "local" else 0
-        with DelayedProgress(f"rendering {scene.name}", pixels) as progress:
-            result = api.render(loaded, aovs=aov_dir is not None or output.suffix.lower() == ".exr",
-                                time_budget=time_budget, progress=progress)
+        want_aovs = aov_dir is not None or output.suffix.lower() == ".exr"
+        if scheduler is not None:
+            from .batch.split import render_split
+
+            if time_budget is not None:
+                raise InputError(None, "--time", "a split render takes --spp, not a time budget")
+            result = render_split(loaded, scheduler=scheduler, aovs=want_aovs)
+        else:
+            with DelayedProgress(f"rendering {scene.name}", pixels) as progress:
+                result = api.render(loaded, aovs=want_aovs, time_budget=time_budget, progress=progress)
     except InputError as error:
         fail(error)
     result.save(output)
@@ -284,6 +292,28 @@ def gallery(
         raise typer.Exit(130)
     if report.failed:
         raise typer.Exit(1)
+
+
+@app.command()
+def batch(
+    job: Path = typer.Argument(..., help="Job file (TOML): sweeps, animations, relighting datasets."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="Output folder (default: the job's)."),
+    scheduler: Optional[str] = typer.Option(None, help="Run on a Dask cluster: tcp://HOST:PORT."),
+    workers: Optional[int] = typer.Option(None, help="Local worker processes (default: one per core)."),
+    manifest: Optional[str] = typer.Option(None, help="Manifest format: parquet or jsonl (default: the job's)."),
+    contact_sheet: bool = typer.Option(False, "--contact-sheet", help="Also write the items as a labelled grid."),
+    video: bool = typer.Option(False, "--video", help="Also write the animation's frames as an MP4."),
+    yes: bool = typer.Option(False, "--yes", help="Render a job of more items than the usual bound."),
+):
+    """Render every item of a job file; a re-run skips the items already done."""
+    from .batch.command import batch_command
+
+    try:
+        status = batch_command(job, output=output, workers=workers, scheduler=scheduler, yes=yes, manifest=manifest,
+                               contact_sheet=contact_sheet, video=video, console=stderr)
+    except InputError as error:
+        fail(error)
+    raise typer.Exit(status)
 
 
 def main():  # pragma: no cover - console entry point
