@@ -22,7 +22,7 @@ from .manifest import file_sha256
 from .scenes import changed_description, load_item_scene
 
 WARM_SIZE = 4                 # pixels across the render that compiles a worker's kernels
-_warmed: set = set()          # integrators this process has compiled
+_warmed: set = set()          # (integrator, buffers) this process has compiled
 
 
 class ItemInterrupted(RuntimeError):
@@ -51,12 +51,12 @@ def warm(task: ItemTask) -> None:
     """Compile the kernels of the task's integrator in this process, once, with a tiny render."""
     scene = load_item_scene(task.scene, task.changes)
     integrator = scene.settings.integrator
-    if integrator in _warmed:
+    if (integrator, task.buffers) in _warmed:
         return
     api.render(scene, width=WARM_SIZE, height=WARM_SIZE, aovs=bool(task.buffers))
     if task.buffers and integrator != "local":
         _local_buffers(api.apply_overrides(scene, width=WARM_SIZE, height=WARM_SIZE))
-    _warmed.add(integrator)
+    _warmed.add((integrator, task.buffers))
 
 
 def geometry_buffers(result: RenderResult) -> dict:

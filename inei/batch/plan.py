@@ -243,6 +243,7 @@ def check_items(job: Job, items: list[Item]) -> None:
             load_item_scene(item.scene, item.changes)
         except InputError as error:
             field = re.sub(r"\[(\d+)\]", r".\1", error.field or "scene")
-            known = [key for key in item.changes if field == key or field.startswith(key + ".")]
+            known = [key for key in item.changes if field == key or field.startswith(key + ".")
+                     or key.startswith(field + ".")]
             where = _field_of(job, known[0]) if known else field
             raise InputError(job.path, where, f"{error.problem} (in {Path(item.scene).name})") from None

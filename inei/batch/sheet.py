@@ -1,7 +1,7 @@
 """The contact sheet: a job's images laid out as a labelled grid, as the lecture's comparison figures are.
 
-With two or more swept axes the grid's columns step through the last axis and its rows
-through the others; otherwise the items fill a near-square grid in order. Each cell is an
+With two swept axes (a zip group is one) the grid's rows step through the first and its
+columns through the second; otherwise the items fill a near-square grid in order. Each cell is an
 item's PNG with the values that vary across the job written under it.
 """
 from __future__ import annotations
@@ -65,7 +65,7 @@ def cell_label(item: Item) -> list[str]:
 def sheet_layout(job: Job, items: list[Item], cell: tuple[int, int]) -> SheetLayout:
     axes = _axes(job)
     frames = job.spec.animation.frames if job.spec.animation else 1
-    if len(axes) >= 2 and frames == 1:
+    if len(axes) == 2 and frames == 1:
         columns = len(axes[-1])
     else:
         columns = math.ceil(math.sqrt(len(items)))
@@ -75,20 +75,24 @@ def sheet_layout(job: Job, items: list[Item], cell: tuple[int, int]) -> SheetLay
 
 
 def contact_sheet(job: Job, items: list[Item], images: list[np.ndarray]) -> tuple[Image.Image, SheetLayout, list]:
-    """The sheet of ``images`` (uint8 (H, W, 3), one per item, None where an item failed), its layout and labels."""
-    shapes = [image.shape for image in images if image is not None]
-    cell = (max(s[1] for s in shapes), max(s[0] for s in shapes)) if shapes else (1, 1)
+    """The sheet of ``images`` (uint8 (H, W, 3), one per item, None where an item failed), its layout and labels.
+
+    A cell is as wide as the widest image or label line, and an image sits centred at its top.
+    """
+    font = ImageFont.load_default()
+    measure = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    labels = [cell_label(item) for item in items]
+    shapes = [image.shape for image in images if image is not None] or [(1, 1, 3)]
+    label_width = max((measure.textlength(line, font=font) for lines in labels for line in lines), default=0)
+    image_width = max(s[1] for s in shapes)
+    cell = (max(image_width, math.ceil(label_width)), max(s[0] for s in shapes))
     layout = sheet_layout(job, items, cell)
     sheet = Image.new("RGB", layout.size, BACKGROUND)
     draw = ImageDraw.Draw(sheet)
-    font = ImageFont.load_default()
-    labels = []
-    for position, (item, image) in enumerate(zip(items, images)):
+    for position, (lines, image) in enumerate(zip(labels, images)):
         x, y = layout.origin(position)
-        if image is not None:
-            sheet.paste(Image.fromarray(image), (x, y))
-        lines = cell_label(item)
-        labels.append(lines)
+        if image is not None:   # centred in its cell
+            sheet.paste(Image.fromarray(image), (x + (cell[0] - image.shape[1]) // 2, y))
         for k, line in enumerate(lines):
             draw.text((x, y + cell[1] + k * LINE_HEIGHT), line, fill=TEXT_COLOUR, font=font)
     return sheet, layout, labels
