@@ -8,7 +8,7 @@ from inei.io.images import read_image
 
 from tests.paths import EXAMPLES
 
-COMMANDS = ["render", "explain", "lobe", "compare", "gallery"]
+COMMANDS = ["render", "explain", "lobe", "compare", "gallery", "batch"]
 
 
 def run(*args):

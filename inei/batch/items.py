@@ -8,6 +8,7 @@ once, with a tiny render of its first item, before it renders items.
 from __future__ import annotations
 
 import math
+import threading
 import time
 import warnings
 from dataclasses import dataclass
@@ -22,7 +23,8 @@ from .manifest import file_sha256
 from .scenes import changed_description, load_item_scene
 
 WARM_SIZE = 4                 # pixels across the render that compiles a worker's kernels
-_warmed: set = set()          # (integrator, buffers) this process has compiled
+_warmed: set = set()          # (integrator, term buffers, local buffers) this process has compiled
+_warm_lock = threading.Lock()
 
 
 class ItemInterrupted(RuntimeError):
@@ -47,16 +49,29 @@ class ItemTask:
     buffers: tuple
 
 
+def warm_kernels(scene, aovs: bool = False, local_buffers: bool = False) -> None:
+    """Compile (or load) the kernels ``scene`` renders with in this process, once, with a tiny render.
+
+    One thread at a time: the first calls of the ray-tracing kernels from two threads of
+    one process at once (a Dask worker with several threads) have been seen to give wrong
+    pixels, and after one finished call they agree.
+    """
+    done_key = (scene.settings.integrator, aovs, local_buffers)
+    with _warm_lock:
+        if done_key in _warmed:
+            return
+        tiny = api.apply_overrides(scene, width=WARM_SIZE, height=WARM_SIZE)
+        api.render(tiny, aovs=aovs)
+        if local_buffers:
+            _local_buffers(tiny)
+        _warmed.add(done_key)
+
+
 def warm(task: ItemTask) -> None:
-    """Compile the kernels of the task's integrator in this process, once, with a tiny render."""
+    """Warm the kernels of the task's integrator (and of its buffers) in this process, once."""
     scene = load_item_scene(task.scene, task.changes)
-    integrator = scene.settings.integrator
-    if (integrator, task.buffers) in _warmed:
-        return
-    api.render(scene, width=WARM_SIZE, height=WARM_SIZE, aovs=bool(task.buffers))
-    if task.buffers and integrator != "local":
-        _local_buffers(api.apply_overrides(scene, width=WARM_SIZE, height=WARM_SIZE))
-    _warmed.add((integrator, task.buffers))
+    local = scene.settings.integrator == "local"
+    warm_kernels(scene, aovs=bool(task.buffers) and local, local_buffers=bool(task.buffers) and not local)
 
 
 def geometry_buffers(result: RenderResult) -> dict:

@@ -31,6 +31,9 @@ def sample_ranges(spp: int, parts: int) -> list[tuple[int, int]]:
 
 def render_range(scene, first_sample: int, count: int, aovs: bool) -> tuple:
     """On a worker: (count × image as float64, {name: count × buffer}, seconds) of samples first … first + count − 1."""
+    from .items import warm_kernels
+
+    warm_kernels(scene, aovs=aovs)
     result = api.render(scene, spp=count, first_sample=first_sample, aovs=aovs)
     if result.interrupted:
         raise RuntimeError(f"samples {first_sample}…{first_sample + count - 1}: interrupted")
