@@ -20,7 +20,7 @@ import numpy as np
 from .. import api
 from ..result import RenderResult
 from .manifest import file_sha256
-from .scenes import changed_description, load_item_scene
+from .scenes import load_item_scene_and_description
 
 WARM_SIZE = 4                 # pixels across the render that compiles a worker's kernels
 _warmed: set = set()          # (integrator, term buffers, local buffers) this process has compiled
@@ -67,9 +67,8 @@ def warm_kernels(scene, aovs: bool = False, local_buffers: bool = False) -> None
         _warmed.add(done_key)
 
 
-def warm(task: ItemTask) -> None:
+def warm(task: ItemTask, scene) -> None:
     """Warm the kernels of the task's integrator (and of its buffers) in this process, once."""
-    scene = load_item_scene(task.scene, task.changes)
     local = scene.settings.integrator == "local"
     warm_kernels(scene, aovs=bool(task.buffers) and local, local_buffers=bool(task.buffers) and not local)
 
@@ -131,8 +130,8 @@ def _plain(value):
 
 def render_item(task: ItemTask) -> dict:
     """Render one item, write its files and return its manifest row."""
-    warm(task)
-    scene = load_item_scene(task.scene, task.changes)
+    scene, description = load_item_scene_and_description(task.scene, task.changes)
+    warm(task, scene)
     local = scene.settings.integrator == "local"
     started = time.perf_counter()
     result = api.render(scene, aovs=bool(task.buffers) and local)
@@ -154,7 +153,7 @@ def render_item(task: ItemTask) -> dict:
     row |= {key: _plain(value) for key, value in task.parameters.items()}
     row |= {"integrator": scene.settings.integrator, "spp": result.spp, "render_seconds": seconds}
     row |= camera_metadata(scene)
-    row |= light_metadata(changed_description(task.scene, task.changes))
+    row |= light_metadata(description)
     for name, path in written.items():
         row[f"{name}_path"] = path.name
         row[f"{name}_sha256"] = file_sha256(path)

@@ -89,9 +89,14 @@ def load_item_scene(path, changes: Optional[Mapping[str, object]] = None) -> "Sc
 
     Problems are :class:`InputError` lines naming the scene file and the field.
     """
+    return load_item_scene_and_description(path, changes)[0]
+
+
+def load_item_scene_and_description(path, changes: Optional[Mapping[str, object]] = None) -> tuple["Scene", dict]:
+    """:func:`load_item_scene`, and the changed description it was built from (for the item's metadata)."""
     path = Path(path)
     try:
         description = changed_description(path, changes or {})
     except MissingKey as error:
         raise InputError(path, None, str(error)) from None
-    return api.scene_from_description(description, path)
+    return api.scene_from_description(description, path), description
