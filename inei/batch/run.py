@@ -201,11 +201,11 @@ def run_job(job, *, output=None, workers: Optional[int] = None, scheduler: Optio
         report.interrupted = True
         for future in in_flight:
             future.cancel()
-        # Items that finished while stopping are kept
-        for future, index in in_flight.items():
-            if future.done() and not future.cancelled() and future.exception() is None:
-                rows[index] = future.result()
-                report.rendered.append(index)
+        if pool is not None:   # a local pool lets its running items finish: they are kept
+            _harvest(in_flight, rows, report)
+            pool.close()
+            pool = None
+            _harvest(in_flight, rows, report)
     finally:
         if pool is not None:
             pool.close()
@@ -222,6 +222,19 @@ def run_job(job, *, output=None, workers: Optional[int] = None, scheduler: Optio
             report.video = write_video(job, items, rows, folder)
     report.seconds = time.perf_counter() - started
     return report
+
+
+def _harvest(in_flight: dict, rows: dict, report: BatchReport) -> None:
+    """Keep the rows of items that finished while the job was stopping."""
+    for future, index in list(in_flight.items()):
+        try:
+            done = future.done() and not future.cancelled() and future.exception() is None
+        except Exception:  # noqa: BLE001 - a future of a closed client has nothing to give
+            done = False
+        if done:
+            rows[index] = future.result()
+            report.rendered.append(index)
+            del in_flight[future]
 
 
 def _make_pool(workers, scheduler, client, items: int):

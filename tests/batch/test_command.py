@@ -51,3 +51,38 @@ def test_render_with_a_scheduler_splits_the_samples(tmp_path):
     assert result.exit_code == 0, result.output
     expected = api.render(api.load_scene(scene), spp=6).image
     np.testing.assert_allclose(read_image(tmp_path / "split.exr"), expected, rtol=1e-6, atol=1e-7)
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_a_local_pool_cleanly_and_a_rerun_resumes(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import pyarrow.parquet as pq
+
+    from tests.paths import ROOT
+
+    count = 60
+    job = write_job(tmp_path, f'[set]\n"camera.resolution" = [32, 32]\n[sweep.product]\n'
+                              f'"materials.red.shininess" = {list(range(1, count + 1))}\n')
+    environment = dict(os.environ, PYTHONPATH=str(ROOT))
+    command = [sys.executable, "-m", "inei", "batch", str(job), "--workers", "2"]
+    process = subprocess.Popen(command, env=environment, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    manifest = tmp_path / "out" / "manifest.parquet"
+    deadline = time.monotonic() + 120
+    while not manifest.exists() and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+    process.send_signal(signal.SIGINT)
+    output, _ = process.communicate(timeout=120)
+    assert process.returncode == 130, output
+    assert "interrupted; run it again to resume" in output
+    finished = pq.read_table(manifest).column("index").to_pylist()
+    assert 0 < len(finished) < count
+    result = subprocess.run(command, env=environment, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert f"{count - len(finished)} rendered, {len(finished)} already done" in result.stderr
+    assert pq.read_table(manifest).column("index").to_pylist() == list(range(count))
