@@ -67,3 +67,20 @@ def test_bad_budgets():
         progressive.resolve_budget(1, 0, None)
     with pytest.raises(ValueError):
         progressive.resolve_budget(1, None, -1.0)
+
+
+def test_sample_ranges_start_at_first_sample_and_add_up_to_the_whole(tmp_path):
+    taken = []
+
+    def kernel(tiles, start, count, accumulator, terms):
+        taken.extend(range(start, start + count))
+        accumulator += count
+
+    renderer = progressive.Progressive(kernel, 4, 4)
+    assert not renderer.run(5, first_sample=10)
+    assert taken == list(range(10, 15)) and renderer.samples_per_pixel == 5
+    s = scene(tmp_path, objects=LAMP)
+    whole = render_path(s, spp=5, seed=2).image.astype(np.float64)
+    parts = [render_path(s, spp=count, seed=2, first_sample=first).image * count for first, count in ((0, 2), (2, 3))]
+    np.testing.assert_allclose(sum(parts) / 5, whole, rtol=1e-6, atol=1e-7)
+    assert not np.allclose(parts[1] / 3, whole, rtol=1e-3)
