@@ -189,16 +189,15 @@ def plan_items(job: Job, *, yes: bool = False) -> list[Item]:
         raise InputError(job.path, "sweep", f"{count} items is more than {MAX_ITEMS}; pass --yes to render them all")
     animation = job.spec.animation
     frames = range(animation.frames) if animation is not None else [None]
+    sweep = job.spec.sweep
+    scene_swept = sweep is not None and (SCENE_KEY in sweep.product or SCENE_KEY in sweep.zip)
     items = []
     for steps in itertools.product(*_axes(job), frames):
         frame = steps[-1]
         swept = {key: value for step in steps[:-1] for key, value in step.items()}
         scene = job.resolve(swept.pop(SCENE_KEY)) if SCENE_KEY in swept else job.resolve(job.spec.scene)
         changes = dict(job.spec.set) | swept
-        parameters = dict(swept)
-        if SCENE_KEY in (job.spec.sweep.product if job.spec.sweep else {}) or \
-                SCENE_KEY in (job.spec.sweep.zip if job.spec.sweep else {}):
-            parameters = {SCENE_KEY: _relative(scene, job.folder)} | parameters
+        parameters = ({SCENE_KEY: _relative(scene, job.folder)} if scene_swept else {}) | swept
         if animation is not None:
             start = None
             for track in animation.tracks:
