@@ -143,6 +143,8 @@ def run_job(job, *, output=None, workers: Optional[int] = None, scheduler: Optio
         raise InputError(job.path, "animation", "--video needs an [animation] in the job")
     if (video or contact_sheet) and "png" not in job.spec.formats:
         raise InputError(job.path, "formats", "the contact sheet and the video are made from PNGs: add \"png\"")
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise InputError(None, "--workers", f"must be a positive integer, got {workers!r}")
     kind = manifest or job.spec.manifest
     if kind not in ("parquet", "jsonl"):
         raise InputError(None, "--manifest", f"must be parquet or jsonl, got {kind!r}")

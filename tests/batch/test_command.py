@@ -34,6 +34,15 @@ def test_batch_bad_job_is_one_line_and_status_2(tmp_path):
         f"inei: {job}: sweep.product.materials.nothing.shininess: the scene has no materials.nothing"]
 
 
+def test_batch_options_are_checked(tmp_path):
+    job = write_job(tmp_path, '[sweep.product]\n"camera.fov" = [20, 30]\n')
+    for option, value in (("--workers", "0"), ("--manifest", "csv")):
+        result = run("batch", job, option, value)
+        assert result.exit_code == 2 and result.output.startswith(f"inei: {option}: "), result.output
+    result = run("batch", job, "--video")
+    assert result.exit_code == 2 and "animation" in result.output
+
+
 def test_batch_reports_a_failed_item_and_exits_1(tmp_path):
     job = write_job(tmp_path, '[sweep.product]\n"objects.0.material" = ["red", "green"]\n')
     result = run("batch", job, "-o", tmp_path / "elsewhere", "--workers", "1")
