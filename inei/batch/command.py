@@ -25,14 +25,20 @@ def batch_command(job: Path, *, output: Optional[Path] = None, workers: Optional
     console = console or Console(stderr=True)
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[rate]}"),
                TimeElapsedColumn())
-    with Progress(*columns, console=console, transient=True) as bar:
-        task = bar.add_task(f"batch {job.name}", total=None, rate="")
+    bar = Progress(*columns, console=console, transient=True)
+    task = bar.add_task(f"batch {job.name}", total=None, rate="")
 
-        def progress(state: BatchProgress):
-            bar.update(task, completed=state.done, total=state.total, rate=_rate(state))
+    def progress(state: BatchProgress):
+        if not bar.live.is_started:   # shown once the job is checked: errors before it stay one line
+            bar.start()
+        bar.update(task, completed=state.done, total=state.total, rate=_rate(state))
 
+    try:
         report = run_job(job, output=output, workers=workers, scheduler=scheduler, yes=yes, manifest=manifest,
                          contact_sheet=contact_sheet, video=video, progress=progress)
+    finally:
+        if bar.live.is_started:
+            bar.stop()
     say = lambda text: console.print(text, markup=False, highlight=False, soft_wrap=True)  # noqa: E731
     for index, problem in sorted(report.failed.items()):
         say(f"inei: {report.items[index].name}: {problem}")
