@@ -4,9 +4,9 @@ Printed:
 
 - items per second of a sweep (``--items`` local-model items of ``--size``²) with 1 worker
   (in this process) and 2 local worker processes, with and without the workers' start;
-- the per-item overhead: a batch item's wall time (1 worker, kernels warm) against loading,
-  rendering and saving the same scene as PNG, the work of ``inei render`` without its
-  process start (target: under 5 % at 256²);
+- the per-item overhead: a batch item's wall time (1 worker, kernels warm, planning and
+  manifest included) against loading, rendering and saving the same scene as PNG, the work
+  of ``inei render`` without its process start (target: under 5 % at 256²);
 - a path trace of ``--spp`` samples split across a Dask ``LocalCluster`` of 1 and of 2
   worker processes (one kernel thread each), and the speed-up of 2 over 1.
 
@@ -30,7 +30,7 @@ from inei.batch import render_split, run_job  # noqa: E402
 from tests.batch.jobs import PATH_SCENE, SCENE  # noqa: E402
 
 OVERHEAD_TARGET = 0.05
-REPEATS = 5
+REPEATS = 7
 
 
 def write(folder: Path, name: str, text: str) -> Path:
@@ -62,19 +62,25 @@ def render_once(path: Path, size: int, out: Path) -> None:
     api.render(api.apply_overrides(api.load_scene(path), width=size, height=size, spp=4)).save(out)
 
 
-def per_item_overhead(folder: Path, size: int, items: int) -> tuple[float, float]:
-    """(median seconds of load + render + save, batch seconds per item), both warm, in this process."""
+def per_item_overhead(folder: Path, size: int, items: int) -> tuple[float, float, float]:
+    """(seconds of one load + render + save, batch seconds per item, their ratio), warm, in this process.
+
+    The two alternate, :data:`REPEATS` times; the overhead printed is the median of the
+    paired ratios, which a busy machine disturbs least.
+    """
     path = write(folder, "scene.toml", SCENE)
-    render_once(path, size, folder / "warm.png")
-    singles = []
-    for _ in range(REPEATS):
-        started = time.perf_counter()
-        render_once(path, size, folder / "single.png")
-        singles.append(time.perf_counter() - started)
     job = sweep_job(folder, items, size)
+    render_once(path, size, folder / "warm.png")
     run_job(job, workers=1, output=folder / "warm")   # warms the batch path too
-    seconds = run_job(job, workers=1, output=folder / "timed").seconds
-    return statistics.median(singles), seconds / items
+    singles, batches = [], []
+    for repeat in range(REPEATS):
+        started = time.perf_counter()
+        for _ in range(items):
+            render_once(path, size, folder / "single.png")
+        singles.append((time.perf_counter() - started) / items)
+        batches.append(run_job(job, workers=1, output=folder / f"timed{repeat}").seconds / items)
+    ratios = [batch / single for batch, single in zip(batches, singles)]
+    return statistics.median(singles), statistics.median(batches), statistics.median(ratios)
 
 
 def split_seconds(folder: Path, spp: int, workers: int) -> float:
@@ -105,10 +111,10 @@ def main() -> None:
             print(f"  {workers} worker{'s' if workers > 1 else ' '}: {seconds:6.2f} s in all ({args.items / seconds:5.2f} "
                   f"items/s), {steady:5.2f} items/s once the first item is done")
         (folder / "overhead").mkdir()
-        single, per_item = per_item_overhead(folder / "overhead", args.size, args.items)
-        overhead = per_item / single - 1.0
+        single, per_item, ratio = per_item_overhead(folder / "overhead", args.size, args.items)
+        overhead = ratio - 1.0
         verdict = "meets" if overhead < OVERHEAD_TARGET else "misses"
-        print(f"per item: render + save {single * 1e3:.1f} ms, batch item {per_item * 1e3:.1f} ms: "
+        print(f"per item: load + render + save {single * 1e3:.1f} ms, batch item {per_item * 1e3:.1f} ms: "
               f"overhead {overhead * 100:+.1f} % ({verdict} the {OVERHEAD_TARGET * 100:.0f} % target)")
         print(f"split path trace, 128², {args.spp} spp, Dask LocalCluster worker processes of one thread")
         times = {}
