@@ -25,6 +25,7 @@ _PIXEL_COUNT = TypeAdapter(PixelCount)
 _TIME_BUDGET = TypeAdapter(Optional[Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]])
 
 RENDER_BYTES_PER_PIXEL = 512
+MAX_FIRST_SAMPLE = 2**62       # a split render's sample ranges start below this: numba's int64 never overflows
 """Estimated bytes per pixel of any render: the image, its float64 accumulators and the term buffers."""
 
 
@@ -55,6 +56,40 @@ def _validated(adapter: TypeAdapter, value, name: str):
         return adapter.validate_python(value)
     except ValidationError as error:
         raise InputError(None, name, error.errors()[0]["msg"].removeprefix("Value error, ")) from None
+
+
+def scene_description(path: Union[str, Path], root: Union[str, Path, None] = None) -> dict:
+    """What a scene file sets, validated, as plain nested data (tables as dicts, arrays as lists or tuples).
+
+    Batch jobs change keys of it and build each variant with :func:`scene_from_description`.
+    ``root`` confines the file as in :func:`load_scene`.
+    """
+    from .io.inputs import resolve_inside
+    from .io.scene_file import read_scene_spec
+
+    resolve_inside(root, path, path, "scene")
+    return read_scene_spec(path).model_dump(exclude_unset=True)
+
+
+def scene_from_description(description: dict, path: Union[str, Path], root: Union[str, Path, None] = None) -> Scene:
+    """Validate and build a :func:`scene_description` (perhaps changed) as the scene file ``path``.
+
+    Files the scene names are read relative to ``path``'s folder (and, with ``root``, must
+    resolve inside it); a problem is an :class:`InputError` naming ``path`` and the field,
+    as for the file itself.
+    """
+    from pydantic import ValidationError
+
+    from .io.scene_file import SceneFolder, validation_error_line
+    from .scene.build import build_scene
+    from .scene.schema import SceneSpec
+
+    path = Path(path)
+    try:
+        spec = SceneSpec.model_validate(description)
+    except ValidationError as error:
+        raise validation_error_line(path, error) from None
+    return build_scene(spec, SceneFolder(path.parent, root), path)
 
 
 def apply_overrides(scene: Scene, **overrides) -> Scene:
@@ -114,7 +149,7 @@ def with_matched_blinn_exponents(scene: Scene) -> Scene:
 
 def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: Optional[float] = None,
            progress: Optional[Callable[[int, Optional[int]], None]] = None, root: Union[str, Path, None] = None,
-           **overrides) -> RenderResult:
+           first_sample: int = 0, **overrides) -> RenderResult:
     """Render a scene (or a scene file) with optional overrides of its render settings.
 
     Parameters
@@ -129,6 +164,9 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
         Called as ``progress(done, total)`` while rendering.
     root : path, optional
         For a scene file: confine it and what it names to this folder (:func:`load_scene`).
+    first_sample : int
+        Progressive integrators take samples ``first_sample`` … ``first_sample + spp − 1`` of
+        every pixel; ``count × image`` of disjoint ranges add up to the render of their union.
     **overrides
         Any render setting (``spp``, ``specular``, ``convention``, ``shading``,
         ``integrator``, ``seed``, ``max_depth``, ``blinn_match`` ...) and ``width`` / ``height``.
@@ -136,6 +174,8 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     from .integrators.settings import warn_unused_settings
 
     time_budget = _validated(_TIME_BUDGET, _plain(time_budget), "time_budget")
+    if isinstance(first_sample, bool) or not isinstance(first_sample, int) or not 0 <= first_sample <= MAX_FIRST_SAMPLE:
+        raise InputError(None, "first_sample", f"must be an integer in [0, {MAX_FIRST_SAMPLE}], got {first_sample!r}")
     if not isinstance(scene, Scene):
         scene = load_scene(scene, root=root)
     scene = with_matched_blinn_exponents(apply_overrides(scene, **overrides))
@@ -148,12 +188,14 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     if settings.integrator == "local":
         from .integrators.local import render_local
 
+        if first_sample != 0:
+            raise InputError(None, "first_sample", "only the whitted, path and ao integrators take sample ranges")
         result = render_local(scene, aovs=aovs, progress=progress)
     else:
         from .integrators import path, whitted, ao
 
         integrate = {"path": path.render_path, "whitted": whitted.render_whitted, "ao": ao.render_ao}[settings.integrator]
         result = integrate(scene, spp=settings.spp, time_budget=time_budget, seed=settings.seed,
-                           progress=progress, aovs=aovs)
+                           progress=progress, aovs=aovs, first_sample=first_sample)
     return RenderResult(image=result.image, aovs=result.aovs, encoding=settings.png_encoding, spp=result.spp,
                         interrupted=result.interrupted, seconds=time.perf_counter() - started)
