@@ -96,6 +96,7 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
         Any render setting (``spp``, ``specular``, ``convention``, ``shading``,
         ``integrator``, ``seed``, ``max_depth``, ``blinn_match`` ...) and ``width`` / ``height``.
     """
+    from .integrators.checks import warn_scene_problems
     from .integrators.settings import warn_unused_settings
 
     if not isinstance(scene, Scene):
@@ -104,6 +105,7 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     settings = scene.settings
     given = scene.given_settings | {k for k, v in overrides.items() if v is not None and k not in ("width", "height")}
     warn_unused_settings(settings.integrator, given, str(scene.path) if scene.path else None)
+    warn_scene_problems(scene)
     started = time.perf_counter()
     if settings.integrator == "local":
         from .integrators.local import render_local
@@ -116,4 +118,13 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
         result = integrate(scene, spp=settings.spp, time_budget=time_budget, seed=settings.seed,
                            progress=progress, aovs=aovs)
     return RenderResult(image=result.image, aovs=result.aovs, encoding=settings.png_encoding, spp=result.spp,
-                        interrupted=result.interrupted, seconds=time.perf_counter() - started)
+                        interrupted=result.interrupted, seconds=time.perf_counter() - started,
+                        settings=recorded_settings(scene))
+
+
+def recorded_settings(scene: Scene) -> dict:
+    """What an image file records of its render: the scene file, the size and every render setting."""
+    from dataclasses import asdict
+
+    return {"scene": scene.path.name if scene.path else None, "width": scene.camera.width,
+            "height": scene.camera.height, **asdict(scene.settings)}

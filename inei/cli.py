@@ -13,7 +13,11 @@ status  meaning
 143     terminated (SIGTERM, see :mod:`inei.__main__`)
 ======  ===========================================================================
 
-Warnings are one line each too: ``inei: warning: FILE: field: problem``.
+Warnings are one line each too: ``inei: warning: FILE: field: problem``; they never change
+the image. ``--quiet`` hides them and ``--strict`` makes inei's own warnings errors (exit 2).
+
+Choices are enums (listed in ``--help``, matched case-insensitively), so a wrong value is
+refused by the parser with the flag as typed: ``Invalid value for '--specular'``.
 """
 from __future__ import annotations
 
@@ -25,6 +29,7 @@ import time
 import traceback
 import warnings
 from contextvars import ContextVar
+from enum import Enum
 from pathlib import Path
 from typing import Callable, Optional
 
@@ -32,13 +37,15 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from .errors import InputError, warning_line
+from .errors import InputError, is_inei_warning, warning_line
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None, pretty_exceptions_enable=False,
+                  context_settings={"help_option_names": ["-h", "--help"]},
                   help="inei (陰影): the classic illumination model, exactly, and a path tracer.")
 stderr = Console(stderr=True)
 PROGRESS_DELAY_SECONDS = 1.0
-OUTPUT_SUFFIXES = (".png", ".exr", ".npy")
+OUTPUT_SUFFIXES = (".png", ".jpg", ".jpeg", ".exr", ".npy")
+DEFAULT_OUTPUT_SUFFIX = ".png"
 
 EXIT_BUG = 1
 EXIT_BAD_INPUT = 2
@@ -51,13 +58,81 @@ def say(line: str) -> None:
     stderr.print(line, markup=False, highlight=False, soft_wrap=True)
 
 
-def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    """:func:`warnings.showwarning` for the CLI: every warning as one line on stderr."""
-    say(warning_line(message))
+# --- choices ------------------------------------------------------------------------------
+# The values are those inei.api.apply_overrides accepts (tests/test_cli.py holds them equal).
+
+class Specular(str, Enum):
+    blinn = "blinn"
+    phong = "phong"
+
+
+class Convention(str, Enum):
+    lecture = "lecture"
+    opengl = "opengl"
+
+
+class Shading(str, Enum):
+    phong = "phong"
+    gouraud = "gouraud"
+    flat = "flat"
+
+
+class Integrator(str, Enum):
+    local = "local"
+    whitted = "whitted"
+    path = "path"
+    ao = "ao"
+
+
+class Encoding(str, Enum):
+    auto = "auto"
+    clamp = "clamp"
+    srgb = "srgb"
+
+
+class BlinnMatch(str, Enum):
+    none = "none"
+    rule = "rule"
+    fit = "fit"
+
+
+class LobeMatch(str, Enum):
+    rule = "rule"
+    fit = "fit"
+
+
+class Tonemap(str, Enum):
+    clamp = "clamp"
+    reinhard = "reinhard"
+    aces = "aces"
+
+
+class Difference(str, Enum):
+    rms = "rms"
+    luminance = "luminance"
+
+
+def value_of(choice: Optional[Enum]) -> Optional[str]:
+    """The plain string of a choice (None stays None)."""
+    return None if choice is None else choice.value
 
 
 # Set by ``inei --debug`` (the app's callback runs before every command, so each run sets it).
 _debug: ContextVar[bool] = ContextVar("inei_cli_debug", default=False)
+# Set by each command's ``--quiet`` and ``--strict`` (consumed by guarded).
+_quiet: ContextVar[bool] = ContextVar("inei_cli_quiet", default=False)
+_strict: ContextVar[bool] = ContextVar("inei_cli_strict", default=False)
+
+
+def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """:func:`warnings.showwarning` for the CLI: every warning as one line on stderr.
+
+    ``--quiet`` shows none; ``--strict`` turns inei's own warnings into an InputError (exit 2).
+    """
+    if _strict.get() and is_inei_warning(category, filename):
+        raise InputError(None, None, " ".join(str(message).splitlines()) + " (an error under --strict)")
+    if not _quiet.get():
+        say(warning_line(message))
 
 
 def bug_line(error: BaseException, doing: str) -> str:
@@ -73,11 +148,15 @@ def guarded(doing: str) -> Callable:
 
     InputError: its one line, exit 2. Ctrl-C (also during imports and compiles inside the
     command): one line, exit 130. Any other exception is a bug: one line naming the file,
-    exit 1, and the traceback only with ``--debug``. Warnings are shown as one line each.
+    exit 1, and the traceback only with ``--debug``. Warnings are shown as one line each;
+    a command's ``quiet`` and ``strict`` options (:data:`QuietOption`, :data:`StrictOption`)
+    are consumed here and never reach its body.
     """
     def decorate(command: Callable) -> Callable:
         @functools.wraps(command)
         def run(**arguments):
+            _quiet.set(bool(arguments.pop("quiet", False)))
+            _strict.set(bool(arguments.pop("strict", False)))
             with warnings.catch_warnings():
                 warnings.showwarning = show_warning
                 try:
@@ -99,9 +178,19 @@ def guarded(doing: str) -> Callable:
     return decorate
 
 
+def show_version(value: bool) -> None:
+    if value:
+        from . import __version__
+
+        typer.echo(f"inei {__version__}")
+        raise typer.Exit()
+
+
 @app.callback()
 def options(debug: bool = typer.Option(False, "--debug", envvar="INEI_DEBUG",
-                                       help="Print the traceback of an internal error (a bug).")):
+                                       help="Print the traceback of an internal error (a bug)."),
+            version: bool = typer.Option(False, "--version", callback=show_version, is_eager=True,
+                                         help="Print inei's version and exit.")):
     """inei (陰影): the classic illumination model, exactly, and a path tracer."""
     _debug.set(debug)
 
@@ -185,49 +274,75 @@ def parse_pixel(pixel: str) -> tuple[int, int]:
     return x, y
 
 
-SpecularOption = typer.Option(None, help="Highlight model for every material: blinn or phong.")
-ConventionOption = typer.Option(None, help="lecture (the lecture's equation) or opengl (OpenGL 2.1 fixed-function).")
-ShadingOption = typer.Option(None, help="phong (per pixel), gouraud (per vertex) or flat (per face).")
+def choice(help: str, *names: str):
+    """An optional enum option, matched case-insensitively; ``--help`` lists its values."""
+    return typer.Option(None, *names, help=help, case_sensitive=False)
+
+
+SpecularOption = choice("Highlight model for every material: blinn (N·H) or phong (R·V).")
+ConventionOption = choice("lecture (the lecture's equation) or opengl (OpenGL 2.1 fixed-function).")
+ShadingOption = choice("phong (per pixel), gouraud (per vertex) or flat (per face).")
+IntegratorOption = choice("local (the lecture's model), whitted (shadows, mirrors, glass), path or ao.")
+BlinnMatchOption = choice("Blinn-Phong's exponent: none (as written), rule (4 K_shi) or fit.")
 SizeOption = typer.Option(None, help="Image size WIDTHxHEIGHT, e.g. 640x480.")
 SppOption = typer.Option(None, help="Samples per pixel (antialiasing; path tracer samples).")
-BlinnMatchOption = typer.Option(None, help="Blinn-Phong's exponent: none (as written), rule (4 K_shi) or fit.")
 MaxMemoryOption = typer.Option(None, "--max-memory", metavar="SIZE",
                                help="Refuse allocations past SIZE (e.g. 2GiB); default half the physical memory.")
+QuietOption = typer.Option(False, "--quiet", "-q", help="Show no warnings.")
+StrictOption = typer.Option(False, "--strict", help="Make inei's warnings errors (exit status 2).")
+
+
+def default_output(scene: Path) -> Path:
+    """``-o`` when not given: the scene's name with .png, in the current folder."""
+    return Path(scene.stem + DEFAULT_OUTPUT_SUFFIX)
 
 
 @app.command()
 @guarded("rendering {scene}")
 def render(
-    scene: Path = typer.Argument(..., help="Scene file (TOML)."),
-    output: Path = typer.Option(..., "-o", "--output", help="Output image: .png, .exr (float, with AOVs) or .npy."),
+    scene: Path = typer.Argument(..., help="Scene file (TOML, or glTF)."),
+    output: Optional[Path] = typer.Option(
+        None, "-o", "--output",
+        help="Output image: .png or .jpg (8-bit, settings in the metadata), .exr (float, with AOVs) or .npy; "
+             "default: the scene's name with .png, in the current folder; missing folders are created."),
     size: Optional[str] = SizeOption,
     spp: Optional[int] = SppOption,
-    specular: Optional[str] = SpecularOption,
-    convention: Optional[str] = ConventionOption,
-    shading: Optional[str] = ShadingOption,
-    integrator: Optional[str] = typer.Option(None, help="local, whitted, path or ao."),
+    specular: Optional[Specular] = SpecularOption,
+    convention: Optional[Convention] = ConventionOption,
+    shading: Optional[Shading] = ShadingOption,
+    integrator: Optional[Integrator] = IntegratorOption,
     time_budget: Optional[float] = typer.Option(None, "--time", help="Seconds a progressive render may take."),
     seed: Optional[int] = typer.Option(None, help="Random seed of the path tracer."),
     max_depth: Optional[int] = typer.Option(None, help="Maximum path depth (whitted, path)."),
-    encoding: Optional[str] = typer.Option(None, help="PNG encoding: clamp (OpenGL-like, no gamma) or srgb."),
+    encoding: Optional[Encoding] = choice("8-bit encoding: clamp (OpenGL-like, no gamma), srgb, or auto "
+                                          "(by the convention)."),
+    exposure: float = typer.Option(0.0, help="Exposure in stops for .png/.jpg (+1 doubles every value)."),
+    tonemap: Tonemap = typer.Option(Tonemap.clamp, case_sensitive=False,
+                                    help="Tone curve for .png/.jpg: clamp (clip at 1), reinhard (x/(1+x)) or aces."),
     aov_dir: Optional[Path] = typer.Option(None, help="Also write every term buffer as DIR/NAME.exr."),
-    blinn_match: Optional[str] = BlinnMatchOption,
+    blinn_match: Optional[BlinnMatch] = BlinnMatchOption,
     max_memory: Optional[str] = MaxMemoryOption,
+    quiet: bool = QuietOption,
+    strict: bool = StrictOption,
 ):
     """Render a scene file to an image; exit status 130 when Ctrl-C stopped it early (the partial image is written)."""
     from . import api
     from .io.files import check_output_file, check_output_folder
 
+    output = output if output is not None else default_output(scene)
     if output.suffix.lower() not in OUTPUT_SUFFIXES:
         raise InputError(output, "-o", f"the suffix must be one of {', '.join(OUTPUT_SUFFIXES)}")
     if time_budget is not None and not (math.isfinite(time_budget) and time_budget > 0):
         raise InputError(None, "--time", f"must be a finite number of seconds > 0, got {time_budget}")
+    if not math.isfinite(exposure):
+        raise InputError(None, "--exposure", f"must be a finite number of stops, got {exposure}")
     width, height = parse_image_size(size)
     with memory_limit_from(max_memory):
         loaded = api.load_scene(scene)
-        loaded = api.apply_overrides(loaded, width=width, height=height, spp=spp, specular=specular,
-                                     convention=convention, shading=shading, integrator=integrator, seed=seed,
-                                     max_depth=max_depth, encoding=encoding, blinn_match=blinn_match)
+        loaded = api.apply_overrides(loaded, width=width, height=height, spp=spp, specular=value_of(specular),
+                                     convention=value_of(convention), shading=value_of(shading),
+                                     integrator=value_of(integrator), seed=seed, max_depth=max_depth,
+                                     encoding=value_of(encoding), blinn_match=value_of(blinn_match))
         # Outputs that cannot be written are found now, not after the render.
         check_output_file(output, "-o", inputs=[scene])
         if aov_dir is not None:
@@ -236,6 +351,7 @@ def render(
         with DelayedProgress(f"rendering {scene.name}", pixels) as progress:
             result = api.render(loaded, aovs=aov_dir is not None or output.suffix.lower() == ".exr",
                                 time_budget=time_budget, progress=progress)
+    result.exposure, result.tonemap = exposure, tonemap.value
     saved(lambda: result.save(output), output, "-o")
     note = " (interrupted)" if result.interrupted else ""
     say(f"wrote {output} ({result.image.shape[1]}x{result.image.shape[0]}, {result.spp} spp, "
@@ -250,50 +366,58 @@ def render(
 @app.command()
 @guarded("explaining a pixel of {scene}")
 def explain(
-    scene: Path = typer.Argument(..., help="Scene file (TOML)."),
+    scene: Path = typer.Argument(..., help="Scene file (TOML, or glTF)."),
     pixel: str = typer.Option(..., help="Pixel X,Y (column, row from the top)."),
     size: Optional[str] = SizeOption,
     spp: Optional[int] = SppOption,
-    specular: Optional[str] = SpecularOption,
-    convention: Optional[str] = ConventionOption,
-    shading: Optional[str] = ShadingOption,
+    specular: Optional[Specular] = SpecularOption,
+    convention: Optional[Convention] = ConventionOption,
+    shading: Optional[Shading] = ShadingOption,
+    integrator: Optional[Integrator] = IntegratorOption,
+    seed: Optional[int] = typer.Option(None, help="Random seed (whitted, path, ao)."),
+    max_depth: Optional[int] = typer.Option(None, help="Maximum path depth (whitted, path)."),
     max_memory: Optional[str] = MaxMemoryOption,
+    quiet: bool = QuietOption,
+    strict: bool = StrictOption,
 ):
-    """Print the lecture's equation with one pixel's numbers substituted, term by term."""
+    """Explain one pixel with the scene's own integrator: the local model's equation term by term; Whitted's
+    shadow tests and reflected and refracted parts; the path tracer's term buffers with their standard errors."""
     from . import api
-    from .explain import explain_pixel
+    from .explain import explain
 
     x, y = parse_pixel(pixel)
     width, height = parse_image_size(size)
     with memory_limit_from(max_memory):
         loaded = api.apply_overrides(api.load_scene(scene), width=width, height=height, spp=spp,
-                                     specular=specular, convention=convention, shading=shading)
-        if loaded.settings.integrator != "local":
-            loaded = loaded.with_settings(integrator="local")
+                                     specular=value_of(specular), convention=value_of(convention),
+                                     shading=value_of(shading), integrator=value_of(integrator), seed=seed,
+                                     max_depth=max_depth)
         if not (0 <= x < loaded.camera.width and 0 <= y < loaded.camera.height):
             raise InputError(scene, "--pixel", f"({x}, {y}) lies outside the "
                              f"{loaded.camera.width}x{loaded.camera.height} image")
-        explanation = explain_pixel(api.with_matched_blinn_exponents(loaded), x, y)
+        explanation = explain(api.with_matched_blinn_exponents(loaded), x, y)
     typer.echo(explanation.text())
 
 
 @app.command()
+@guarded("converting {scene}")
 def convert(
     scene: Path = typer.Argument(..., help="Scene file (TOML, or glTF)."),
     output: Path = typer.Option(..., "-o", "--output", help="glTF file to write: .glb or .gltf."),
+    quiet: bool = QuietOption,
+    strict: bool = StrictOption,
 ):
     """Write a scene as glTF 2.0 with its lights (KHR_lights_punctual), camera and materials."""
     from . import api
+    from .io.files import check_output_file
     from .io.gltf_writer import write_gltf
 
-    try:
-        if output.suffix.lower() not in (".glb", ".gltf"):
-            raise InputError(output, "-o", "the suffix must be .glb or .gltf")
-        check_output_folder(output)
-        write_gltf(api.load_scene(scene), output)
-    except InputError as error:
-        fail(error)
-    stderr.print(f"wrote {output}", markup=False, highlight=False)
+    if output.suffix.lower() not in (".glb", ".gltf"):
+        raise InputError(output, "-o", "the suffix must be .glb or .gltf")
+    check_output_file(output, "-o", inputs=[scene])
+    loaded = api.load_scene(scene)
+    saved(lambda: write_gltf(loaded, output), output, "-o")
+    say(f"wrote {output}")
 
 
 def parse_numbers(text: str, option: str) -> list[float]:
@@ -312,7 +436,7 @@ def lobe(
     output: Path = typer.Option(..., "-o", "--output", help="Polar lobe figure: .png or .svg."),
     shininess: str = typer.Option("1,5,20,100", help="Shininess values (columns), comma-separated."),
     incidence: str = typer.Option("0,30,60", help="Angles of incidence in degrees (rows), comma-separated."),
-    match: Optional[str] = typer.Option(None, help="Blinn's exponent: rule (4n) or fit; by default the same n."),
+    match: Optional[LobeMatch] = choice("Blinn's exponent: rule (4n) or fit; by default the same n."),
     highlights: Optional[Path] = typer.Option(None, help="Also write the Phong/Blinn highlight shapes here."),
     match_figure: Optional[Path] = typer.Option(None, help="Also write the exponent-matching figure here."),
 ):
@@ -323,8 +447,7 @@ def lobe(
     for path, option in ((output, "-o"), (highlights, "--highlights"), (match_figure, "--match-figure")):
         if path is not None:
             check_output_file(path, option)
-    if match is not None and match not in ("rule", "fit"):
-        raise InputError(None, "--match", f"must be rule or fit, got {match!r}")
+    match = value_of(match)
     shininess_values = parse_numbers(shininess, "--shininess")
     incidence_values = parse_numbers(incidence, "--incidence")
     written = [saved(lambda: lobes.plot_lobes(output, shininess_values, incidence_values, blinn_match=match),
@@ -347,15 +470,18 @@ def compare(
     output: Path = typer.Option(..., "-o", "--output", help="Figure A | B | difference heat map: .png or .svg."),
     size: Optional[str] = SizeOption,
     spp: Optional[int] = SppOption,
-    a_specular: Optional[str] = typer.Option(None, help="Highlight model for A: blinn or phong."),
-    b_specular: Optional[str] = typer.Option(None, help="Highlight model for B: blinn or phong."),
-    a_convention: Optional[str] = typer.Option(None, help="Convention for A: lecture or opengl."),
-    b_convention: Optional[str] = typer.Option(None, help="Convention for B: lecture or opengl."),
-    a_integrator: Optional[str] = typer.Option(None, help="Integrator for A: local, whitted, path or ao."),
-    b_integrator: Optional[str] = typer.Option(None, help="Integrator for B: local, whitted, path or ao."),
-    difference: str = typer.Option("rms", help="Heat map of rms (over channels) or luminance differences."),
+    a_specular: Optional[Specular] = choice("Highlight model for A: blinn or phong."),
+    b_specular: Optional[Specular] = choice("Highlight model for B: blinn or phong."),
+    a_convention: Optional[Convention] = choice("Convention for A: lecture or opengl."),
+    b_convention: Optional[Convention] = choice("Convention for B: lecture or opengl."),
+    a_integrator: Optional[Integrator] = choice("Integrator for A: local, whitted, path or ao."),
+    b_integrator: Optional[Integrator] = choice("Integrator for B: local, whitted, path or ao."),
+    difference: Difference = typer.Option(Difference.rms, case_sensitive=False,
+                                          help="Heat map of rms (over channels) or luminance differences."),
     srgb: bool = typer.Option(False, "--srgb", help="sRGB-decode PNG inputs (PNGs written with the srgb encoding)."),
     max_memory: Optional[str] = MaxMemoryOption,
+    quiet: bool = QuietOption,
+    strict: bool = StrictOption,
 ):
     """Compare two scenes or images: side by side, a difference heat map, RMSE and PSNR."""
     from .compare import compare_paths
@@ -366,9 +492,11 @@ def compare(
     with memory_limit_from(max_memory):
         result = saved(lambda: compare_paths(
             a, b, output, {"width": width, "height": height, "spp": spp},
-            overrides_a={"specular": a_specular, "convention": a_convention, "integrator": a_integrator},
-            overrides_b={"specular": b_specular, "convention": b_convention, "integrator": b_integrator},
-            difference=difference, srgb=srgb), output, "-o")
+            overrides_a={"specular": value_of(a_specular), "convention": value_of(a_convention),
+                         "integrator": value_of(a_integrator)},
+            overrides_b={"specular": value_of(b_specular), "convention": value_of(b_convention),
+                         "integrator": value_of(b_integrator)},
+            difference=difference.value, srgb=srgb), output, "-o")
     typer.echo(f"RMSE {result.rmse:.6g}  PSNR {result.psnr:.2f} dB  max |a-b| {result.max_abs:.6g}")
     say(f"wrote {result.out_path}")
 
@@ -382,6 +510,8 @@ def gallery(
     only: Optional[str] = typer.Option(None, help="Comma-separated entry ids to render (default: all)."),
     force: bool = typer.Option(False, "--force", help="Re-render even entries that are up to date."),
     max_memory: Optional[str] = MaxMemoryOption,
+    quiet: bool = QuietOption,
+    strict: bool = StrictOption,
 ):
     """Render the lecture's figures and write a self-contained OUTDIR/index.html; re-renders only what changed."""
     from .gallery import build_gallery

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import os
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -33,6 +34,10 @@ DISPLAY_ENCODINGS = ("srgb", "clamp")
 SCENE_SUFFIXES = (".toml",)
 COMPARE_FIGURE_DPI = 120
 PANEL_WIDTH_IN = 4.0
+TITLE_FONT_SIZE = 10          # points
+SUPTITLE_FONT_SIZE = 11
+POINTS_PER_INCH = 72.0
+CHARACTER_WIDTH_EM = 0.62     # a wide average character of the sans-serif font, in ems
 
 
 @dataclass(frozen=True)
@@ -157,27 +162,76 @@ def compare_images(
     if out_path is None:
         return Comparison(error, ratio, max_abs, None)
 
-    from .figures.output import new_figure, save_figure
+    from .figures.output import save_figure
+
+    figure = comparison_figure(a, b, heat, labels=labels, difference=difference, display=display,
+                               colormap=colormap, vmax=vmax, metrics=(error, ratio, max_abs))
+    written = save_figure(figure, out_path, COMPARE_FIGURE_DPI)
+    return Comparison(error, ratio, max_abs, written)
+
+
+def wrap_title(text: str, width_in: float, font_size: float = TITLE_FONT_SIZE) -> str:
+    """``text`` broken into lines no wider than ``width_in`` inches (long names broken too)."""
+    characters = max(8, int(width_in * POINTS_PER_INCH / (CHARACTER_WIDTH_EM * font_size)))
+    return "\n".join(textwrap.wrap(text, characters, break_long_words=True, break_on_hyphens=False)) or text
+
+
+def comparison_figure(a: np.ndarray, b: np.ndarray, heat: np.ndarray, *, labels: tuple[str, str],
+                      difference: str, display: str, colormap: str, vmax: float | None,
+                      metrics: tuple[float, float, float]):
+    """The ``A | B | difference`` figure: each panel titled (wrapped to its width), the metrics above.
+
+    The panels are named A and B in their titles (``A: label``), so the heat map's title
+    ``|A − B|`` stays short whatever the labels are, and no title reaches a neighbour.
+    """
+    from .figures.output import new_figure
 
     height, width = a.shape[:2]
     panel_height = PANEL_WIDTH_IN * height / width
-    figure = new_figure(3 * PANEL_WIDTH_IN + 0.8, panel_height + 0.9)
+    figure = new_figure(3 * PANEL_WIDTH_IN + 0.8, panel_height + 1.2)
     axes = figure.subplots(1, 3)
-    for ax, image, label in zip(axes[:2], (a, b), labels):
+    for ax, image, letter, label in zip(axes[:2], (a, b), "AB", labels):
         shown = encode_8bit(image, display)
         ax.imshow(shown, cmap="gray" if shown.ndim == 2 else None, vmin=0, vmax=255, interpolation="nearest")
-        ax.set_title(label, fontsize=10)
+        ax.set_title(wrap_title(f"{letter}: {label}", PANEL_WIDTH_IN), fontsize=TITLE_FONT_SIZE)
     top = vmax if vmax is not None else (float(heat.max()) if heat.max() > 0.0 else 1.0)
     shown_heat = axes[2].imshow(heat, cmap=colormap, vmin=0.0, vmax=top, interpolation="nearest")
-    axes[2].set_title(f"|{labels[0]} − {labels[1]}| ({difference})", fontsize=10)
+    axes[2].set_title(f"|A − B| ({difference})", fontsize=TITLE_FONT_SIZE)
     figure.colorbar(shown_heat, ax=axes[2], shrink=0.9)
     for ax in axes:
         ax.set_xticks([])
         ax.set_yticks([])
+    error, ratio, max_abs = metrics
     psnr_text = "∞" if math.isinf(ratio) else f"{ratio:.2f}"
-    figure.suptitle(f"RMSE {error:.4g}    PSNR {psnr_text} dB    max |a − b| {max_abs:.4g}", fontsize=11)
-    written = save_figure(figure, out_path, COMPARE_FIGURE_DPI)
-    return Comparison(error, ratio, max_abs, written)
+    figure.suptitle(f"RMSE {error:.4g}    PSNR {psnr_text} dB    max |A − B| {max_abs:.4g}",
+                    fontsize=SUPTITLE_FONT_SIZE)
+    return figure
+
+
+def _override_text(overrides: Mapping[str, Any]) -> str:
+    return ", ".join(f"{name}={value}" for name, value in sorted(overrides.items()))
+
+
+def panel_labels(a: Path, b: Path, overrides_a: Mapping[str, Any], overrides_b: Mapping[str, Any]) -> tuple[str, str]:
+    """Each side's file name (with as much of its folder as tells the two apart) and its overrides that differ.
+
+    ``phong_vs_blinn.toml (specular=phong)`` against ``phong_vs_blinn.toml (specular=blinn)``;
+    overrides both sides share are left out (they are the same on both panels).
+    """
+    names = [a.name, b.name]
+    if a.name == b.name and a != b:
+        parts_a, parts_b = a.parts, b.parts
+        for depth in range(2, max(len(parts_a), len(parts_b)) + 1):
+            names = [Path(*parts_a[-depth:]).as_posix(), Path(*parts_b[-depth:]).as_posix()]
+            if names[0] != names[1]:
+                break
+    differing = {name for name in set(overrides_a) | set(overrides_b)
+                 if overrides_a.get(name) != overrides_b.get(name)}
+    labels = []
+    for name, own in zip(names, (overrides_a, overrides_b)):
+        shown = {key: value for key, value in own.items() if key in differing}
+        labels.append(f"{name} ({_override_text(shown)})" if shown else name)
+    return labels[0], labels[1]
 
 
 def _rendered_image(result: Any, path: Path) -> np.ndarray:
@@ -242,20 +296,20 @@ def compare_paths(
         "opengl"}``; local model against path tracer ``{"integrator": "local"}`` /
         ``{"integrator": "path", "spp": 256}``.
     labels : (str, str), optional
-        Defaults to the file names.
+        Defaults to :func:`panel_labels`: the file names and the overrides that differ.
     srgb : bool
         sRGB-decode PNG/JPEG files when reading them (:func:`inei.io.images.read_image`).
     **options
         Passed to :func:`compare_images` (``difference``, ``peak``, ``display``, ...).
     """
     a, b = Path(a), Path(b)
-    if labels is None:
-        labels = (a.name, b.name) if a.name != b.name else (str(a), str(b))
     shared = _given(overrides)
-    sides = []
+    settings = []
     for path, own in ((a, _given(overrides_a)), (b, _given(overrides_b))):
-        is_scene = path.suffix.lower() in SCENE_SUFFIXES
-        sides.append(load_for_comparison(path, {**shared, **own} if is_scene else own, srgb=srgb))
+        settings.append({**shared, **own} if path.suffix.lower() in SCENE_SUFFIXES else own)
+    if labels is None:
+        labels = panel_labels(a, b, *settings)
+    sides = [load_for_comparison(path, given, srgb=srgb) for path, given in zip((a, b), settings)]
     image_a, image_b = (np.asarray(side, dtype=np.float64) for side in sides)
     check_same_shape(image_a, image_b, a, b)
     return compare_images(image_a, image_b, labels=labels, out_path=out, **options)

@@ -26,6 +26,14 @@ class InputError(ValueError):
         return ": ".join(parts + [self.problem])
 
 
+class InputWarning(UserWarning):
+    """Input that renders, but probably not as meant: one line, ``file: field: problem``.
+
+    The image is never changed by a warning; ``inei --quiet`` hides them and ``--strict``
+    turns them into errors (exit status 2).
+    """
+
+
 WARNING_PREFIX = "inei: warning: "
 _PACKAGE_FOLDER = os.path.dirname(os.path.abspath(__file__)) + os.sep
 

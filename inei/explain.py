@@ -180,3 +180,235 @@ def explain_pixel(scene, x: int, y: int, renderer: LocalRenderer | None = None) 
 
     explanation.rendered = renderer.render().image[y, x].astype(np.float64)
     return explanation
+
+
+# --- every integrator ------------------------------------------------------------------------
+#
+# A progressive integrator's pixel is the mean of its samples, and each sample depends only on
+# (seed, pixel, sample index). Rendering the pixel's samples one at a time therefore gives the
+# very values the image averages, and with them the standard error of each term buffer.
+
+SHADOW_OFFSET_FRACTION = 1e-5   # shadow rays start this fraction of the scene's size off the surface
+SHADOW_RAY_SHRINK = 1.0 - 1e-6  # and stop just short of a point light, as the Whitted tracer's do
+
+
+@dataclass
+class SampledTerm:
+    """One term buffer at one pixel: the mean of its samples and its standard error."""
+
+    name: str
+    mean: np.ndarray
+    standard_error: np.ndarray
+
+
+@dataclass
+class SampledPixel:
+    """A progressive integrator's pixel, sample by sample.
+
+    Attributes
+    ----------
+    values : (N, 3) float
+        The N samples of the pixel (a sample that failed numerically counts as black, as in the image).
+    terms : dict of str to (N, 3) float
+        Each term buffer's samples.
+    """
+
+    integrator: str
+    x: int
+    y: int
+    seed: int
+    values: np.ndarray
+    terms: dict
+
+    @property
+    def count(self) -> int:
+        return len(self.values)
+
+    def term(self, name: str) -> SampledTerm:
+        samples = self.values if name == "pixel" else self.terms[name]
+        return SampledTerm(name, samples.mean(axis=0), standard_error(samples))
+
+
+def standard_error(samples: np.ndarray) -> np.ndarray:
+    """σ/√N per channel of (N, 3) samples (0 for a single sample)."""
+    n = len(samples)
+    return np.std(samples, axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.zeros(samples.shape[1:])
+
+
+def _progressive_parts(integrator: str, settings):
+    """The integrator's settings tuple and term-buffer names."""
+    from .integrators import ao, path, whitted
+
+    if integrator == "whitted":
+        return whitted.whitted_settings(settings), whitted.AOV_NAMES
+    if integrator == "path":
+        return path.path_settings(settings), path.AOV_NAMES
+    return ao.ao_settings(settings), ao.AOV_NAMES
+
+
+def sample_pixel(scene, x: int, y: int) -> SampledPixel:
+    """Every sample of pixel (x, y) under the scene's progressive integrator (whitted, path or ao)."""
+    from .integrators.packed import pack_scene
+    from .integrators.tiles import render_tiles, scene_arrays
+
+    settings = scene.settings
+    integrator_settings, names = _progressive_parts(settings.integrator, settings)
+    arrays = scene_arrays(pack_scene(scene))
+    width, height = scene.camera.width, scene.camera.height
+    view = (arrays.camera, width, height, arrays.epsilon)
+    tile = np.array([[x, y, x + 1, y + 1]], np.int64)
+    accumulator = np.zeros((height, width, 3), np.float64)
+    buffers = np.zeros((height, width, 3 * len(names)), np.float32)
+    values = np.zeros((settings.spp, 3))
+    terms = np.zeros((settings.spp, len(names), 3))
+    for s in range(settings.spp):
+        render_tiles(tile, (s, 1, int(settings.seed)), arrays.tracer, arrays.triangles, arrays.surfaces,
+                     arrays.materials, arrays.lights, view, integrator_settings, (accumulator, buffers, True))
+        values[s], terms[s] = accumulator[y, x], buffers[y, x].reshape(-1, 3)
+        accumulator[y, x], buffers[y, x] = 0.0, 0.0
+    return SampledPixel(settings.integrator, x, y, int(settings.seed), values,
+                        {name: terms[:, k] for k, name in enumerate(names)})
+
+
+def _pm(term: SampledTerm) -> str:
+    return _v(term.mean) + " ± " + _v(term.standard_error)
+
+
+# Which term buffers add up to the pixel, for each progressive integrator.
+TERM_SUMS = {
+    "whitted": (("local", "reflection", "refraction"),),
+    "path": (("emission", "direct", "indirect"), ("emission", "diffuse", "specular")),
+    "ao": (),
+}
+TERM_FORMULAS = {
+    "whitted": "I = I_local + K_mirror ⊗ I(R) + K_trans ⊗ (F I(R) + (1 − F) I(T))",
+    "path": "L = L_e + ∫ f L cos θ dω, estimated by paths (MIS at every vertex, Russian roulette)",
+    "ao": "AO = fraction of cosine-weighted rays that travel ao_distance unblocked",
+}
+
+
+def _sampled_lines(sampled: SampledPixel):
+    yield (f"{sampled.count} samples (seed {sampled.seed}); each value is the mean ± its standard error σ/√N")
+    for name in sampled.terms:
+        yield f"  {name} = {_pm(sampled.term(name))}"
+    pixel = sampled.term("pixel")
+    yield f"pixel = {_pm(pixel)}"
+    for names in TERM_SUMS[sampled.integrator]:
+        total = sum(sampled.terms[name].mean(axis=0) for name in names)
+        yield (f"  {' + '.join(names)} = {_v(total)}   |difference| = {np.max(np.abs(total - pixel.mean)):.2g}")
+
+
+@dataclass
+class ShadowTest:
+    """Whitted's S^k at one point: 1 when nothing lies between the point and light k."""
+
+    light: str
+    visible: bool
+
+
+@dataclass
+class WhittedExplanation:
+    """Whitted's pixel: the local equation with shadow tests at the local model's samples, then the sampled
+    local, reflected and refracted parts."""
+
+    local: PixelExplanation
+    shadows: list          # per evaluation, a list of ShadowTest
+    shadowed_totals: list  # per evaluation, I_local with S^k applied
+    sampled: SampledPixel
+
+    def text(self) -> str:
+        return "\n".join(self._lines())
+
+    def _lines(self):
+        e = self.local
+        yield f"pixel ({e.x}, {e.y}): whitted integrator, {e.specular} specular"
+        yield TERM_FORMULAS["whitted"]
+        yield "I_local = L_glob ⊗ K_amb + L_emi + Σ_k C_spot^k { I_amb^k + S^k d^k (I_diff^k + I_spec^k) }"
+        for ev, shadows, total in zip(e.evaluations, self.shadows, self.shadowed_totals):
+            yield ""
+            yield f"{ev.label} (weight {ev.weight:.6g}): material {ev.material_name!r}"
+            yield f"  P = {_v(ev.point)}   N = {_v(ev.terms.normal[0])}"
+            yield f"  L_glob ⊗ K_amb + L_emi = {_v(ev.terms.global_ambient[0] + ev.terms.emission[0])}"
+            for k, (light, shadow) in enumerate(zip(ev.terms.lights, shadows)):
+                S = 1 if shadow.visible else 0
+                state = "unblocked" if shadow.visible else "blocked"
+                yield (f"  {shadow.light}: shadow ray {state}, S = {S};   C_spot = {light.spot[0]:.6g}   "
+                       f"d = {light.attenuation[0]:.6g}")
+                yield (f"    C_spot I_amb = {_v(light.weighted_ambient[0])}   "
+                       f"S C_spot d (I_diff + I_spec) = {_v(S * (light.weighted_diffuse[0] + light.weighted_specular[0]))}")
+            yield f"  I_local = {_v(total)}"
+        if e.background_weight:
+            yield ""
+            yield f"background (weight {e.background_weight:.6g}) = {_v(e.background)}"
+        reference = e.background_weight * np.asarray(e.background, np.float64) + sum(
+            (ev.weight * t for ev, t in zip(e.evaluations, self.shadowed_totals)), np.zeros(3))
+        yield ""
+        yield f"I_local at the local model's sample positions = {_v(reference)}"
+        yield "Whitted's own samples (jittered positions, reflected and refracted rays followed):"
+        yield from _sampled_lines(self.sampled)
+
+
+@dataclass
+class SampledExplanation:
+    """The path tracer's (or ambient occlusion's) pixel: its term buffers with their standard errors."""
+
+    sampled: SampledPixel
+    max_depth: int
+
+    def text(self) -> str:
+        s = self.sampled
+        depth = f", max_depth {self.max_depth}" if s.integrator == "path" else ""
+        return "\n".join([f"pixel ({s.x}, {s.y}): {s.integrator} integrator{depth}", TERM_FORMULAS[s.integrator],
+                          *_sampled_lines(s)])
+
+
+def _shadow_tests(scene, renderer: LocalRenderer, explanation: PixelExplanation) -> tuple[list, list]:
+    """S^k for every evaluation and light (Embree rays against the merged scene), and I_local with them."""
+    from .geometry.visibility import RayCaster
+
+    positions, faces = renderer.geometry.positions, renderer.geometry.faces
+    extent = float(np.ptp(positions, axis=0).max()) if len(positions) else 1.0
+    offset = SHADOW_OFFSET_FRACTION * max(extent, 1.0)
+    caster = RayCaster(positions, faces) if len(faces) else None
+    shadows, totals = [], []
+    for ev in explanation.evaluations:
+        t = ev.terms
+        normal = t.normal[0]
+        tests = []
+        total = t.global_ambient[0] + t.emission[0]
+        for k, light in enumerate(t.lights):
+            to_light, distance = light.to_light[0], float(light.distance[0])
+            side = normal if np.dot(normal, to_light) >= 0 else -normal
+            origin = np.asarray(ev.point, np.float64) + offset * side
+            far = distance * SHADOW_RAY_SHRINK if np.isfinite(distance) else np.inf
+            blocked = bool(caster.occluded(origin[None], to_light[None], np.array([far]))[0]) if caster else False
+            tests.append(ShadowTest(explanation.light_names[k], not blocked))
+            total = total + light.weighted_ambient[0]
+            if not blocked:
+                total = total + light.weighted_diffuse[0] + light.weighted_specular[0]
+        shadows.append(tests)
+        totals.append(total)
+    return shadows, totals
+
+
+def explain(scene, x: int, y: int):
+    """Explain pixel (x, y) with the scene's own integrator (``scene.settings.integrator``), never another.
+
+    Returns a :class:`PixelExplanation` (local), :class:`WhittedExplanation` (whitted) or
+    :class:`SampledExplanation` (path, ao); each has ``text()``.
+    """
+    integrator = scene.settings.integrator
+    if integrator == "local":
+        return explain_pixel(scene, x, y)
+    if not (0 <= x < scene.camera.width and 0 <= y < scene.camera.height):
+        raise ValueError(f"pixel ({x}, {y}) lies outside the {scene.camera.width}x{scene.camera.height} image")
+    sampled = sample_pixel(scene, x, y)
+    if integrator != "whitted":
+        return SampledExplanation(sampled, int(scene.settings.max_depth))
+    # Whitted's local part is the lecture's equation with V toward the eye and no clamping
+    as_local = scene.with_settings(integrator="local", convention="lecture", local_viewer=True, clamp=False,
+                                   separate_specular=False)
+    renderer = LocalRenderer(as_local)
+    local = explain_pixel(as_local, x, y, renderer)
+    shadows, totals = _shadow_tests(as_local, renderer, local)
+    return WhittedExplanation(local, shadows, totals, sampled)

@@ -292,11 +292,73 @@ def image_key(image: Image, examples_dir: Path) -> dict:
             "overrides": repr(image.overrides)}
 
 
-def entry_key(entry: Entry, examples_dir: Path, scale: float, spp: Optional[int]) -> str:
-    """SHA-256 over every image's dependencies and the run's scale, spp and inei version."""
-    data = {"format": MANIFEST_FORMAT, "version": __version__, "scale": scale, "spp": spp,
+def entry_dependencies(entry: Entry, examples_dir: Path, scale: float, spp: Optional[int]) -> dict:
+    """Everything an entry's images depend on: each image's files and overrides, the run's scale and spp, inei's version."""
+    return {"format": MANIFEST_FORMAT, "version": __version__, "scale": scale, "spp": spp,
             "images": [[image.label, image_key(image, examples_dir)] for image in entry.images]}
-    return _sha256(json.dumps(data, sort_keys=True, ensure_ascii=True).encode("ascii"))
+
+
+def entry_key(entry: Entry, examples_dir: Path, scale: float, spp: Optional[int]) -> str:
+    """SHA-256 over :func:`entry_dependencies`."""
+    return dependencies_key(entry_dependencies(entry, examples_dir, scale, spp))
+
+
+def dependencies_key(dependencies: dict) -> str:
+    return _sha256(json.dumps(dependencies, sort_keys=True, ensure_ascii=True).encode("ascii"))
+
+
+def _run_value(name: str, value) -> str:
+    if value is None:
+        return "each scene's own" if name == "spp" else "none"
+    return str(value)
+
+
+def _image_changes(label: str, old: dict, new: dict) -> list[str]:
+    """Why one image's dependencies differ, in words."""
+    if "figure" in new:
+        if old.get("source") != new.get("source"):
+            return ["the lobe figures' code changed"]
+        return [f"the arguments of {label!r} changed"] if old != new else []
+    changes = []
+    scene = new.get("scene")
+    if old.get("scene") != scene:
+        return [f"{label!r} now renders {scene}"]
+    if old.get("text") != new.get("text"):
+        changes.append(f"{scene} changed" if new.get("text") != "missing" else f"{scene} is missing")
+    old_references, new_references = old.get("references", {}), new.get("references", {})
+    for name in sorted(set(old_references) | set(new_references)):
+        if old_references.get(name) != new_references.get(name):
+            changes.append(f"{name} (used by {scene}) changed")
+    if old.get("overrides") != new.get("overrides"):
+        changes.append(f"the overrides of {label!r} changed")
+    return changes
+
+
+def stale_reason(record: Optional[dict], dependencies: dict) -> Optional[str]:
+    """Why a rendered entry is out of date (``--spp changed (4 → 16)``, ``cornell_box.toml changed``), or None."""
+    if record is None:
+        return None
+    if record.get("key") is None:
+        return "its render was interrupted"
+    if record.get("key") == dependencies_key(dependencies):
+        return None
+    old = record.get("dependencies")
+    if not isinstance(old, dict):
+        return "it was rendered by an older gallery"
+    reasons = []
+    if old.get("version") != dependencies["version"]:
+        reasons.append(f"inei changed ({old.get('version')} → {dependencies['version']})")
+    for name in ("scale", "spp"):
+        if old.get(name) != dependencies[name]:
+            reasons.append(f"--{name} changed ({_run_value(name, old.get(name))} → "
+                           f"{_run_value(name, dependencies[name])})")
+    old_images = {label: key for label, key in old.get("images", [])}
+    for label, key in dependencies["images"]:
+        if label not in old_images:
+            reasons.append(f"{label!r} is new")
+        else:
+            reasons.extend(_image_changes(label, old_images[label], key))
+    return "; ".join(dict.fromkeys(reasons)) or "its settings changed"
 
 
 # --- rendering -------------------------------------------------------------------------------
@@ -491,7 +553,8 @@ def build_gallery(
     report = GalleryReport(outdir=outdir, index=outdir / INDEX_NAME)
 
     # Plan: which entries are out of date
-    keys = {entry.id: entry_key(entry, examples_dir, scale, spp) for entry in entries}
+    dependencies = {entry.id: entry_dependencies(entry, examples_dir, scale, spp) for entry in entries}
+    keys = {entry_id: dependencies_key(data) for entry_id, data in dependencies.items()}
     to_render = [e for e in selected if force or not _is_current(manifest.get(e.id), keys[e.id], outdir)]
     report.skipped = [e.id for e in selected if e not in to_render]
     total = sum(len(entry.images) for entry in to_render)
@@ -522,6 +585,7 @@ def build_gallery(
             if complete:
                 report.rendered.append(entry.id)
             manifest[entry.id] = {"key": keys[entry.id] if complete else None, "scale": scale, "spp": spp,
+                                  "dependencies": dependencies[entry.id],
                                   "images": [record.__dict__ for record in records]}
         _write_json(manifest_path, {"format": MANIFEST_FORMAT, "entries": manifest})
         if report.interrupted:
@@ -529,7 +593,7 @@ def build_gallery(
     if progress is not None:
         progress(done, total, "index.html")
 
-    page = gallery_page(entries, manifest, examples_dir, outdir, report.failed, keys)
+    page = gallery_page(entries, manifest, examples_dir, outdir, report.failed, dependencies)
     with atomic_write(report.index) as temp:
         temp.write_text(page, encoding="utf-8")
     report.seconds = time.perf_counter() - started
@@ -590,7 +654,7 @@ def _scene_description(path: Path) -> str:
 
 
 def _entry_html(entry: Entry, record: Optional[dict], examples_dir: Path, failure: Optional[str],
-                stale: bool) -> str:
+                stale: Optional[str]) -> str:
     out = [f'<section class="entry" id="{_e(entry.id)}">',
            f'<h2><a href="#{_e(entry.id)}">{_e(entry.title)}</a></h2>',
            f'<p class="lecture" lang="ja">{_e(entry.lecture)}</p>',
@@ -602,8 +666,7 @@ def _entry_html(entry: Entry, record: Optional[dict], examples_dir: Path, failur
     elif record is None:
         out.append('<p class="missing">Not rendered yet: run <code>inei gallery</code> for this entry.</p>')
     elif stale:
-        out.append('<p class="missing">Out of date (its scene files changed, or its render was interrupted): '
-                   'run <code>inei gallery</code> again.</p>')
+        out.append(f'<p class="missing">Out of date ({_e(stale)}): run <code>inei gallery</code> again.</p>')
     if record is not None:
         out.append('<div class="images">')
         for image, spec in zip(record["images"], entry.images):
@@ -650,17 +713,21 @@ def _entry_html(entry: Entry, record: Optional[dict], examples_dir: Path, failur
 
 
 def gallery_page(entries: Sequence[Entry], manifest: dict, examples_dir: Path, outdir: Path,
-                 failed: Optional[dict] = None, keys: Optional[dict] = None) -> str:
-    """The self-contained ``index.html`` for ``entries`` and what the manifest says was rendered."""
-    failed, keys = failed or {}, keys or {}
+                 failed: Optional[dict] = None, dependencies: Optional[dict] = None) -> str:
+    """The self-contained ``index.html`` for ``entries`` and what the manifest says was rendered.
+
+    ``dependencies`` (entry id → :func:`entry_dependencies` of this run) marks the entries
+    whose images are out of date, with the reason (:func:`stale_reason`).
+    """
+    failed, dependencies = failed or {}, dependencies or {}
     sections, links = [], []
     total_seconds = 0.0
     for entry in entries:
         record = manifest.get(entry.id)
         if record is not None and not all((outdir / image["file"]).is_file() for image in record.get("images", [])):
             record = None
-        key = keys.get(entry.id)
-        stale = record is not None and key is not None and record.get("key") != key
+        current = dependencies.get(entry.id)
+        stale = stale_reason(record, current) if current is not None else None
         if record is not None:
             total_seconds += sum(image.get("seconds", 0.0) for image in record["images"])
         sections.append(_entry_html(entry, record, examples_dir, failed.get(entry.id), stale))

@@ -65,3 +65,77 @@ def encode_8bit(image: np.ndarray, encoding: str = "srgb") -> np.ndarray:
         else:
             values = srgb_encode(values)
     return np.floor(values * EIGHT_BIT_MAX + 0.5).astype(np.uint8)
+
+
+# --- exposure and tone mapping ------------------------------------------------------------
+#
+# For HDR results written to 8-bit files: the linear image is scaled by 2^stops, then a tone
+# curve maps [0, ∞) into [0, 1] before the 8-bit encoding above. ``clamp`` keeps values as they
+# are (the encoding clips them at 1), so the default changes nothing. Float files (EXR, NPY)
+# always keep the linear values.
+
+TONEMAPS = ("clamp", "reinhard", "aces")
+DEFAULT_TONEMAP = "clamp"
+
+# ACES filmic curve fitted by Narkowicz (2015), "ACES Filmic Tone Mapping Curve":
+# f(x) = x (a x + b) / (x (c x + d) + e)
+ACES_A, ACES_B, ACES_C, ACES_D, ACES_E = 2.51, 0.03, 2.43, 0.59, 0.14
+
+
+def apply_exposure(linear: np.ndarray, stops: float = 0.0) -> np.ndarray:
+    """``linear × 2^stops``: +1 stop doubles every value, −1 halves it."""
+    return np.asarray(linear, dtype=np.float64) * (2.0 ** stops)
+
+
+def reinhard(linear: np.ndarray) -> np.ndarray:
+    """Reinhard et al. (2002), eq. 3, per channel: ``x / (1 + x)``."""
+    x = np.maximum(np.asarray(linear, dtype=np.float64), 0.0)
+    return x / (1.0 + x)
+
+
+def aces(linear: np.ndarray) -> np.ndarray:
+    """Narkowicz's fit of the ACES filmic curve, per channel, clipped to [0, 1]."""
+    x = np.maximum(np.asarray(linear, dtype=np.float64), 0.0)
+    return np.clip(x * (ACES_A * x + ACES_B) / (x * (ACES_C * x + ACES_D) + ACES_E), 0.0, 1.0)
+
+
+TONE_CURVES = {"clamp": lambda x: np.asarray(x, dtype=np.float64), "reinhard": reinhard, "aces": aces}
+
+
+def tonemap(linear: np.ndarray, operator: str = DEFAULT_TONEMAP, stops: float = 0.0) -> np.ndarray:
+    """The display values of a linear image: exposure by ``stops``, then the tone curve ``operator``.
+
+    Parameters
+    ----------
+    linear : (H, W, 3) float
+        Linear RGB (an alpha channel, the 4th, is kept as it is).
+    operator : {"clamp", "reinhard", "aces"}
+        The tone curve; ``clamp`` leaves values unchanged (the 8-bit encoding clips them).
+    stops : float
+        Exposure in photographic stops.
+
+    Returns
+    -------
+    (H, W, 3) float64
+        Still linear (not sRGB-encoded): :func:`encode_8bit` encodes it.
+    """
+    if operator not in TONE_CURVES:
+        raise ValueError(f"tonemap must be one of {TONEMAPS}, got {operator!r}")
+    values = np.asarray(linear, dtype=np.float64)
+    if operator == DEFAULT_TONEMAP and stops == 0.0:
+        return values
+    if values.ndim == 3 and values.shape[2] == 4:
+        return np.concatenate([tonemap(values[..., :3], operator, stops), values[..., 3:]], axis=2)
+    return TONE_CURVES[operator](apply_exposure(values, stops))
+
+
+def uniform_extreme(pixels: np.ndarray, top: float) -> str | None:
+    """``"all black"`` when every value is 0, ``"all clamped"`` when every value is ``top`` (or above), else None."""
+    values = np.nan_to_num(np.asarray(pixels, dtype=np.float64), nan=0.0)
+    if values.size == 0:
+        return None
+    if np.all(values <= 0.0):
+        return "all black"
+    if np.all(values >= top):
+        return "all clamped"
+    return None

@@ -13,6 +13,8 @@ from __future__ import annotations
 import warnings
 from typing import Iterable, Optional
 
+from ..errors import InputWarning
+
 SETTINGS_USED: dict[str, tuple[str, ...]] = {
     "local": ("spp", "specular", "convention", "shading", "global_ambient", "background", "local_viewer",
               "two_sided", "clamp", "separate_specular", "blinn_match", "encoding"),
@@ -24,7 +26,7 @@ SETTINGS_USED: dict[str, tuple[str, ...]] = {
 """The render settings each integrator reads (besides ``integrator`` itself)."""
 
 
-class UnusedSettingWarning(UserWarning):
+class UnusedSettingWarning(InputWarning):
     """A render setting that the chosen integrator does not read."""
 
 

@@ -38,6 +38,7 @@ SIXTEEN_BIT_MAX = 65535
 
 RGB_CHANNELS = ("R", "G", "B")
 EXR_COMPRESSION_NAME = "ZIP_COMPRESSION"
+JPEG_QUALITY = 95          # Pillow's scale of 1 … 95; 95 keeps the lecture's smooth gradients free of blocks
 
 
 # --- writers ---------------------------------------------------------------------------
@@ -51,7 +52,8 @@ def _check_image(image, name: str = "image") -> np.ndarray:
     raise ValueError(f"{name} must have shape (H, W), (H, W, 3) or (H, W, 4), got {array.shape}")
 
 
-def write_png(path: str | os.PathLike, image: np.ndarray, encoding: str = "srgb") -> Path:
+def write_png(path: str | os.PathLike, image: np.ndarray, encoding: str = "srgb",
+              text: dict[str, str] | None = None) -> Path:
     """Write a linear float image as an 8-bit PNG, atomically.
 
     Parameters
@@ -63,21 +65,48 @@ def write_png(path: str | os.PathLike, image: np.ndarray, encoding: str = "srgb"
     encoding : {"srgb", "clamp"}
         ``"srgb"`` applies the IEC 61966-2-1 transfer function (for display);
         ``"clamp"`` stores round(x 255) of the clipped value unchanged.
+    text : dict of str to str, optional
+        PNG text chunks (``tEXt``/``iTXt``), e.g. the render settings.
 
     Returns
     -------
     Path
         ``path``.
     """
-    from PIL import Image
+    from PIL import Image, PngImagePlugin
 
     array = _check_image(image)
     if array.ndim == 3 and array.shape[2] == 1:
         array = array[..., 0]
     pixels = encode_8bit(array, encoding)
+    info = PngImagePlugin.PngInfo()
+    for key, value in (text or {}).items():
+        info.add_itxt(key, value)
     path = Path(path)
     with atomic_write(path) as temp:
-        Image.fromarray(pixels).save(temp, format="PNG")
+        Image.fromarray(pixels).save(temp, format="PNG", pnginfo=info)
+    return path
+
+
+def write_jpeg(path: str | os.PathLike, image: np.ndarray, encoding: str = "srgb",
+               comment: str | None = None) -> Path:
+    """Write a linear float image as an 8-bit JPEG (quality :data:`JPEG_QUALITY`), atomically.
+
+    Parameters are those of :func:`write_png`; alpha is dropped, and ``comment`` goes into the
+    JPEG's COM segment.
+    """
+    from PIL import Image
+
+    array = _check_image(image)
+    if array.ndim == 3 and array.shape[2] == 4:
+        array = array[..., :3]
+    if array.ndim == 3 and array.shape[2] == 1:
+        array = array[..., 0]
+    pixels = encode_8bit(array, encoding)
+    path = Path(path)
+    with atomic_write(path) as temp:
+        Image.fromarray(pixels).save(temp, format="JPEG", quality=JPEG_QUALITY,
+                                     comment=(comment or "").encode("utf-8"))
     return path
 
 

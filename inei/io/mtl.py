@@ -33,7 +33,9 @@ MTL        Material                            notes
 Statements that are absent keep :class:`Material`'s defaults. Negative numbers are an
 :class:`~inei.errors.InputError` naming the file, line and statement. Texture maps
 (``map_Kd``, ``bump``, ``refl``, ... with options such as ``-bm 3`` or ``-o 0.1 0 0``)
-are parsed and kept in :attr:`MtlRecord.textures` but not used.
+are parsed and kept in :attr:`MtlRecord.textures` but not used. Statements that are read
+but change nothing (texture maps, the PBR extension's ``Pr``/``Pm``/..., ``Tf`` or ``d`` outside
+a glass, vendor extensions) are named in one warning per file (:func:`unused_keywords`).
 """
 from __future__ import annotations
 
@@ -44,7 +46,7 @@ from os import PathLike
 from pathlib import Path
 from typing import Optional
 
-from ..errors import InputError
+from ..errors import InputError, InputWarning
 from .files import read_input_bytes
 from ..materials import Material
 from ..vecmath import RGB
@@ -70,6 +72,13 @@ ILLUM_NO_HIGHLIGHT = 1
 ILLUM_MIRRORS = (3, 5, 8)
 ILLUM_GLASSES = (4, 6, 7, 9)
 ILLUM_HIGHLIGHT_MODEL = "blinn"
+USED_KEYWORDS = ("Ka", "Kd", "Ks", "Ke", "Ns", "Ni")        # by every material (see _material)
+GLASS_KEYWORDS = ("Tf", "Kt", "d", "Tr")                     # only by a transparent illum
+TEXTURES_USED = False                                        # map_* and the like are not rendered yet
+
+
+class UnusedMtlWarning(InputWarning):
+    """MTL statements that are read but do not change the material."""
 
 
 @dataclass(frozen=True)
@@ -214,6 +223,15 @@ def _material(name: str, values: dict, illum: Optional[int]) -> Material:
     return Material(**parameters)
 
 
+def unused_keywords(record: "MtlRecord") -> list[str]:
+    """The statements of one record that :func:`_material` does not use, in their usual spelling."""
+    used = set(USED_KEYWORDS) | (set(GLASS_KEYWORDS) if record.illum in ILLUM_GLASSES else set())
+    unused = [key for key in record.values if key not in used]
+    if not TEXTURES_USED:
+        unused += [key for key in record.textures]
+    return unused
+
+
 def _dissolve(values: dict) -> float:
     if "d" in values:
         return values["d"][0]
@@ -237,6 +255,7 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
     base_dir = Path(base_dir)
     records: dict[str, MtlRecord] = {}
     current = None  # (name, line, values, textures, illum)
+    ignored: set[str] = set()
 
     def finish():
         if current is None:
@@ -301,8 +320,13 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
                               stacklevel=2)
                 illum = 2
             current = current[:4] + (illum,)
-        # other statements (vendor extensions) are ignored
+        else:
+            ignored.add(keyword)  # other statements (vendor extensions) are ignored
     finish()
+    unused = sorted({key for record in records.values() for key in unused_keywords(record)} | ignored)
+    if unused:
+        warnings.warn(f"{file}: {', '.join(unused)}: parsed but not used by the renderers (ignored)", UnusedMtlWarning,
+                      stacklevel=2)
     return records
 
 

@@ -56,6 +56,8 @@ def read_scene_spec(path) -> SceneSpec:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise InputError(path, "toml", str(error)) from None
+    if not data:
+        raise InputError(path, "scene", "the file is empty (a scene needs at least one [[objects]] table)")
     try:
         return SceneSpec.model_validate(data)
     except ValidationError as error:
