@@ -10,7 +10,7 @@ from inei.io.images import read_image
 
 from tests.paths import EXAMPLES
 
-COMMANDS = ["render", "explain", "lobe", "compare", "gallery"]
+COMMANDS = ["render", "explain", "convert", "lobe", "compare", "gallery"]
 
 
 def run(*args):
@@ -36,6 +36,9 @@ def test_every_command_has_complete_help(command):
     for parameter in click_command.params:
         if isinstance(parameter, click.Option) and parameter.name != "help":
             assert parameter.help, f"{command} --{parameter.name} has no help text"
+        if isinstance(getattr(parameter, "type", None), click.Choice):
+            listed = "<" + "|".join(parameter.type.choices) + ">"
+            assert listed in result.output, f"{command} {parameter.opts[0]}: {listed} is not listed in --help"
 
 
 def test_render_png_exr_and_aov_directory(tmp_path):
@@ -229,3 +232,136 @@ def test_missing_output_folders_are_created(tmp_path):
     assert result.exit_code == 0, result.output
     assert read_image(output).shape == (16, 16, 3) and any((tmp_path / "new" / "aovs").glob("*.exr"))
     assert result.output.strip().splitlines()[0].startswith(f"wrote {output} ")
+
+
+# --- choices, version, defaults, formats ---------------------------------------------------------
+
+import json  # noqa: E402
+
+from PIL import Image  # noqa: E402
+
+from inei import cli  # noqa: E402
+
+
+@pytest.mark.parametrize("setting, enum", [("specular", cli.Specular), ("convention", cli.Convention),
+                                           ("shading", cli.Shading), ("integrator", cli.Integrator),
+                                           ("encoding", cli.Encoding), ("blinn_match", cli.BlinnMatch)])
+def test_the_cli_choices_are_the_api_choices(setting, enum):
+    assert tuple(member.value for member in enum) == api._SETTING_CHOICES[setting]
+
+
+def test_help_lists_every_choice_of_every_command():
+    text = run("render", "--help").output
+    for choices in ("<blinn|phong>", "<lecture|opengl>", "<phong|gouraud|flat>", "<local|whitted|path|ao>",
+                    "<auto|clamp|srgb>", "<none|rule|fit>", "<clamp|reinhard|aces>"):
+        assert choices in text, choices
+
+
+def test_choices_match_case_insensitively(tmp_path):
+    scene = small_scene(tmp_path)
+    lower, upper = tmp_path / "lower.png", tmp_path / "upper.png"
+    assert run("render", scene, "-o", lower, "--specular", "phong", "--shading", "flat").exit_code == 0
+    result = run("render", scene, "-o", upper, "--specular", "Phong", "--shading", "FLAT")
+    assert result.exit_code == 0, result.output
+    assert np.array_equal(read_image(lower), read_image(upper))
+
+
+def test_a_wrong_choice_names_the_flag_as_typed(tmp_path):
+    result = run("render", small_scene(tmp_path), "-o", tmp_path / "x.png", "--specular", "cook-torrance")
+    assert result.exit_code == 2
+    assert "'--specular'" in result.output and "blinn" in result.output and "phong" in result.output
+
+
+def test_version_and_short_help():
+    version = run("--version")
+    assert version.exit_code == 0 and version.output.strip() == f"inei {__import__('inei').__version__}"
+    for arguments in (("-h",), ("render", "-h")):
+        result = run(*arguments)
+        assert result.exit_code == 0 and "Usage:" in result.output
+
+
+def test_output_defaults_to_the_scene_name_with_png(tmp_path, monkeypatch):
+    scene = small_scene(tmp_path, name="my scene.toml")
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    result = run("render", scene)
+    assert result.exit_code == 0, result.output
+    assert read_image(work / "my scene.png").shape == (16, 16, 3)
+
+
+def png_settings(path):
+    with Image.open(path) as png:
+        return json.loads(png.text["inei:settings"])
+
+
+def test_jpeg_output_with_its_settings(tmp_path):
+    scene, jpeg, png = small_scene(tmp_path), tmp_path / "out.jpg", tmp_path / "out.png"
+    assert run("render", scene, "-o", png).exit_code == 0
+    result = run("render", scene, "-o", jpeg)
+    assert result.exit_code == 0, result.output
+    with Image.open(jpeg) as image:
+        assert image.format == "JPEG" and image.size == (16, 16)
+        comment = image.info["comment"].decode()
+    assert comment.startswith("inei:settings ") and json.loads(comment.split(" ", 1)[1])["integrator"] == "local"
+    assert np.max(np.abs(read_image(jpeg) - read_image(png))) < 0.1   # lossy, but the same picture
+
+
+def test_exposure_and_tonemap_change_the_png_and_are_recorded(tmp_path):
+    scene = small_scene(tmp_path, GOOD.replace('type = "point"', 'type = "point"\ndiffuse = 3.0'))
+    plain, brighter, mapped = (tmp_path / f"{name}.png" for name in ("plain", "brighter", "mapped"))
+    assert run("render", scene, "-o", plain).exit_code == 0
+    assert run("render", scene, "-o", brighter, "--exposure", "1").exit_code == 0
+    assert run("render", scene, "-o", mapped, "--tonemap", "ACES", "--exposure", "-0.5").exit_code == 0
+    a, b, c = read_image(plain), read_image(brighter), read_image(mapped)
+    lit = (a > 0.05) & (a < 0.4)
+    assert lit.any() and np.all(b[lit] > a[lit])
+    assert (a >= 1.0).any() and not (c >= 1.0).any()          # the ACES curve keeps highlights below white
+    settings = png_settings(mapped)
+    assert settings["tonemap"] == "aces" and settings["exposure"] == -0.5
+    assert settings["scene"] == scene.name and settings["width"] == 16 and settings["specular"] is None
+    assert png_settings(plain)["tonemap"] == "clamp"
+
+
+def test_exposure_must_be_finite(tmp_path):
+    result = run("render", small_scene(tmp_path), "-o", tmp_path / "x.png", "--exposure", "inf")
+    assert result.exit_code == 2 and "--exposure" in one_line(result)
+
+
+# --- warnings: --quiet and --strict ----------------------------------------------------------
+
+RECT_UNDER_LOCAL = GOOD + """
+[[lights]]
+type = "rect"
+position = [0, 3, 0]
+size = [1, 1]
+"""
+
+
+def test_quiet_hides_warnings_and_keeps_the_image(tmp_path):
+    scene = small_scene(tmp_path, RECT_UNDER_LOCAL)
+    loud, quiet = tmp_path / "loud.png", tmp_path / "quiet.png"
+    result = run("render", scene, "-o", loud)
+    assert result.exit_code == 0 and "inei: warning: " in result.output and "RectLight" in result.output
+    result = run("render", scene, "-o", quiet, "--quiet")
+    assert result.exit_code == 0 and "inei: warning" not in result.output
+    assert np.array_equal(read_image(loud), read_image(quiet))
+
+
+def test_strict_makes_warnings_errors(tmp_path):
+    scene = small_scene(tmp_path, RECT_UNDER_LOCAL)
+    result = run("render", scene, "-o", tmp_path / "x.png", "--strict")
+    assert result.exit_code == 2
+    assert one_line(result).startswith(f"inei: {scene}: lights: a RectLight is not used by the local integrator")
+    assert "--strict" in result.output and not (tmp_path / "x.png").exists()
+
+
+def test_strict_passes_a_clean_scene(tmp_path):
+    result = run("render", small_scene(tmp_path), "-o", tmp_path / "x.png", "--strict")
+    assert result.exit_code == 0, result.output
+
+
+def test_an_empty_scene_file_is_an_error(tmp_path):
+    scene = small_scene(tmp_path, "# nothing yet\n")
+    result = run("render", scene, "-o", tmp_path / "x.png")
+    assert result.exit_code == 2 and one_line(result).startswith(f"inei: {scene}: scene: the file is empty")
