@@ -39,7 +39,34 @@ from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, T
 
 from .errors import InputError, is_inei_warning, warning_line
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None, pretty_exceptions_enable=False,
+
+# The parser's error for a refused command line (click's UsageError; typer re-exports its BadParameter,
+# and from typer 0.20 on the parser is typer's own copy of click, so the class is found through it).
+UsageError = typer.BadParameter.__bases__[0]
+
+
+class OneLineUsageError(UsageError):
+    """A command line the parser refuses, shown as one line: ``inei: Invalid value for '--specular': ...``."""
+
+    def show(self, file=None) -> None:
+        # Some typer versions convert through pydantic, which prefixes its own "Value error, "
+        say(f"inei: {self.format_message().replace(': Value error, ', ': ')}")
+
+
+class OneLineErrors(typer.core.TyperGroup):
+    """The command group whose commands report a refused option on one line (exit status 2), like bad input."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except OneLineUsageError:
+            raise
+        except UsageError as error:
+            raise OneLineUsageError(error.format_message(), error.ctx) from None
+
+
+app = typer.Typer(cls=OneLineErrors, add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  pretty_exceptions_enable=False,
                   context_settings={"help_option_names": ["-h", "--help"]},
                   help="inei (陰影): the classic illumination model, exactly, and a path tracer.")
 stderr = Console(stderr=True)

@@ -29,15 +29,19 @@ def test_every_command_has_complete_help(command):
     result = run(command, "--help")
     assert result.exit_code == 0, result.output
     assert "Usage:" in result.output
-    import click
-    group = typer_command = None
+    from enum import Enum
+
+    from typer.core import TyperOption
     from typer.main import get_command
+
     click_command = get_command(app).commands[command]
-    for parameter in click_command.params:
-        if isinstance(parameter, click.Option) and parameter.name != "help":
-            assert parameter.help, f"{command} --{parameter.name} has no help text"
-        if isinstance(getattr(parameter, "type", None), click.Choice):
-            listed = "<" + "|".join(parameter.type.choices) + ">"
+    options = [p for p in click_command.params if isinstance(p, TyperOption) and p.name != "help"]
+    assert options, f"{command}: no options found (has the parser's class changed?)"
+    for parameter in options:
+        assert parameter.help, f"{command} {parameter.opts[0]} has no help text"
+        annotation = parameter.type_descriptor.annotation if hasattr(parameter, "type_descriptor") else None
+        if isinstance(annotation, type) and issubclass(annotation, Enum):
+            listed = "<" + "|".join(member.value for member in annotation) + ">"
             assert listed in result.output, f"{command} {parameter.opts[0]}: {listed} is not listed in --help"
 
 

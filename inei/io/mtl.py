@@ -73,7 +73,7 @@ ILLUM_MIRRORS = (3, 5, 8)
 ILLUM_GLASSES = (4, 6, 7, 9)
 ILLUM_HIGHLIGHT_MODEL = "blinn"
 USED_KEYWORDS = ("Ka", "Kd", "Ks", "Ke", "Ns", "Ni")        # by every material (see _material)
-GLASS_KEYWORDS = ("Tf", "Kt", "d", "Tr")                     # only by a transparent illum
+FILTER_KEYWORDS = ("Tf", "Kt")                               # a glass's filter: meaningless on an opaque illum
 TEXTURES_USED = False                                        # map_* and the like are not rendered yet
 
 
@@ -224,8 +224,14 @@ def _material(name: str, values: dict, illum: Optional[int]) -> Material:
 
 
 def unused_keywords(record: "MtlRecord") -> list[str]:
-    """The statements of one record that :func:`_material` does not use, in their usual spelling."""
-    used = set(USED_KEYWORDS) | (set(GLASS_KEYWORDS) if record.illum in ILLUM_GLASSES else set())
+    """The statements of one record that :func:`_material` does not use, in their usual spelling.
+
+    Outside a glass, ``d`` and ``Tr`` count only when they ask for transparency (exporters write
+    ``d 1`` and ``Tr 0`` on every opaque material), and the filter ``Tf`` never does.
+    """
+    used = set(USED_KEYWORDS) | set(FILTER_KEYWORDS)
+    if record.illum in ILLUM_GLASSES or _dissolve({k: v for k, v in record.values.items() if k in ("d", "Tr")}) == 1:
+        used |= {"d", "Tr"}
     unused = [key for key in record.values if key not in used]
     if not TEXTURES_USED:
         unused += [key for key in record.textures]

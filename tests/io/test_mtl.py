@@ -266,3 +266,28 @@ def test_missing_library_file(tmp_path):
 def test_statements_before_newmtl_warn():
     with pytest.warns(UserWarning, match="before any newmtl"):
         assert parse_mtl("Kd 1 1 1\nnewmtl a\n", "x.mtl")["a"].material.diffuse == (0.8, 0.8, 0.8)
+
+
+# --- statements read but not used --------------------------------------------------------
+
+def _unused_warnings(text):
+    import warnings
+
+    from inei.io.mtl import UnusedMtlWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        parse_mtl(text, "lib.mtl")
+    return [str(w.message) for w in caught if issubclass(w.category, UnusedMtlWarning)]
+
+
+def test_keys_parsed_but_not_used_are_one_warning_per_file():
+    text = "newmtl a\nKd 1 0 0\nPr 0.5\nmap_Kd tex.png\nnewmtl b\nPm 1\nd 0.5\nvendor_thing 3\n"
+    assert _unused_warnings(text) == ["lib.mtl: Pm, Pr, d, map_kd, vendor_thing: parsed but not used by the "
+                                      "renderers (ignored)"]
+
+
+def test_used_keys_give_no_warning():
+    assert _unused_warnings("newmtl a\nKa 0.1 0.1 0.1\nKd 1 0 0\nKs 0.5 0.5 0.5\nNs 20\nKe 0 0 0\nillum 2\n") == []
+    assert _unused_warnings("newmtl glass\nillum 7\nTf 0.9 0.9 0.9\nNi 1.5\nd 0.2\n") == []  # a glass reads Tf and d
+    assert _unused_warnings("newmtl opaque\nillum 2\nd 1\nTr 0\nTf 1 1 1\n") == []  # what exporters write

@@ -277,7 +277,8 @@ def test_long_face_line_is_one_polygon():
 
 
 def test_mtllib_with_dot_slash_and_names_with_spaces_and_commas():
-    obj = quietly(ASSIMP / "box_mat_with_spaces.obj")
+    obj, found = with_warnings(ASSIMP / "box_mat_with_spaces.obj")
+    assert found == [f"{ASSIMP / 'box_spaces.mtl'}: d: parsed but not used by the renderers (ignored)"]  # Windows: d 0.5
     (material,) = obj.mesh.materials
     assert material.name == "Material name with many, many spaces"
     assert material.diffuse == (0.2, 0.2, 0.2) and material.specular == (0.9, 0.9, 0.9)
@@ -337,7 +338,8 @@ def test_empty_usemtl_and_newmtl_names_issue_1111():
 
 
 def test_mtl_in_a_sub_folder_resolves_textures_beside_it():
-    obj = quietly(ASSIMP / "mtl_different_folder.obj")
+    obj, found = with_warnings(ASSIMP / "mtl_different_folder.obj")
+    assert all("map_kd: parsed but not used" in line for line in found)   # until textures are rendered
     record = obj.material_records["Whatever"]
     assert record.textures["map_kd"].path == ASSIMP / "folder" / "image.jpg"
     assert obj.mesh.materials[0].name == "Whatever"
