@@ -147,3 +147,56 @@ def test_compare_paths_renders_scenes_through_api(tmp_path, monkeypatch):
                            {"width": 3, "spp": None}, overrides_a={"level": 0.2}, overrides_b={"level": 0.5})
     assert calls == [{"width": 3, "level": 0.2}, {"width": 3, "level": 0.5}]
     assert result.rmse == pytest.approx(0.3)
+
+
+# --- labels and titles ---------------------------------------------------------------------
+
+from pathlib import Path  # noqa: E402
+
+from inei.compare import comparison_figure, panel_labels  # noqa: E402
+
+
+def test_labels_name_the_file_and_the_overrides_that_differ():
+    scene = Path("/somewhere/examples/phong_vs_blinn.toml")
+    assert panel_labels(scene, scene, {"spp": 4, "specular": "phong"}, {"spp": 4, "specular": "blinn"}) == \
+        ("phong_vs_blinn.toml (specular=phong)", "phong_vs_blinn.toml (specular=blinn)")
+    assert panel_labels(scene, scene, {"integrator": "path"}, {}) == \
+        ("phong_vs_blinn.toml (integrator=path)", "phong_vs_blinn.toml")
+
+
+def test_labels_of_same_named_files_keep_the_folder_that_differs():
+    assert panel_labels(Path("/a/run1/out.png"), Path("/a/run2/out.png"), {}, {}) == ("run1/out.png", "run2/out.png")
+    assert panel_labels(Path("a.png"), Path("b.png"), {}, {}) == ("a.png", "b.png")
+
+
+def _boxes_overlap(a, b) -> bool:
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+@pytest.mark.parametrize("labels", [("a.png", "b.png"),
+                                    ("a_rather_long_scene_file_name_for_the_lecture_figures.toml "
+                                     "(specular=phong, convention=opengl, integrator=whitted)",
+                                     "/an/absolute/path/that/goes/on/and/on/to/the/second_scene_file.toml "
+                                     "(specular=blinn, convention=lecture, integrator=path)")])
+def test_titles_never_overlap_and_stay_inside_the_figure(labels):
+    a = np.zeros((30, 40, 3))
+    b = np.full((30, 40, 3), 0.5)
+    figure = comparison_figure(a, b, difference_map(a, b), labels=labels, difference="rms", display="srgb",
+                               colormap="inferno", vmax=None, metrics=(0.5, 6.0, 0.5))
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(figure)            # the PNG writer's canvas; the layout is final once drawn
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    titles = [ax.title for ax in figure.axes if ax.get_title()] + [figure._suptitle]
+    assert len(titles) == 4
+    boxes = [title.get_window_extent(renderer) for title in titles]
+    page = figure.bbox
+    for k, box in enumerate(boxes):
+        assert page.x0 <= box.x0 and box.x1 <= page.x1 and page.y0 <= box.y0 and box.y1 <= page.y1, titles[k]
+        for other in boxes[k + 1:]:
+            assert not _boxes_overlap(box, other), (titles[k].get_text(), other)
+    for ax, title in zip(figure.axes[:3], boxes[:3]):    # and no title reaches into a neighbouring panel
+        for neighbour in figure.axes[:3]:
+            if neighbour is not ax:
+                assert not _boxes_overlap(title, neighbour.get_window_extent(renderer))

@@ -428,3 +428,51 @@ def test_the_real_gallery_renders_only_an_edited_scene_again(real_gallery, tmp_p
     report = gallery.build_gallery(outdir, scale=BROWSER_SCALE, spp=BROWSER_SPP, examples_dir=examples)
     assert report.rendered == ["diffuse"]
     assert (outdir / "diffuse" / "00_diffuse_only.png").read_bytes() != before
+
+
+# --- why an entry is out of date -----------------------------------------------------------------
+
+def page_text(outdir) -> str:
+    return (outdir / gallery.INDEX_NAME).read_text()
+
+
+def test_the_page_says_spp_changed_when_only_spp_changed(tmp_path, examples, fake_render):
+    outdir = tmp_path / "out"
+    build(outdir, examples, scale=0.1)
+    build(outdir, examples, scale=0.1, spp=3, only=["diffuse"])
+    text = page_text(outdir)
+    assert text.count("Out of date (--spp changed (each scene&#x27;s own → 3))") == 2   # colours and matched
+    assert "scene files changed" not in text
+
+
+def test_the_page_names_the_scene_file_that_changed(tmp_path, examples, fake_render):
+    outdir = tmp_path / "out"
+    build(outdir, examples, scale=0.1)
+    path = examples / "light_red.toml"
+    path.write_text(path.read_text().replace("shininess = 40", "shininess = 41"))
+    build(outdir, examples, scale=0.1, only=["diffuse"])
+    assert page_text(outdir).count("Out of date (light_red.toml changed)") == 1
+
+
+def test_stale_reasons(tmp_path):
+    mesh = tmp_path / "tri.obj"
+    mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    (tmp_path / "tri.toml").write_text('[[objects]]\nmesh = "tri.obj"\n')
+    entry = gallery.Entry("tri", "t", "t", "f", (gallery.scene("tri.toml", "plain"),))
+    before = gallery.entry_dependencies(entry, tmp_path, 1.0, None)
+    record = {"key": gallery.dependencies_key(before), "dependencies": before}
+    assert gallery.stale_reason(record, before) is None
+    assert gallery.stale_reason({**record, "key": None}, before) == "its render was interrupted"
+    assert gallery.stale_reason({"key": "old"}, before) == "it was rendered by an older gallery"
+    assert gallery.stale_reason(record, gallery.entry_dependencies(entry, tmp_path, 0.5, 16)) == \
+        "--scale changed (1.0 → 0.5); --spp changed (each scene's own → 16)"
+    mesh.write_text(mesh.read_text() + "\n")
+    assert gallery.stale_reason(record, gallery.entry_dependencies(entry, tmp_path, 1.0, None)) == \
+        "tri.obj (used by tri.toml) changed"
+    with_overrides = gallery.Entry("tri", "t", "t", "f", (gallery.scene("tri.toml", "plain", specular="phong"),))
+    mesh.write_text(mesh.read_text().rstrip("\n") + "\n")
+    record["dependencies"]["images"][0][1]["references"] = \
+        gallery.entry_dependencies(entry, tmp_path, 1.0, None)["images"][0][1]["references"]
+    record["key"] = gallery.dependencies_key(record["dependencies"])
+    assert gallery.stale_reason(record, gallery.entry_dependencies(with_overrides, tmp_path, 1.0, None)) == \
+        "the overrides of 'plain' changed"
