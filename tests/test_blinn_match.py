@@ -115,7 +115,7 @@ def test_cli_blinn_match(tmp_path):
 
     scene = str(EXAMPLES / "phong_vs_blinn.toml")
     result = CliRunner().invoke(app, ["render", scene, "-o", str(tmp_path / "x.png"), "--blinn-match", "4n"])
-    assert result.exit_code == 2 and "blinn_match: must be one of none, rule, fit" in result.output
+    assert result.exit_code == 2 and "'--blinn-match': '4n' is not one of 'none', 'rule', 'fit'" in result.output
     result = CliRunner().invoke(app, ["render", scene, "-o", str(tmp_path / "x.png"), "--size", "64x32",
                                       "--blinn-match", "fit"])
     assert result.exit_code == 0, result.output
