@@ -33,7 +33,9 @@ MTL        Material                            notes
 Statements that are absent keep :class:`Material`'s defaults. Negative numbers are an
 :class:`~inei.errors.InputError` naming the file, line and statement. Texture maps
 (``map_Kd``, ``bump``, ``refl``, ... with options such as ``-bm 3`` or ``-o 0.1 0 0``)
-are parsed and kept in :attr:`MtlRecord.textures` but not used.
+are parsed and kept in :attr:`MtlRecord.textures` but not used. Statements that are read
+but change nothing (texture maps, the PBR extension's ``Pr``/``Pm``/..., ``Tf`` or ``d`` outside
+a glass, vendor extensions) are named in one warning per file (:func:`unused_keywords`).
 """
 from __future__ import annotations
 
@@ -44,7 +46,7 @@ from os import PathLike
 from pathlib import Path
 from typing import Optional
 
-from ..errors import InputError
+from ..errors import InputError, InputWarning
 from .inputs import MTL_FILE_MAX_BYTES, quoted, read_input_bytes, resolve_inside
 from ..materials import Material
 from ..vecmath import RGB
@@ -65,11 +67,19 @@ TEXTURE_OPTION_ARGUMENTS = {  # option: (fewest, most) arguments
     "-texres": (1, 1), "-type": (1, 1), "-colorspace": (1, 1),
 }
 ILLUM_MAX = 10
+MAX_KEYWORDS_NAMED = 5     # unused keywords a warning names before "..."
 ILLUM_COLOUR_ONLY = 0
 ILLUM_NO_HIGHLIGHT = 1
 ILLUM_MIRRORS = (3, 5, 8)
 ILLUM_GLASSES = (4, 6, 7, 9)
 ILLUM_HIGHLIGHT_MODEL = "blinn"
+USED_KEYWORDS = ("Ka", "Kd", "Ks", "Ke", "Ns", "Ni")        # by every material (see _material)
+FILTER_KEYWORDS = ("Tf", "Kt")                               # a glass's filter: meaningless on an opaque illum
+TEXTURES_USED = False                                        # map_* and the like are not rendered yet
+
+
+class UnusedMtlWarning(InputWarning):
+    """MTL statements that are read but do not change the material."""
 
 
 @dataclass(frozen=True)
@@ -217,6 +227,21 @@ def _material(name: str, values: dict, illum: Optional[int]) -> Material:
     return Material(**parameters)
 
 
+def unused_keywords(record: "MtlRecord") -> list[str]:
+    """The statements of one record that :func:`_material` does not use, in their usual spelling.
+
+    Outside a glass, ``d`` and ``Tr`` count only when they ask for transparency (exporters write
+    ``d 1`` and ``Tr 0`` on every opaque material), and the filter ``Tf`` never does.
+    """
+    used = set(USED_KEYWORDS) | set(FILTER_KEYWORDS)
+    if record.illum in ILLUM_GLASSES or _dissolve({k: v for k, v in record.values.items() if k in ("d", "Tr")}) == 1:
+        used |= {"d", "Tr"}
+    unused = [key for key in record.values if key not in used]
+    if not TEXTURES_USED:
+        unused += [key for key in record.textures]
+    return unused
+
+
 def _dissolve(values: dict) -> float:
     if "d" in values:
         return values["d"][0]
@@ -246,6 +271,7 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
     base_dir = Path(base_dir)
     records: dict[str, MtlRecord] = {}
     current = None  # (name, line, values, textures, illum)
+    ignored: set[str] = set()
 
     def finish():
         if current is None:
@@ -312,11 +338,18 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
                               stacklevel=2)
                 illum = 2
             current = current[:4] + (illum,)
-        # other statements (vendor extensions) are ignored
+        else:
+            ignored.add(keyword)  # other statements (vendor extensions) are ignored
     finish()
     if skipped:
         what = "not a material library (no newmtl)" if not records else f"{len(skipped)} statement(s) before any newmtl"
-        warnings.warn(f"{file}: line {skipped[0]}: {what}; ignored", stacklevel=2)
+        warnings.warn(f"{file}: line {skipped[0]}: {what}; ignored", InputWarning, stacklevel=2)
+    # Nothing is quoted from a file that is not a material library; keywords are short tokens.
+    unused = sorted({key for record in records.values() for key in unused_keywords(record)} | ignored) if records else []
+    if unused:
+        named = ", ".join(quoted(key) for key in unused[:MAX_KEYWORDS_NAMED]) + (", ..." if len(unused) > MAX_KEYWORDS_NAMED else "")
+        warnings.warn(f"{file}: {named}: parsed but not used by the renderers (ignored)", UnusedMtlWarning,
+                      stacklevel=2)
     return records
 
 

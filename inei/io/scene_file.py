@@ -107,6 +107,8 @@ def read_scene_spec(path) -> SceneSpec:
         raise InputError(path, "toml", _toml_problem(error)) from None
     except RecursionError:  # a guard: the nesting scan should have refused the file
         raise InputError(path, "toml", "nested too deeply") from None
+    if not data:
+        raise InputError(path, "scene", "the file is empty (a scene needs at least one [[objects]] table)")
     try:
         return SceneSpec.model_validate(data)
     except ValidationError as error:

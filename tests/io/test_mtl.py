@@ -284,3 +284,28 @@ def test_long_tokens_are_cut_in_messages():
     with pytest.raises(InputError) as info:
         parse_mtl("newmtl " + "n" * 500 + "\nKd -1 0 0\n", "lib.mtl")
     assert "n" * 41 not in str(info.value)
+
+
+# --- statements read but not used --------------------------------------------------------
+
+def _unused_warnings(text):
+    import warnings
+
+    from inei.io.mtl import UnusedMtlWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        parse_mtl(text, "lib.mtl")
+    return [str(w.message) for w in caught if issubclass(w.category, UnusedMtlWarning)]
+
+
+def test_keys_parsed_but_not_used_are_one_warning_per_file():
+    text = "newmtl a\nKd 1 0 0\nPr 0.5\nmap_Kd tex.png\nnewmtl b\nPm 1\nd 0.5\nvendor_thing 3\n"
+    assert _unused_warnings(text) == ["lib.mtl: 'Pm', 'Pr', 'd', 'map_kd', 'vendor_thing': parsed but not used "
+                                      "by the renderers (ignored)"]
+
+
+def test_used_keys_give_no_warning():
+    assert _unused_warnings("newmtl a\nKa 0.1 0.1 0.1\nKd 1 0 0\nKs 0.5 0.5 0.5\nNs 20\nKe 0 0 0\nillum 2\n") == []
+    assert _unused_warnings("newmtl glass\nillum 7\nTf 0.9 0.9 0.9\nNi 1.5\nd 0.2\n") == []  # a glass reads Tf and d
+    assert _unused_warnings("newmtl opaque\nillum 2\nd 1\nTr 0\nTf 1 1 1\n") == []  # what exporters write
