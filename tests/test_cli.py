@@ -250,8 +250,18 @@ from inei import cli  # noqa: E402
 @pytest.mark.parametrize("setting, enum", [("specular", cli.Specular), ("convention", cli.Convention),
                                            ("shading", cli.Shading), ("integrator", cli.Integrator),
                                            ("encoding", cli.Encoding), ("blinn_match", cli.BlinnMatch)])
-def test_the_cli_choices_are_the_api_choices(setting, enum):
-    assert tuple(member.value for member in enum) == api._SETTING_CHOICES[setting]
+def test_the_cli_choices_are_the_schema_choices(setting, enum):
+    """The CLI's enums list exactly the values the scene schema (and so the API) accepts."""
+    from typing import Literal, get_args, get_origin
+
+    from inei.scene.schema import RenderSpec
+
+    def literal_values(annotation):
+        if get_origin(annotation) is Literal:
+            return get_args(annotation)
+        return tuple(v for arg in get_args(annotation) for v in literal_values(arg))
+
+    assert tuple(member.value for member in enum) == literal_values(RenderSpec.model_fields[setting].annotation)
 
 
 def test_help_lists_every_choice_of_every_command():

@@ -344,11 +344,13 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
     if skipped:
         what = "not a material library (no newmtl)" if not records else f"{len(skipped)} statement(s) before any newmtl"
         warnings.warn(f"{file}: line {skipped[0]}: {what}; ignored", InputWarning, stacklevel=2)
-    # Nothing is quoted from a file that is not a material library; keywords are short tokens.
-    unused = sorted({key for record in records.values() for key in unused_keywords(record)} | ignored) if records else []
-    if unused:
-        named = ", ".join(quoted(key) for key in unused[:MAX_KEYWORDS_NAMED]) + (", ..." if len(unused) > MAX_KEYWORDS_NAMED else "")
-        warnings.warn(f"{file}: {named}: parsed but not used by the renderers (ignored)", UnusedMtlWarning,
+    # Known keywords are named; other statements (vendor extensions) only counted, never quoted.
+    unused = sorted({key for record in records.values() for key in unused_keywords(record)})
+    others = len(ignored) if records else 0
+    if unused or others:
+        named = (unused[:MAX_KEYWORDS_NAMED] + (["..."] if len(unused) > MAX_KEYWORDS_NAMED else [])
+                 + ([f"{others} other statement(s)"] if others else []))
+        warnings.warn(f"{file}: {', '.join(named)}: parsed but not used by the renderers (ignored)", UnusedMtlWarning,
                       stacklevel=2)
     return records
 

@@ -301,7 +301,7 @@ def _unused_warnings(text):
 
 def test_keys_parsed_but_not_used_are_one_warning_per_file():
     text = "newmtl a\nKd 1 0 0\nPr 0.5\nmap_Kd tex.png\nnewmtl b\nPm 1\nd 0.5\nvendor_thing 3\n"
-    assert _unused_warnings(text) == ["lib.mtl: 'Pm', 'Pr', 'd', 'map_kd', 'vendor_thing': parsed but not used "
+    assert _unused_warnings(text) == ["lib.mtl: Pm, Pr, d, map_kd, 1 other statement(s): parsed but not used "
                                       "by the renderers (ignored)"]
 
 
