@@ -25,6 +25,9 @@ def main():
     """Run the command line; Ctrl-C or SIGTERM at any moment gives one line and 130 or 143."""
     try:
         signal.signal(signal.SIGTERM, _raise_terminated)
+        from . import interrupts
+
+        interrupts.install()
         from .cli import app
 
         app()

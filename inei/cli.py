@@ -37,6 +37,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+from . import interrupts
 from .errors import InputError, is_inei_warning, warning_line
 
 
@@ -187,7 +188,10 @@ def guarded(doing: str) -> Callable:
             with warnings.catch_warnings():
                 warnings.showwarning = show_warning
                 try:
-                    return command(**arguments)
+                    returned = command(**arguments)
+                    if interrupts.requested():   # pressed while a C callback ran, and swallowed there
+                        raise KeyboardInterrupt
+                    return returned
                 except InputError as error:
                     say(f"inei: {error.line()}")
                     raise typer.Exit(EXIT_BAD_INPUT)

@@ -21,6 +21,7 @@ from typing import Callable, Optional
 import numpy as np
 from numba import parallel_chunksize
 
+from .. import interrupts
 from ..limits import finite_image
 
 TILE_SIZE = 32
@@ -104,6 +105,8 @@ class Progressive:
                 seconds_per_sample = elapsed / pass_count
                 if progress is not None:
                     progress(done, spp)
+                if interrupts.requested():   # a Ctrl-C that a C callback swallowed
+                    return True
         except KeyboardInterrupt:
             return True
         return False

@@ -121,6 +121,9 @@ def exit_status(o: Outcome):
 PYTHON_WARNING = re.compile(r"^(\S+\.py):\d+: (\w*Warning): ")
 
 
+ONE_LINE_WARNING = "inei: warning: "
+
+
 def _own_lines(stderr: str) -> list[str]:
     """stderr's lines without Python's warnings (each a ``file.py:N: Warning: ...`` line and its source line)."""
     lines, own = stderr.strip().splitlines(), []
@@ -137,7 +140,8 @@ def _own_lines(stderr: str) -> list[str]:
 
 
 def one_line(o: Outcome):
-    lines = _own_lines(o.stderr)
+    """A refusal is one line; one-line warnings (``inei: warning: ...``) may come before it."""
+    lines = [line for line in _own_lines(o.stderr) if not line.startswith(ONE_LINE_WARNING)]
     if o.exit_code in (REFUSED, INTERRUPTED) and len(lines) != 1:
         return f"refusal not one line: {_normalise(lines[0] if lines else '(nothing)', 60)}"
 
