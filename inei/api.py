@@ -79,7 +79,8 @@ def with_matched_blinn_exponents(scene: Scene) -> Scene:
 
 
 def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: Optional[float] = None,
-           progress: Optional[Callable[[int, Optional[int]], None]] = None, **overrides) -> RenderResult:
+           progress: Optional[Callable[[int, Optional[int]], None]] = None, denoise: bool = False,
+           **overrides) -> RenderResult:
     """Render a scene (or a scene file) with optional overrides of its render settings.
 
     Parameters
@@ -92,6 +93,10 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
         Seconds a progressive integrator may take (path, whitted, ao).
     progress : callable, optional
         Called as ``progress(done, total)`` while rendering.
+    denoise : bool
+        A denoised preview (:mod:`inei.denoise`, Open Image Denoise guided by the albedo and
+        normal term buffers): ``result.image`` is denoised and ``result.aovs["raw"]`` is the
+        image as rendered, which equal-error comparisons use.
     **overrides
         Any render setting (``spp``, ``specular``, ``convention``, ``shading``,
         ``integrator``, ``seed``, ``max_depth``, ``blinn_match`` ...) and ``width`` / ``height``.
@@ -108,12 +113,23 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     if settings.integrator == "local":
         from .integrators.local import render_local
 
-        result = render_local(scene, aovs=aovs, progress=progress)
+        result = render_local(scene, aovs=aovs or denoise, progress=progress)
     else:
         from .integrators import path, whitted, ao
 
         integrate = {"path": path.render_path, "whitted": whitted.render_whitted, "ao": ao.render_ao}[settings.integrator]
         result = integrate(scene, spp=settings.spp, time_budget=time_budget, seed=settings.seed,
-                           progress=progress, aovs=aovs)
-    return RenderResult(image=result.image, aovs=result.aovs, encoding=settings.png_encoding, spp=result.spp,
+                           progress=progress, aovs=aovs or denoise)
+    image, buffers = result.image, result.aovs
+    if denoise:
+        image, buffers = _denoised(image, buffers, aovs)
+    return RenderResult(image=image, aovs=buffers, encoding=settings.png_encoding, spp=result.spp,
                         interrupted=result.interrupted, seconds=time.perf_counter() - started)
+
+
+def _denoised(image, buffers: dict, keep_terms: bool):
+    """(denoised image, term buffers with the raw image added as ``"raw"``; the others only if ``keep_terms``)."""
+    from .denoise import RAW, denoise_terms
+
+    denoised = denoise_terms(image, buffers)
+    return denoised, {**(buffers if keep_terms else {}), RAW: image}

@@ -10,6 +10,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+from .denoise import available as denoiser_available
 from .errors import InputError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
@@ -113,6 +114,8 @@ def render(
     encoding: Optional[str] = typer.Option(None, help="PNG encoding: clamp (OpenGL-like, no gamma) or srgb."),
     aov_dir: Optional[Path] = typer.Option(None, help="Also write every term buffer as DIR/NAME.exr."),
     blinn_match: Optional[str] = BlinnMatchOption,
+    denoise: bool = typer.Option(False, "--denoise", help="A denoised preview (Open Image Denoise); the image as "
+                                 "rendered is kept as the EXR's raw layer or NAME.raw.png."),
 ):
     """Render a scene file to an image."""
     from . import api
@@ -124,6 +127,8 @@ def render(
             raise InputError(output, "-o", "the folder does not exist")
         if time_budget is not None and time_budget <= 0:
             raise InputError(None, "--time", f"must be > 0, got {time_budget}")
+        if denoise and not denoiser_available():
+            raise InputError(None, "--denoise", "needs Open Image Denoise: pip install pyoidn")
         width, height = parse_size(size)
         loaded = api.load_scene(scene)
         loaded = api.apply_overrides(loaded, width=width, height=height, spp=spp, specular=specular,
@@ -132,7 +137,7 @@ def render(
         pixels = loaded.camera.width * loaded.camera.height if loaded.settings.integrator != "local" else 0
         with DelayedProgress(f"rendering {scene.name}", pixels) as progress:
             result = api.render(loaded, aovs=aov_dir is not None or output.suffix.lower() == ".exr",
-                                time_budget=time_budget, progress=progress)
+                                time_budget=time_budget, progress=progress, denoise=denoise)
     except InputError as error:
         fail(error)
     result.save(output)

@@ -15,11 +15,13 @@ from typing import Optional
 
 import numpy as np
 
+from .denoise import RAW as RAW_IMAGE
 from .image import encode_8bit
 from .io.files import atomic_write
 from .io.images import write_exr, write_png
 
 IMAGE_SUFFIXES = (".png", ".exr", ".npy")
+
 
 
 @dataclass
@@ -50,10 +52,16 @@ class RenderResult:
     seconds: float = 0.0
 
     def save(self, path, encoding: Optional[str] = None) -> Path:
-        """Write the image by suffix: ``.png`` (8-bit, ``encoding``), ``.exr`` (float, with AOVs) or ``.npy``."""
+        """Write the image by suffix: ``.png`` (8-bit, ``encoding``), ``.exr`` (float, with AOVs) or ``.npy``.
+
+        A denoised result also keeps the image as rendered: as the EXR's ``raw`` layer, or
+        as ``NAME.raw.png`` beside the PNG.
+        """
         path = Path(path)
         suffix = path.suffix.lower()
         if suffix == ".png":
+            if RAW_IMAGE in self.aovs:   # a denoised preview: the image as rendered beside it
+                write_png(path.with_name(f"{path.stem}.raw.png"), self.aovs[RAW_IMAGE], encoding or self.encoding)
             return write_png(path, self.image, encoding or self.encoding)
         if suffix == ".exr":
             return write_exr(path, self.image, channels=self.aovs)
