@@ -3,6 +3,7 @@
     python bench/bench_path.py              # everything (a few minutes on 2 cores)
     python bench/bench_path.py --quick      # fewer repeats, smaller scaling steps
     python bench/bench_path.py --json out.json
+    python bench/bench_path.py --scenes glass envmap --skip scaling memory
 
 1. The Cornell box (tests/oracles/mitsuba/scenes/cornell.toml, the McGuire OBJ) at 256×256, 64 spp,
    the same ``max_depth`` in both renderers, converted to Mitsuba by the test oracle so both
@@ -12,8 +13,11 @@
    renders after it. Error: RMSE against a Mitsuba ``llvm_ad_rgb`` reference at
    ``REFERENCE_SPP`` spp, cached in bench/.cache/. Mitsuba runs with its default
    ``independent`` sampler (the issue's and ``mi.cornell_box()``'s setting) and with its
-   low-discrepancy ``ldsampler`` and ``multijitter``; inei also runs at fewer spp, so that the
-   time each renderer needs to reach a given error is measured, not extrapolated.
+   low-discrepancy ``ldsampler`` and ``multijitter``; inei also runs at 4–32 and 128 spp, so
+   that the time each renderer needs to reach a given error is measured, not extrapolated.
+   The same on two more scenes of the Mitsuba validation set at 128²: ``glass`` (a glass and a
+   mirror sphere under a uniform sky, max_depth 12) and ``envmap`` (two diffuse spheres under
+   the Chinese Garden HDR, max_depth 8), each against its own 4096 spp reference.
 2. Samples per second as the scene grows from the box to about 1M triangles (a UV sphere in the box).
 3. Peak memory (VmHWM) of a 3840×2160 render with a few spp, each in a fresh process, beside
    a process that loads the scene and renders nothing.
@@ -43,7 +47,11 @@ sys.path.insert(0, str(ROOT))
 
 from tests.oracles.mitsuba import mitsuba_oracle as oracle  # noqa: E402
 
-CORNELL = ROOT / "tests" / "oracles" / "mitsuba" / "scenes" / "cornell.toml"
+SCENES_FOLDER = ROOT / "tests" / "oracles" / "mitsuba" / "scenes"
+CORNELL = SCENES_FOLDER / "cornell.toml"
+# The scenes of the equal-error comparison: file, resolution (their own max_depth except the box's)
+EQUAL_ERROR_SCENES = {"cornell": (CORNELL, 256), "glass": (SCENES_FOLDER / "glass.toml", 128),
+                      "envmap": (SCENES_FOLDER / "envmap.toml", 128)}
 CACHE = ROOT / "bench" / ".cache"
 RESOLUTION = 256
 SPP = 64
@@ -61,16 +69,26 @@ VARIANTS = ("llvm_ad_rgb", "scalar_rgb")
 # Mitsuba's default sampler in both variants (as in mi.cornell_box()), then its low-discrepancy ones
 MITSUBA_CONFIGURATIONS = (("llvm_ad_rgb", "independent"), ("scalar_rgb", "independent"),
                           ("llvm_ad_rgb", "ldsampler"), ("llvm_ad_rgb", "multijitter"))
-EQUAL_ERROR_SPP = (4, 8, 16, 32)   # inei's extra runs for the time to reach each Mitsuba row's error
+EQUAL_ERROR_SPP = (4, 8, 16, 32, 128)   # inei's extra runs for the time to reach each Mitsuba row's error
 
 
 # --- scenes ------------------------------------------------------------------------------------
 
 def cornell_scene(width: int = RESOLUTION, height: int = RESOLUTION, max_depth: int = MAX_DEPTH):
     """The validation Cornell box at a given resolution and depth."""
+    return validation_scene(CORNELL, width, height, max_depth)
+
+
+def validation_scene(path: Path, width: int, height: int, max_depth=None):
+    """A scene of the Mitsuba validation set at a given resolution (and depth, if given)."""
     from inei.api import apply_overrides, load_scene
 
-    return apply_overrides(load_scene(CORNELL), width=width, height=height, max_depth=max_depth)
+    return apply_overrides(load_scene(path), width=width, height=height, max_depth=max_depth)
+
+
+def equal_error_scene(name: str):
+    path, resolution = EQUAL_ERROR_SCENES[name]
+    return cornell_scene() if name == "cornell" else validation_scene(path, resolution, resolution)
 
 
 def with_sphere(scene, triangles: int):
@@ -142,11 +160,11 @@ def rmse(image: np.ndarray, reference: np.ndarray) -> float:
     return float(np.sqrt(np.mean((image - reference) ** 2)))
 
 
-def reference_image(scene, spp: int = REFERENCE_SPP) -> np.ndarray:
-    """Mitsuba llvm_ad_rgb at ``spp``, cached by resolution, depth, spp and Mitsuba version."""
+def reference_image(scene, spp: int = REFERENCE_SPP, name: str = "cornell") -> np.ndarray:
+    """Mitsuba llvm_ad_rgb at ``spp``, cached by scene, resolution, depth, spp and Mitsuba version."""
     import mitsuba
 
-    key = (f"cornell_{scene.camera.width}x{scene.camera.height}_depth{scene.settings.max_depth}"
+    key = (f"{name}_{scene.camera.width}x{scene.camera.height}_depth{scene.settings.max_depth}"
            f"_{spp}spp_mitsuba{mitsuba.__version__}.npy")
     path = CACHE / key
     if path.exists():
@@ -164,9 +182,10 @@ def reference_image(scene, spp: int = REFERENCE_SPP) -> np.ndarray:
 
 # --- the three measurements ------------------------------------------------------------------------
 
-def bench_cornell(repeats: int) -> dict:
-    scene = cornell_scene()
-    reference = reference_image(scene)
+def bench_equal_error(name: str, repeats: int) -> dict:
+    """One scene of :data:`EQUAL_ERROR_SCENES`: every Mitsuba configuration at SPP, inei at SPP and fewer."""
+    scene = equal_error_scene(name)
+    reference = reference_image(scene, name=name)
     rows = {}
     for variant, sampler in MITSUBA_CONFIGURATIONS:
         load_seconds, mitsuba_scene = timed(oracle.load, scene, variant=variant, spp=SPP, sampler=sampler)
@@ -181,11 +200,11 @@ def bench_cornell(repeats: int) -> dict:
         for spp in EQUAL_ERROR_SPP:
             timing, image = time_renders(lambda seed: inei_render(scene, spp, seed), repeats)
             sweep.append(dict(spp=spp, **timing, rmse=rmse(image, reference)))
-    builtin = builtin_cornell(repeats)
-    return dict(resolution=RESOLUTION, spp=SPP, max_depth=MAX_DEPTH,
-                mitsuba_max_depth=oracle.mitsuba_max_depth(MAX_DEPTH), reference_spp=REFERENCE_SPP,
+    print(f"  {name} done", flush=True)
+    return dict(name=name, resolution=scene.camera.width, spp=SPP, max_depth=scene.settings.max_depth,
+                mitsuba_max_depth=oracle.mitsuba_max_depth(scene.settings.max_depth), reference_spp=REFERENCE_SPP,
                 reference_mean=float(reference.mean()), triangles=triangle_count(scene), rows=rows,
-                inei_spp_sweep=sweep, builtin=builtin)
+                inei_spp_sweep=sweep)
 
 
 def mitsuba_label(variant: str, sampler: str) -> str:
@@ -205,7 +224,8 @@ def equal_error_rows(cornell: dict) -> list[dict]:
             result.append(dict(name=name, rmse=row["rmse"], warm=row["warm"], inei=None))
             continue
         best = min(good, key=lambda r: r["warm"])
-        result.append(dict(name=name, rmse=row["rmse"], warm=row["warm"], inei=best, ratio=best["warm"] / row["warm"]))
+        result.append(dict(name=name, rmse=row["rmse"], warm=row["warm"], inei=best, ratio=best["warm"] / row["warm"],
+                           cpu_ratio=best["warm_cpu"] / row["warm_cpu"]))
     return result
 
 
@@ -281,9 +301,8 @@ def bench_memory() -> dict:
 
 # --- report ------------------------------------------------------------------------------------------
 
-def print_report(results: dict) -> None:
-    cornell = results["cornell"]
-    print(f"\nCornell box {cornell['resolution']}², {cornell['spp']} spp, inei max_depth {cornell['max_depth']} "
+def print_equal_error(cornell: dict) -> None:
+    print(f"\n{cornell['name']} {cornell['resolution']}², {cornell['spp']} spp, inei max_depth {cornell['max_depth']} "
           f"(Mitsuba max_depth {cornell['mitsuba_max_depth']}), {cornell['triangles']} triangles; "
           f"RMSE against Mitsuba at {cornell['reference_spp']} spp (mean {cornell['reference_mean']:.5f})")
     print(f"  {'renderer':<36}{'cold s':>9}{'warm s':>9}{'median s':>10}{'CPU s':>9}{'RMSE':>10}{'image mean':>12}")
@@ -302,16 +321,22 @@ def print_report(results: dict) -> None:
               f"time to equal error {efficiency:.2f}×")
     print("  equal error, measured: inei's fastest run (spp from "
           f"{', '.join(str(r['spp']) for r in cornell['inei_spp_sweep'])}, {cornell['spp']}) with RMSE at most each "
-          "Mitsuba row's:")
+          "Mitsuba row's (time: wall; CPU: process CPU time):")
     for row in equal_error_rows(cornell):
         if row["inei"] is None:
             print(f"    {row['name']:<34} RMSE {row['rmse']:.5f} {row['warm']:.3f} s | inei: no run reached it")
             continue
         inei = row["inei"]
         print(f"    {row['name']:<34} RMSE {row['rmse']:.5f} {row['warm']:.3f} s | inei {inei['spp']:>3} spp "
-              f"RMSE {inei['rmse']:.5f} {inei['warm']:.3f} s | time {row['ratio']:.2f}×")
-    print("  mi.cornell_box() as shipped (gaussian filter, max_depth 8): "
-          + ", ".join(f"{v} cold {r['cold']:.3f} s / warm {r['warm']:.3f} s" for v, r in cornell["builtin"].items()))
+              f"RMSE {inei['rmse']:.5f} {inei['warm']:.3f} s | time {row['ratio']:.2f}×  CPU {row['cpu_ratio']:.2f}×")
+
+
+def print_report(results: dict) -> None:
+    for cornell in results["scenes"].values():
+        print_equal_error(cornell)
+    if "builtin" in results:
+        print("  mi.cornell_box() as shipped (gaussian filter, max_depth 8): "
+              + ", ".join(f"{v} cold {r['cold']:.3f} s / warm {r['warm']:.3f} s" for v, r in results["builtin"].items()))
     if results["scaling"]:
         print(f"\nSamples per second, {SCALING_RESOLUTION}², {SCALING_SPP} spp, best warm (Cornell box + a UV sphere)")
         names = [n for n in ("inei render_path", "mitsuba llvm_ad_rgb") if n in results["scaling"][0]]
@@ -337,6 +362,8 @@ def main(argv=None) -> None:
     parser.add_argument("--quick", action="store_true", help="1 warm repeat and a smaller largest mesh")
     parser.add_argument("--json", type=Path, help="also write the results as JSON here")
     parser.add_argument("--skip", nargs="*", default=[], choices=["scaling", "memory"])
+    parser.add_argument("--scenes", nargs="*", default=list(EQUAL_ERROR_SCENES), choices=list(EQUAL_ERROR_SCENES),
+                        help="scenes of the equal-error comparison (default: all)")
     parser.add_argument("--threads", type=int, help="threads for both renderers (default: every core); "
                         "1 makes timings on a busy machine far steadier")
     parser.add_argument("--memory-child", nargs=4, metavar=("RENDERER", "W", "H", "SPP"), help=argparse.SUPPRESS)
@@ -357,7 +384,9 @@ def main(argv=None) -> None:
           f"({os.cpu_count()} cores, {args.threads or 'all'} threads, load average {os.getloadavg()[0]:.2f}), "
           f"Python {platform.python_version()}, Mitsuba {mitsuba.__version__}; "
           f"inei render_path {'found' if inei_available() else 'NOT AVAILABLE: Mitsuba only'}", flush=True)
-    results = dict(cornell=bench_cornell(repeats))
+    results = dict(scenes={name: bench_equal_error(name, repeats) for name in args.scenes})
+    if "cornell" in args.scenes:
+        results["builtin"] = builtin_cornell(repeats)
     steps = TRIANGLE_STEPS[:-1] + (300_000,) if args.quick else TRIANGLE_STEPS
     results["scaling"] = [] if "scaling" in args.skip else bench_scaling(steps, repeats)
     results["memory"] = dict(resolution=list(MEMORY_RESOLUTION), spp=MEMORY_SPP, rows={}) \
