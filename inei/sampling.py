@@ -168,6 +168,34 @@ def square_to_triangle(u1, u2):
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
+def sample_linear(u, a, b):
+    """x in [0, 1) with density ∝ (1 − x) a + x b, a, b ≥ 0 (pbrt-v4's SampleLinear; uniform if a = b = 0)."""
+    if a + b <= 0.0:
+        return u
+    if u == 0.0 and a == 0.0:
+        return 0.0
+    x = u * (a + b) / (a + math.sqrt((1.0 - u) * a * a + u * b * b))
+    return min(x, ONE_MINUS_EPSILON)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def square_to_bilinear(u1, u2, w00, w10, w01, w11):
+    """(x, y) in [0, 1)² with density ∝ the bilinear interpolation of corner weights w_xy (pbrt-v4's SampleBilinear)."""
+    y = sample_linear(u2, w00 + w10, w01 + w11)
+    x = sample_linear(u1, (1.0 - y) * w00 + y * w01, (1.0 - y) * w10 + y * w11)
+    return x, y
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def bilinear_pdf(x, y, w00, w10, w01, w11):
+    """Density of :func:`square_to_bilinear` at (x, y): the bilinear weight over its mean (1 if all are 0)."""
+    total = w00 + w10 + w01 + w11
+    if total <= 0.0:
+        return 1.0
+    return 4.0 * ((1.0 - x) * (1.0 - y) * w00 + x * (1.0 - y) * w10 + (1.0 - x) * y * w01 + x * y * w11) / total
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def power_heuristic(pdf_a, pdf_b):
     """Veach's power heuristic (β = 2): the MIS weight of strategy a."""
     a2 = pdf_a * pdf_a

@@ -4,7 +4,10 @@ Environment maps use Mitsuba 3's frame: y is up, a direction d = (x, y, z) is lo
 at u = atan2(x, −z) / 2π (mod 1), v = arccos(y) / π, with texel centres at
 u = (i + ½)/W and v = j/(H − 1), bilinearly interpolated (as Mitsuba's ``envmap``), and
 then rotated by ``rotation`` degrees about +y. Directions are sampled ∝ luminance × sin θ:
-a patch between four texel centres by the row, then the column CDF, then uniformly inside it.
+a patch between four texel centres by the row, then the column CDF, then inside it ∝ the
+bilinear luminance of its corners, so that the sampled density follows the bilinearly
+interpolated radiance, as Mitsuba's hierarchical warp does (uniformly inside the patch, a
+sun a few texels wide gave L / pdf from 0 to 4 times its mean, and most of a sunlit scene's noise).
 """
 from __future__ import annotations
 
@@ -15,7 +18,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError
-from ..sampling import rescale_in_step, search_cdf
+from ..sampling import bilinear_pdf, rescale_in_step, search_cdf, square_to_bilinear
 from ..vecmath import FASTMATH, LUMINANCE_WEIGHTS, TWO_PI
 from .kinds import ENVMAP
 
@@ -122,6 +125,16 @@ def _patch(texels, u, v):
     return ix, iy, x - ix, y - iy
 
 
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _corner_luminances(texels, ix, iy):
+    """Luminance of the patch's corners (x, y) = (0, 0), (1, 0), (0, 1), (1, 1): the bilinear sampling weights."""
+    r, g, b = LUMINANCE_WEIGHTS
+    return (r * texels[iy, ix, 0] + g * texels[iy, ix, 1] + b * texels[iy, ix, 2],
+            r * texels[iy, ix + 1, 0] + g * texels[iy, ix + 1, 1] + b * texels[iy, ix + 1, 2],
+            r * texels[iy + 1, ix, 0] + g * texels[iy + 1, ix, 1] + b * texels[iy + 1, ix, 2],
+            r * texels[iy + 1, ix + 1, 0] + g * texels[iy + 1, ix + 1, 1] + b * texels[iy + 1, ix + 1, 2])
+
+
 @njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def radiance(lights, e, d):
     """Bilinearly interpolated radiance of the map toward world direction ``d``."""
@@ -140,8 +153,9 @@ def radiance(lights, e, d):
 def pdf(lights, e, d):
     """Solid-angle density of :func:`sample` toward world direction ``d``.
 
-    p(ω) = p(u, v) / (2π² sin θ) with p(u, v) = P(row) P(column | row) W (H − 1): the
-    probability of the patch over its area 1 / (W (H − 1)) in the unit square.
+    p(ω) = p(u, v) / (2π² sin θ) with p(u, v) = P(row) P(column | row) W (H − 1) p_bilinear:
+    the probability of the patch over its area 1 / (W (H − 1)) in the unit square, times the
+    bilinear density inside it.
     """
     if lights.envmap_weight[e] <= 0.0:
         return 0.0
@@ -155,7 +169,8 @@ def pdf(lights, e, d):
     p_row = cdf[iy, 0] - (cdf[iy - 1, 0] if iy > 0 else 0.0)
     p_column = cdf[iy, 1 + ix] - (cdf[iy, ix] if ix > 0 else 0.0)
     width, height = float(lights.envmap_texels.shape[1] - 1), float(lights.envmap_texels.shape[0])
-    pdf_uv = p_row * p_column * width * (height - 1.0)
+    w00, w10, w01, w11 = _corner_luminances(lights.envmap_texels, ix, iy)
+    pdf_uv = p_row * p_column * width * (height - 1.0) * bilinear_pdf(fx, fy, w00, w10, w01, w11)
     return pdf_uv / (2.0 * math.pi * math.pi * sin_theta)
 
 
@@ -167,7 +182,7 @@ def emission(lights, e, d, n):
 
 @njit(fastmath=FASTMATH, cache=True, _nrt=False)
 def sample_direction(lights, e, u1, u2):
-    """A direction toward the map ∝ luminance × sin θ: a patch by the row then column CDF, uniform inside it."""
+    """A direction toward the map ∝ luminance × sin θ: a patch by the row then column CDF, bilinear inside it."""
     cdf = lights.envmap_cdf
     width = lights.envmap_texels.shape[1] - 1
     rows = lights.envmap_texels.shape[0] - 1
@@ -176,7 +191,8 @@ def sample_direction(lights, e, u1, u2):
     fy = rescale_in_step(u1, row_cdf, iy, 0)
     column_cdf = cdf[iy, 1:]
     ix = search_cdf(column_cdf, 0, width, u2)
-    fx = rescale_in_step(u2, column_cdf, ix, 0)
+    w00, w10, w01, w11 = _corner_luminances(lights.envmap_texels, ix, iy)
+    fx, fy = square_to_bilinear(rescale_in_step(u2, column_cdf, ix, 0), fy, w00, w10, w01, w11)
     u = (ix + 0.5 + fx) / width
     u -= math.floor(u)
     v = (iy + fy) / rows

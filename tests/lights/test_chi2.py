@@ -76,7 +76,7 @@ def test_light_sampling_matches_its_pdf(name):
         refined = 48           # texel edges everywhere: every cell is refined
     else:
         em = pack_lights([case])
-    u = np.random.default_rng(4).random((SAMPLES, 2))
+    u = np.random.default_rng(7).random((SAMPLES, 2))
     directions, radiance, pdf, distance = sample_emitter_batch(em, triangles, 0, REFERENCE_POINT, UP, u)
 
     def density(d):

@@ -6,8 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from inei.sampling import (SOBOL_DIMENSION_1, SOBOL_DIMENSION_1_BYTES, laine_karras, reverse_bits32, sincos_quarter_turn,
-                           sobol_owen_1d, sobol_owen_2d, square_to_uniform_disk_concentric)
+from inei.sampling import (SOBOL_DIMENSION_1, SOBOL_DIMENSION_1_BYTES, bilinear_pdf, laine_karras, reverse_bits32,
+                           sample_linear, sincos_quarter_turn, sobol_owen_1d, sobol_owen_2d, square_to_bilinear,
+                           square_to_uniform_disk_concentric)
 
 
 def test_sincos_quarter_turn_matches_libm():
@@ -87,3 +88,29 @@ def test_one_dimensional_points_are_stratified_and_seeds_differ():
     other = np.array([sobol_owen_1d(i, 12) for i in range(2**m)])
     assert len(np.unique(np.floor(first * 2**m))) == 2**m
     assert not np.allclose(np.sort(first), np.sort(other))
+
+
+@pytest.mark.parametrize("weights", [(1.0, 2.0, 3.0, 4.0), (0.0, 0.0, 0.0, 9.0), (5.0, 0.0, 0.0, 5.0), (0.0,) * 4])
+def test_bilinear_warp_has_its_density(weights):
+    """Counts of 200k warped points on an 8 × 8 grid against the density integrated per cell (chi-square)."""
+    from scipy.stats import chisquare
+
+    cells, count = 8, 200_000
+    u = np.random.default_rng(5).random((count, 2))
+    points = np.array([square_to_bilinear(a, b, *weights) for a, b in u])
+    assert np.all((points >= 0) & (points < 1))
+    observed = np.histogram2d(points[:, 0], points[:, 1], bins=cells, range=[[0, 1], [0, 1]])[0].ravel()
+    centres = (np.arange(cells) + 0.5) / cells          # a bilinear density's cell mean is its value at the centre
+    expected = np.array([bilinear_pdf(x, y, *weights) for x in centres for y in centres]) * count / cells**2
+    assert expected.sum() == pytest.approx(count)
+    keep = expected > 0
+    assert observed[~keep].sum() == 0
+    assert chisquare(observed[keep], expected[keep]).pvalue > 0.01
+
+
+def test_linear_warp_inverts_its_cdf():
+    """F(x) = (a x + (b − a) x² / 2) / ((a + b) / 2), the CDF of a density ∝ (1 − x) a + x b, undoes the warp."""
+    for a, b in ((0.5, 3.0), (2.0, 0.0), (0.0, 1.0), (1.0, 1.0)):
+        for u in (0.0, 0.1, 0.5, 0.9, 0.999):
+            x = sample_linear(u, a, b)
+            assert (a * x + (b - a) * x * x / 2) / ((a + b) / 2) == pytest.approx(u, abs=1e-12)
