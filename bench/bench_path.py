@@ -13,7 +13,7 @@
    renders after it. Error: RMSE against a Mitsuba ``llvm_ad_rgb`` reference at
    ``REFERENCE_SPP`` spp, cached in bench/.cache/. Mitsuba runs with its default
    ``independent`` sampler (the issue's and ``mi.cornell_box()``'s setting) and with its
-   low-discrepancy ``ldsampler`` and ``multijitter``; inei also runs at 4–32 and 128 spp, so
+   low-discrepancy ``ldsampler`` and ``multijitter``; inei also runs at 4–128 spp, so
    that the time each renderer needs to reach a given error is measured, not extrapolated.
    The same on two more scenes of the Mitsuba validation set at 128²: ``glass`` (a glass and a
    mirror sphere under a uniform sky, max_depth 12) and ``envmap`` (two diffuse spheres under
@@ -69,7 +69,7 @@ VARIANTS = ("llvm_ad_rgb", "scalar_rgb")
 # Mitsuba's default sampler in both variants (as in mi.cornell_box()), then its low-discrepancy ones
 MITSUBA_CONFIGURATIONS = (("llvm_ad_rgb", "independent"), ("scalar_rgb", "independent"),
                           ("llvm_ad_rgb", "ldsampler"), ("llvm_ad_rgb", "multijitter"))
-EQUAL_ERROR_SPP = (4, 8, 16, 32, 128)   # inei's extra runs for the time to reach each Mitsuba row's error
+EQUAL_ERROR_SPP = (4, 8, 16, 32, 48, 96, 128)   # inei's extra runs for the time to reach each Mitsuba row's error
 
 
 # --- scenes ------------------------------------------------------------------------------------
