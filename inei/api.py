@@ -103,6 +103,11 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     """
     from .integrators.settings import warn_unused_settings
 
+    if denoise:
+        from .denoise import DenoiserUnavailable, available
+
+        if not available():   # before the render, not after it
+            raise DenoiserUnavailable("denoise=True needs Open Image Denoise: pip install pyoidn (or inei[denoise])")
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
     scene = with_matched_blinn_exponents(apply_overrides(scene, **overrides))

@@ -95,3 +95,9 @@ def test_cli_denoise_without_the_binding_is_one_line_and_exit_2(tmp_path, monkey
     assert result.exit_code == 2
     assert "--denoise" in result.output and "pyoidn" in result.output
     assert not (tmp_path / "box.png").exists()
+
+
+def test_render_refuses_to_denoise_without_the_binding_before_rendering(monkeypatch):
+    monkeypatch.setattr(denoise_module, "available", lambda: False)
+    with pytest.raises(denoise_module.DenoiserUnavailable, match="pyoidn"):   # before the scene is even read
+        inei.render(ROOT / "no such scene.toml", spp=1, denoise=True)
