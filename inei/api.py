@@ -149,7 +149,7 @@ def with_matched_blinn_exponents(scene: Scene) -> Scene:
 
 def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: Optional[float] = None,
            progress: Optional[Callable[[int, Optional[int]], None]] = None, root: Union[str, Path, None] = None,
-           first_sample: int = 0, **overrides) -> RenderResult:
+           first_sample: int = 0, denoise: bool = False, **overrides) -> RenderResult:
     """Render a scene (or a scene file) with optional overrides of its render settings.
 
     Parameters
@@ -167,6 +167,10 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     first_sample : int
         Progressive integrators take samples ``first_sample`` … ``first_sample + spp − 1`` of
         every pixel; ``count × image`` of disjoint ranges add up to the render of their union.
+    denoise : bool
+        A denoised preview (:mod:`inei.denoise`, Open Image Denoise guided by the albedo and
+        normal term buffers): ``result.image`` is denoised and ``result.aovs["raw"]`` is the
+        image as rendered, which equal-error comparisons use.
     **overrides
         Any render setting (``spp``, ``specular``, ``convention``, ``shading``,
         ``integrator``, ``seed``, ``max_depth``, ``blinn_match`` ...) and ``width`` / ``height``.
@@ -177,6 +181,11 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     time_budget = _validated(_TIME_BUDGET, _plain(time_budget), "time_budget")
     if isinstance(first_sample, bool) or not isinstance(first_sample, int) or not 0 <= first_sample <= MAX_FIRST_SAMPLE:
         raise InputError(None, "first_sample", f"must be an integer in [0, {MAX_FIRST_SAMPLE}], got {first_sample!r}")
+    if denoise:
+        from .denoise import DenoiserUnavailable, available
+
+        if not available():   # before the render, not after it
+            raise DenoiserUnavailable("denoise=True needs Open Image Denoise: pip install pyoidn (or inei[denoise])")
     if not isinstance(scene, Scene):
         scene = load_scene(scene, root=root)
     scene = with_matched_blinn_exponents(apply_overrides(scene, **overrides))
@@ -192,16 +201,27 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
 
         if first_sample != 0:
             raise InputError(None, "first_sample", "only the whitted, path and ao integrators take sample ranges")
-        result = render_local(scene, aovs=aovs, progress=progress)
+        result = render_local(scene, aovs=aovs or denoise, progress=progress)
     else:
         from .integrators import path, whitted, ao
 
         integrate = {"path": path.render_path, "whitted": whitted.render_whitted, "ao": ao.render_ao}[settings.integrator]
         result = integrate(scene, spp=settings.spp, time_budget=time_budget, seed=settings.seed,
-                           progress=progress, aovs=aovs, first_sample=first_sample)
-    return RenderResult(image=result.image, aovs=result.aovs, encoding=settings.png_encoding, spp=result.spp,
+                           progress=progress, aovs=aovs or denoise, first_sample=first_sample)
+    image, buffers = result.image, result.aovs
+    if denoise:
+        image, buffers = _denoised(image, buffers, aovs)
+    return RenderResult(image=image, aovs=buffers, encoding=settings.png_encoding, spp=result.spp,
                         interrupted=result.interrupted, seconds=time.perf_counter() - started,
                         settings=recorded_settings(scene))
+
+
+def _denoised(image, buffers: dict, keep_terms: bool):
+    """(denoised image, term buffers with the raw image added as ``"raw"``; the others only if ``keep_terms``)."""
+    from .denoise import RAW, denoise_terms
+
+    denoised = denoise_terms(image, buffers)
+    return denoised, {**(buffers if keep_terms else {}), RAW: image}
 
 
 def recorded_settings(scene: Scene) -> dict:

@@ -39,6 +39,7 @@ from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, T
 
 from . import interrupts
 from .errors import InputError, is_inei_warning, warning_line
+from .denoise import available as denoiser_available
 
 
 # The parser's error for a refused command line (click's UsageError; typer re-exports its BadParameter,
@@ -352,6 +353,8 @@ def render(
                                     help="Tone curve for .png/.jpg: clamp (clip at 1), reinhard (x/(1+x)) or aces."),
     aov_dir: Optional[Path] = typer.Option(None, help="Also write every term buffer as DIR/NAME.exr."),
     blinn_match: Optional[BlinnMatch] = BlinnMatchOption,
+    denoise: bool = typer.Option(False, "--denoise", help="A denoised preview (Open Image Denoise); the image as "
+                                 "rendered is kept as the EXR's raw layer or NAME.raw.png."),
     max_memory: Optional[str] = MaxMemoryOption,
     scheduler: Optional[str] = typer.Option(None, help="Split the samples across a Dask cluster: tcp://HOST:PORT."),
     quiet: bool = QuietOption,
@@ -368,6 +371,8 @@ def render(
         raise InputError(None, "--time", f"must be a finite number of seconds > 0, got {time_budget}")
     if not math.isfinite(exposure):
         raise InputError(None, "--exposure", f"must be a finite number of stops, got {exposure}")
+    if denoise and not denoiser_available():
+        raise InputError(None, "--denoise", "needs Open Image Denoise: pip install pyoidn")
     width, height = parse_image_size(size)
     with memory_limit_from(max_memory):
         loaded = api.load_scene(scene)
@@ -386,10 +391,13 @@ def render(
 
             if time_budget is not None:
                 raise InputError(None, "--time", "a split render takes --spp, not a time budget")
+            if denoise:
+                raise InputError(None, "--denoise", "denoise the merged image of a split render with a later render")
             result = render_split(loaded, scheduler=scheduler, aovs=want_aovs)
         else:
             with DelayedProgress(f"rendering {scene.name}", pixels) as progress:
-                result = api.render(loaded, aovs=want_aovs, time_budget=time_budget, progress=progress)
+                result = api.render(loaded, aovs=want_aovs, time_budget=time_budget, progress=progress,
+                                    denoise=denoise)
     result.exposure, result.tonemap = exposure, tonemap.value
     saved(lambda: result.save(output), output, "-o")
     note = " (interrupted)" if result.interrupted else ""

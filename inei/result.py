@@ -11,12 +11,13 @@ from __future__ import annotations
 import io
 import json
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Optional
 
 import numpy as np
 
+from .denoise import RAW as RAW_IMAGE
 from .errors import InputWarning
 from .image import DEFAULT_TONEMAP, EIGHT_BIT_MAX, encode_8bit, tonemap, uniform_extreme
 from .io.files import atomic_write
@@ -29,6 +30,7 @@ SETTINGS_KEY = "inei:settings"      # the PNG text chunk (and JPEG comment) hold
 
 class ResultWarning(InputWarning):
     """A result that is probably not what was meant: a file that is all black or all clamped."""
+
 
 
 @dataclass
@@ -81,11 +83,16 @@ class RenderResult:
         the settings in the file's metadata), ``.exr`` (linear float, with AOVs) or ``.npy`` (linear).
 
         A file that comes out all black or all clamped is written, with a :class:`ResultWarning`.
+        A denoised result also keeps the image as rendered: as the EXR's ``raw`` layer, or
+        as ``NAME.raw.png`` (``.jpg``) beside the 8-bit file.
         """
         path = Path(path)
         suffix = path.suffix.lower()
         if suffix in EIGHT_BIT_SUFFIXES:
             encoding = encoding or self.encoding
+            if RAW_IMAGE in self.aovs:   # a denoised preview: the image as rendered beside it
+                raw = replace(self, image=self.aovs[RAW_IMAGE], aovs={})
+                raw.save(path.with_name(f"{path.stem}.raw{path.suffix}"), encoding)
             shown = self.display_image()
             _warn_if_extreme(path, encode_8bit(shown, encoding), EIGHT_BIT_MAX)
             settings = json.dumps(self.metadata(encoding), sort_keys=True)
