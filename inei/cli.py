@@ -409,6 +409,36 @@ def gallery(
         raise typer.Exit(EXIT_BUG)
 
 
+examples_app = typer.Typer(help="The example scenes shipped with inei: list them, or copy them out.",
+                            invoke_without_command=True, no_args_is_help=False)
+app.add_typer(examples_app, name="examples")
+
+
+@examples_app.callback()
+def examples(context: typer.Context):
+    """List the example scenes (name and title); ``inei examples copy DIR`` copies them out."""
+    from .io.examples import list_examples
+
+    if context.invoked_subcommand is None:
+        listed = list_examples()
+        width = max(len(example.name) for example in listed)
+        for example in listed:
+            typer.echo(f"{example.name:<{width}}  {example.title}")
+
+
+@examples_app.command("copy")
+@guarded("copying the examples to {directory}")
+def examples_copy(
+    directory: Path = typer.Argument(..., metavar="DIR", help="Folder to copy into (created if missing)."),
+    force: bool = typer.Option(False, "--force", help="Overwrite files of the same name."),
+):
+    """Copy every example scene and the assets they read into DIR; render them from there."""
+    from .io.examples import copy_examples
+
+    written = copy_examples(directory, overwrite=force)
+    say(f"wrote {len(written)} files to {directory}")
+
+
 def main():  # pragma: no cover - console entry point; inei.__main__ adds start-up and signal handling
     """Run the command line (``inei.__main__.main`` is the console entry that also guards start-up)."""
     app()

@@ -35,7 +35,7 @@ from . import __version__
 from .errors import InputError
 from .io.files import atomic_write
 
-EXAMPLES_DIR = Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES_DIR = Path(__file__).resolve().parent / "examples"
 MANIFEST_NAME = ".gallery.json"
 INDEX_NAME = "index.html"
 MANIFEST_FORMAT = 1  # bump when the manifest or the file layout changes
@@ -466,7 +466,7 @@ def build_gallery(
     entries : sequence of Entry
         The figures (default: the lecture's, :data:`ENTRIES`).
     examples_dir : path, optional
-        Where the scene files are (default: the repository's ``examples/``).
+        Where the scene files are (default: the package's ``inei/examples/``).
 
     Returns
     -------

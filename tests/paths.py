@@ -7,4 +7,4 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 ASSETS = ROOT.parent / "shared" / "assets"
-EXAMPLES = ROOT / "examples"
+EXAMPLES = ROOT / "inei" / "examples"      # the repository's examples/ links to it
