@@ -9,15 +9,21 @@ the package's ``.py`` files, so any edit anywhere recompiles every inei kernel o
 
 Importing this module is enough; it must happen before the first ``@njit(cache=True)``
 of the package is decorated (inei/__init__.py and inei/geometry/bvh.py import it).
+
+:func:`watching_compiles` tells a caller (the CLI's progress display) when numba compiles,
+that is when a kernel was not found in the cache.
 """
 from __future__ import annotations
 
 import hashlib
 import os
+import time
+from contextlib import contextmanager
 from functools import lru_cache
 from pathlib import Path
+from typing import Callable, Iterator
 
-from numba.core import caching
+from numba.core import caching, event
 
 PACKAGE_ROOT = Path(__file__).resolve().parent
 
@@ -78,6 +84,36 @@ class PackageStampedLocator(caching.InTreeCacheLocator):
         if not inside or os.environ.get("NUMBA_CACHE_DIR"):
             return None      # not ours, or the user chose a cache folder: numba's own locators
         return super().from_function(py_func, py_file)
+
+
+class CompileWatch(event.Listener):
+    """A listener of numba's ``numba:compile`` event, which fires on a cache miss only.
+
+    ``started()`` is called when the outermost compile begins and ``finished(seconds)``
+    when it ends (a kernel's callees compile inside it and are not reported apart).
+    """
+
+    def __init__(self, started: Callable[[], None], finished: Callable[[float], None]):
+        self.started, self.finished = started, finished
+        self.depth, self.began = 0, 0.0
+
+    def on_start(self, event):
+        self.depth += 1
+        if self.depth == 1:
+            self.began = time.perf_counter()
+            self.started()
+
+    def on_end(self, event):
+        self.depth -= 1
+        if self.depth == 0:
+            self.finished(time.perf_counter() - self.began)
+
+
+@contextmanager
+def watching_compiles(started: Callable[[], None], finished: Callable[[float], None]) -> Iterator[CompileWatch]:
+    """Within the block, call ``started()`` and ``finished(seconds)`` around each numba compile."""
+    with event.install_listener("numba:compile", CompileWatch(started, finished)) as watch:
+        yield watch
 
 
 def install() -> None:

@@ -30,7 +30,8 @@ from typing import Callable, Optional
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import (BarColumn, Progress, SpinnerColumn, TaskProgressColumn, TextColumn, TimeElapsedColumn,
+                           TimeRemainingColumn)
 
 from .errors import InputError, warning_line
 
@@ -38,6 +39,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=N
                   help="inei (陰影): the classic illumination model, exactly, and a path tracer.")
 stderr = Console(stderr=True)
 PROGRESS_DELAY_SECONDS = 1.0
+COMPILING_NOTE = "compiling kernels, first run only"
 OUTPUT_SUFFIXES = (".png", ".exr", ".npy")
 
 EXIT_BUG = 1
@@ -122,47 +124,72 @@ def saved(write: Callable[[], object], path: Path, option: str):
 
 
 class DelayedProgress:
-    """A progress bar that appears only once a render has taken longer than about a second."""
+    """A progress bar that appears once a render has taken longer than about a second.
+
+    It appears at once, with :data:`COMPILING_NOTE`, while numba compiles kernels (a first
+    run, or the first after an update), and a line at the end says how long compiling took.
+    """
 
     def __init__(self, description: str, pixels: int = 0, delay: float = PROGRESS_DELAY_SECONDS):
         """``pixels`` > 0 shows a samples-per-second rate (progress counted in samples per pixel)."""
         self.description, self.pixels, self.delay = description, pixels, delay
         self.done, self.total = 0, None
         self.started = time.perf_counter()
-        self._lock = threading.Lock()
+        self.compile_seconds = 0.0
+        self._lock = threading.RLock()
         self._progress = None
         self._task = None
         self._timer = threading.Timer(delay, self._show)
         self._timer.daemon = True
+        self._compiles = None
 
     def __enter__(self):
+        from ._numba_cache import watching_compiles
+
         self._timer.start()
+        self._compiles = watching_compiles(self._compile_started, self._compile_finished)
+        self._compiles.__enter__()
         return self
 
     def _show(self):
         with self._lock:
             if self._progress is not None:
                 return
-            self._progress = Progress(TextColumn("{task.description}"), BarColumn(), TaskProgressColumn(),
-                                      TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), TextColumn("ETA"),
-                                      TimeRemainingColumn(), console=stderr, transient=True)
+            self._progress = Progress(SpinnerColumn(), TextColumn("{task.description}"), BarColumn(),
+                                      TaskProgressColumn(), TextColumn("{task.fields[rate]}"), TimeElapsedColumn(),
+                                      TextColumn("ETA"), TimeRemainingColumn(), console=stderr, transient=True)
             self._progress.start()
             self._task = self._progress.add_task(self.description, total=self.total, completed=self.done, rate="")
+
+    def _compile_started(self):
+        with self._lock:
+            self._show()
+            if self._progress is not True:
+                self._progress.update(self._task, description=COMPILING_NOTE)
+
+    def _compile_finished(self, seconds: float):
+        with self._lock:
+            self.compile_seconds += seconds
+            if self._progress not in (None, True):
+                self._progress.update(self._task, description=self.description)
 
     def __call__(self, done, total=None):
         with self._lock:
             self.done, self.total = done, total
-            if self._progress is not None:
+            if self._progress not in (None, True):
                 elapsed = max(time.perf_counter() - self.started, 1e-9)
                 rate = f"{done * self.pixels / elapsed / 1e6:.2f} M samples/s" if done and self.pixels else ""
                 self._progress.update(self._task, completed=done, total=total, rate=rate)
 
     def __exit__(self, *exc):
         self._timer.cancel()
+        self._compiles.__exit__(*exc)
         with self._lock:
-            if self._progress is not None:
+            if self._progress not in (None, True):
                 self._progress.stop()
             self._progress = True  # never show after the end
+        if self.compile_seconds > 0:
+            say(f"compiled kernels in {self.compile_seconds:.1f} s (first run only: they are kept for later runs)")
 
 
 def parse_image_size(size: Optional[str]) -> tuple[Optional[int], Optional[int]]:
@@ -223,7 +250,7 @@ def render(
     if time_budget is not None and not (math.isfinite(time_budget) and time_budget > 0):
         raise InputError(None, "--time", f"must be a finite number of seconds > 0, got {time_budget}")
     width, height = parse_image_size(size)
-    with memory_limit_from(max_memory):
+    with memory_limit_from(max_memory), DelayedProgress(f"rendering {scene.name}") as progress:
         loaded = api.load_scene(scene)
         loaded = api.apply_overrides(loaded, width=width, height=height, spp=spp, specular=specular,
                                      convention=convention, shading=shading, integrator=integrator, seed=seed,
@@ -232,10 +259,9 @@ def render(
         check_output_file(output, "-o", inputs=[scene])
         if aov_dir is not None:
             check_output_folder(aov_dir, "--aov-dir")
-        pixels = loaded.camera.width * loaded.camera.height if loaded.settings.integrator != "local" else 0
-        with DelayedProgress(f"rendering {scene.name}", pixels) as progress:
-            result = api.render(loaded, aovs=aov_dir is not None or output.suffix.lower() == ".exr",
-                                time_budget=time_budget, progress=progress)
+        progress.pixels = loaded.camera.width * loaded.camera.height if loaded.settings.integrator != "local" else 0
+        result = api.render(loaded, aovs=aov_dir is not None or output.suffix.lower() == ".exr",
+                            time_budget=time_budget, progress=progress)
     saved(lambda: result.save(output), output, "-o")
     note = " (interrupted)" if result.interrupted else ""
     say(f"wrote {output} ({result.image.shape[1]}x{result.image.shape[0]}, {result.spp} spp, "
@@ -265,7 +291,7 @@ def explain(
 
     x, y = parse_pixel(pixel)
     width, height = parse_image_size(size)
-    with memory_limit_from(max_memory):
+    with memory_limit_from(max_memory), DelayedProgress(f"explaining {scene.name}"):
         loaded = api.apply_overrides(api.load_scene(scene), width=width, height=height, spp=spp,
                                      specular=specular, convention=convention, shading=shading)
         if loaded.settings.integrator != "local":

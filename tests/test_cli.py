@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from inei import cli
 from inei.cli import app
 from inei.io.images import read_image
 
@@ -229,3 +230,27 @@ def test_missing_output_folders_are_created(tmp_path):
     assert result.exit_code == 0, result.output
     assert read_image(output).shape == (16, 16, 3) and any((tmp_path / "new" / "aovs").glob("*.exr"))
     assert result.output.strip().splitlines()[0].startswith(f"wrote {output} ")
+
+
+def test_a_render_that_compiles_says_so_and_how_long_it_took(monkeypatch):
+    from numba import njit
+
+    lines = []
+    monkeypatch.setattr(cli, "say", lines.append)
+
+    @njit(cache=False)
+    def fresh_kernel(x):
+        return x + 0.5
+
+    with cli.DelayedProgress("rendering test.toml", delay=60.0) as progress:
+        fresh_kernel(1.0)
+    assert progress.compile_seconds > 0
+    assert len(lines) == 1 and lines[0].startswith("compiled kernels in ") and "first run only" in lines[0]
+
+
+def test_a_render_that_compiles_nothing_says_nothing(monkeypatch):
+    lines = []
+    monkeypatch.setattr(cli, "say", lines.append)
+    with cli.DelayedProgress("rendering test.toml", delay=60.0) as progress:
+        pass
+    assert progress.compile_seconds == 0 and lines == []
