@@ -3,6 +3,8 @@
 #   Debian packages: Mesa (OSMesa + EGL, the OpenGL oracle and benchmark peer), LLVM 19 (Mitsuba 3's
 #   llvm_ad_rgb variant), Chromium (the gallery's browser test).
 #   Python packages: inei itself (editable) with its test extras.
+#   Then it compiles the kernels that the README's renders use (numba keeps them next to the sources),
+#   so that the first render starts at once.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,4 +25,11 @@ else
 fi
 
 python3 -m pip install -q --disable-pip-version-check -e '.[test]'
+
+# Warm the kernel cache: small renders of the README's scenes compile the same kernels as full ones.
+warm="$(mktemp -d)"
+trap 'rm -rf "$warm"' EXIT
+echo "setup: compiling the kernels (once; about a minute on 2 cores)"
+python3 -m inei render examples/phong_vs_blinn.toml -o "$warm/local.png" --size 64x32
+python3 -m inei render examples/cornell_box.toml -o "$warm/path.png" --size 16x16
 echo "setup: done"
