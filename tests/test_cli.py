@@ -11,7 +11,7 @@ from inei.io.images import read_image
 
 from tests.paths import EXAMPLES
 
-COMMANDS = ["render", "explain", "lobe", "compare", "gallery"]
+COMMANDS = ["render", "explain", "lobe", "compare", "gallery", "examples"]
 
 
 def run(*args):
@@ -254,3 +254,20 @@ def test_a_render_that_compiles_nothing_says_nothing(monkeypatch):
     with cli.DelayedProgress("rendering test.toml", delay=60.0) as progress:
         pass
     assert progress.compile_seconds == 0 and lines == []
+
+
+def test_examples_lists_every_example_with_its_title():
+    result = CliRunner().invoke(app, ["examples"])
+    assert result.exit_code == 0, result.output
+    lines = result.output.strip().splitlines()
+    assert len(lines) == len(list(EXAMPLES.glob("*.toml")))
+    assert any(line.startswith("cornell_box.toml") and "The Cornell box" in line for line in lines)
+
+
+def test_examples_copy_writes_the_folder_and_refuses_to_overwrite(tmp_path):
+    result = CliRunner().invoke(app, ["examples", "copy", str(tmp_path / "mine")])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "mine" / "assets" / "CornellBox-Original.obj").is_file()
+    again = CliRunner().invoke(app, ["examples", "copy", str(tmp_path / "mine")])
+    assert again.exit_code == 2 and "--force" in again.output
+    assert CliRunner().invoke(app, ["examples", "copy", "--force", str(tmp_path / "mine")]).exit_code == 0
