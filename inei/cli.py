@@ -410,20 +410,25 @@ def gallery(
     max_memory: Optional[str] = MaxMemoryOption,
 ):
     """Render the lecture's figures and write a self-contained OUTDIR/index.html; re-renders only what changed."""
+    from ._numba_cache import watching_compiles
     from .gallery import build_gallery
     from .io.files import check_output_folder
 
     names = [name.strip() for name in only.split(",") if name.strip()] if only is not None else None
     check_output_folder(outdir, "OUTDIR")
     with memory_limit_from(max_memory), Progress(
-            TextColumn("{task.description}"), BarColumn(), TaskProgressColumn(), TimeElapsedColumn(),
+            SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), TaskProgressColumn(), TimeElapsedColumn(),
             console=stderr, transient=True) as bar:
-        task = bar.add_task("gallery", total=None)
+        task = bar.add_task("gallery", total=None, label="gallery")
 
         def progress(done, total, label):
-            bar.update(task, completed=done, total=max(total, 1), description=label)
+            bar.update(task, completed=done, total=max(total, 1), description=label, label=label)
 
-        report = build_gallery(outdir, scale=scale, spp=spp, progress=progress, only=names, force=force)
+        def compiled(seconds):
+            bar.update(task, description=bar.tasks[0].fields["label"])
+
+        with watching_compiles(lambda: bar.update(task, description=COMPILING_NOTE), compiled):
+            report = build_gallery(outdir, scale=scale, spp=spp, progress=progress, only=names, force=force)
     for entry_id, problem in report.failed.items():
         say(f"inei: {entry_id}: {problem}")
     say(f"wrote {report.index} ({len(report.rendered)} rendered, {len(report.skipped)} up to date, "

@@ -21,7 +21,7 @@ max(x, 0)^K is :func:`positive_power`, exp2/log2 polynomials, rather than libm's
 ``powf``: LLVM vectorises calls to ``powf`` only with Intel's SVML, which needs an
 SVML-patched llvmlite, and the PyPI wheels are not (``numba -s``: "llvmlite Using SVML
 Patched LLVM: False"; installing ``intel-cmplr-lib-rt`` changes nothing). Blocks are
-spread over the cores with ``prange``.
+spread over the cores by threads (:func:`_run_workers`; the workers release the GIL).
 
 The kernels take a handful of named bundles, never loose arrays: the light table, the
 material table, :class:`KernelSettings` (from :class:`ShadingSettings`), :class:`ShadedPoints`,
@@ -35,12 +35,13 @@ the kernel runs, plus the packing of a few tiny tables.
 """
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import NamedTuple, Optional, Sequence
 
 import numpy as np
 from llvmlite import ir
-from numba import get_num_threads, njit, prange, types
+from numba import get_num_threads, njit, types
 from numba.extending import intrinsic
 
 from ..lights import LOCAL_LIGHT_TYPES, LightTable, LocalLight, pack_lights
@@ -704,17 +705,6 @@ def _shade_worker(worker, worker_count, shaded, lights, materials, settings, out
         _write_totals(scratch, rows, uniform_row, count, start, materials, settings, out)
 
 
-@njit(parallel=True, **KERNEL_OPTIONS)
-def _shade_kernel(shaded, lights, materials, settings, worker_count, out):
-    """Beauty only: I_tot of point i into the flat out[3i:3i + 3] (see shade_points)."""
-    block_count = (shaded.material_ids.shape[0] + BLOCK_SIZE - 1) // BLOCK_SIZE
-    worker_count = max(1, min(worker_count, block_count))
-    for worker in prange(worker_count):
-        # np.int64: the prange index is typed int64 here but uint64 inside the parallel
-        # region; one type keeps _shade_worker to one compiled (and cached) signature.
-        _shade_worker(np.int64(worker), worker_count, shaded, lights, materials, settings, out)
-
-
 @njit(**KERNEL_OPTIONS)
 def _shade_aov_worker(worker, worker_count, shaded, lights, materials, settings, terms):
     """One worker's share of the AOV kernel: every worker_count-th block, from ``worker``."""
@@ -775,16 +765,34 @@ def _shade_aov_worker(worker, worker_count, shaded, lights, materials, settings,
                                                  clamp, separate_specular)
 
 
-@njit(parallel=True, **KERNEL_OPTIONS)
-def _shade_aov_kernel(shaded, lights, materials, settings, worker_count, terms):
-    """Beauty and every term into the flat ``terms`` (see shade_points_with_aovs)."""
-    block_count = (shaded.material_ids.shape[0] + BLOCK_SIZE - 1) // BLOCK_SIZE
-    worker_count = max(1, min(worker_count, block_count))
-    for worker in prange(worker_count):
-        _shade_aov_worker(np.int64(worker), worker_count, shaded, lights, materials, settings, terms)
+def _run_workers(worker, block_count: int, *arguments) -> None:
+    """Call ``worker(w, W, *arguments)`` for w = 0 … W − 1 at once: w = 0 here, the others on threads.
+
+    W is numba's thread count, at most one worker per block. The workers are plain
+    ``nogil`` kernels, so Python threads run them in parallel; a ``prange`` over them would
+    compile the whole worker a second time, inside the parallel region (about 40 % of a
+    first local render's compile time).
+    """
+    worker_count = max(1, min(get_num_threads(), block_count))
+    if worker_count not in _worker_pools:
+        _worker_pools[worker_count] = ThreadPoolExecutor(worker_count - 1 or 1, thread_name_prefix="inei-shade")
+    others = [_worker_pools[worker_count].submit(worker, np.int64(w), worker_count, *arguments)
+              for w in range(1, worker_count)]
+    try:
+        worker(np.int64(0), worker_count, *arguments)
+    finally:
+        for future in others:
+            future.result()
+
+
+_worker_pools: dict[int, ThreadPoolExecutor] = {}     # by worker count
 
 
 # --- entry points ---------------------------------------------------------------------
+
+def _block_count(point_count: int) -> int:
+    return (point_count + BLOCK_SIZE - 1) // BLOCK_SIZE
+
 
 def _readonly(value, dtype, shape=None) -> np.ndarray:
     """A C-contiguous, read-only array of ``dtype`` (copied only when it must be).
@@ -894,7 +902,7 @@ def shade_points(points, normals, material_ids, back_facing, eye, lights: LightT
         out = np.empty((count, 3), np.float32)
     elif out.shape != (count, 3) or out.dtype != np.float32 or not out.flags.c_contiguous:
         raise ValueError(f"out must be a contiguous ({count}, 3) float32 array")
-    _shade_kernel(shaded, lights, materials, switches, get_num_threads(), out.reshape(-1))
+    _run_workers(_shade_worker, _block_count(count), shaded, lights, materials, switches, out.reshape(-1))
     return out
 
 
@@ -929,5 +937,5 @@ def shade_points_with_aovs(points, normals, material_ids, back_facing, eye, ligh
         specular=np.empty((light_count, count, 3), np.float32),
         spot=np.empty((light_count, count), np.float32), attenuation=np.empty((light_count, count), np.float32))
     terms = TermBuffers(*(getattr(aovs, name).reshape(-1) for name in TermBuffers._fields))
-    _shade_aov_kernel(shaded, lights, materials, switches, get_num_threads(), terms)
+    _run_workers(_shade_aov_worker, _block_count(count), shaded, lights, materials, switches, terms)
     return aovs
