@@ -21,7 +21,7 @@ max(x, 0)^K is :func:`positive_power`, exp2/log2 polynomials, rather than libm's
 ``powf``: LLVM vectorises calls to ``powf`` only with Intel's SVML, which needs an
 SVML-patched llvmlite, and the PyPI wheels are not (``numba -s``: "llvmlite Using SVML
 Patched LLVM: False"; installing ``intel-cmplr-lib-rt`` changes nothing). Blocks are
-spread over the cores by threads (:func:`_run_workers`; the workers release the GIL).
+spread over the cores by threads (:func:`inei.workers.run_workers`; the workers release the GIL).
 
 The kernels take a handful of named bundles, never loose arrays: the light table, the
 material table, :class:`KernelSettings` (from :class:`ShadingSettings`), :class:`ShadedPoints`,
@@ -35,13 +35,12 @@ the kernel runs, plus the packing of a few tiny tables.
 """
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import NamedTuple, Optional, Sequence
 
 import numpy as np
 from llvmlite import ir
-from numba import get_num_threads, njit, types
+from numba import njit, types
 from numba.extending import intrinsic
 
 from ..lights import LOCAL_LIGHT_TYPES, LightTable, LocalLight, pack_lights
@@ -49,6 +48,7 @@ from ..lights.kinds import DIRECTIONAL, POINT, SPOT  # noqa: F401
 from ..materials import Material, MaterialTable, pack_materials
 from ..lights.falloff import ATTENUATION_DENOMINATOR_FLOOR, SMOOTH, SMOOTH_CONE_MIN_WIDTH, WINDOWED
 from ..unowned import unowned, unowned_fields
+from ..workers import run_workers
 from .reference import CONVENTIONS, SPECULAR_MODELS
 
 
@@ -765,29 +765,6 @@ def _shade_aov_worker(worker, worker_count, shaded, lights, materials, settings,
                                                  clamp, separate_specular)
 
 
-def _run_workers(worker, block_count: int, *arguments) -> None:
-    """Call ``worker(w, W, *arguments)`` for w = 0 … W − 1 at once: w = 0 here, the others on threads.
-
-    W is numba's thread count, at most one worker per block. The workers are plain
-    ``nogil`` kernels, so Python threads run them in parallel; a ``prange`` over them would
-    compile the whole worker a second time, inside the parallel region (about 40 % of a
-    first local render's compile time).
-    """
-    worker_count = max(1, min(get_num_threads(), block_count))
-    if worker_count not in _worker_pools:
-        _worker_pools[worker_count] = ThreadPoolExecutor(worker_count - 1 or 1, thread_name_prefix="inei-shade")
-    others = [_worker_pools[worker_count].submit(worker, np.int64(w), worker_count, *arguments)
-              for w in range(1, worker_count)]
-    try:
-        worker(np.int64(0), worker_count, *arguments)
-    finally:
-        for future in others:
-            future.result()
-
-
-_worker_pools: dict[int, ThreadPoolExecutor] = {}     # by worker count
-
-
 # --- entry points ---------------------------------------------------------------------
 
 def _block_count(point_count: int) -> int:
@@ -902,7 +879,7 @@ def shade_points(points, normals, material_ids, back_facing, eye, lights: LightT
         out = np.empty((count, 3), np.float32)
     elif out.shape != (count, 3) or out.dtype != np.float32 or not out.flags.c_contiguous:
         raise ValueError(f"out must be a contiguous ({count}, 3) float32 array")
-    _run_workers(_shade_worker, _block_count(count), shaded, lights, materials, switches, out.reshape(-1))
+    run_workers(_shade_worker, _block_count(count), shaded, lights, materials, switches, out.reshape(-1))
     return out
 
 
@@ -937,5 +914,5 @@ def shade_points_with_aovs(points, normals, material_ids, back_facing, eye, ligh
         specular=np.empty((light_count, count, 3), np.float32),
         spot=np.empty((light_count, count), np.float32), attenuation=np.empty((light_count, count), np.float32))
     terms = TermBuffers(*(getattr(aovs, name).reshape(-1) for name in TermBuffers._fields))
-    _run_workers(_shade_aov_worker, _block_count(count), shaded, lights, materials, switches, terms)
+    run_workers(_shade_aov_worker, _block_count(count), shaded, lights, materials, switches, terms)
     return aovs

@@ -1,0 +1,41 @@
+"""Running a compiled kernel's workers in parallel, on threads.
+
+A worker is an ``@njit(nogil=True)`` function whose first two arguments are its index w and
+the worker count W; it does every W-th piece of the work from w. Called from Python
+threads, such workers run in parallel, because they release the GIL. This replaces a
+``prange`` over the workers, which costs compile time: numba compiles a parallel region's
+callee again inside it, so a kernel called from a ``prange`` loop is optimised twice (about
+40 % of a first render's compile time for the local model).
+"""
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+from typing import Callable
+
+import numpy as np
+from numba import get_num_threads
+
+_pools: dict[int, ThreadPoolExecutor] = {}     # by the number of extra threads
+
+
+def worker_count(pieces: int) -> int:
+    """How many workers share ``pieces`` pieces of work: numba's thread count, at most one per piece."""
+    return max(1, min(get_num_threads(), pieces))
+
+
+def run_workers(worker: Callable, pieces: int, *arguments) -> None:
+    """Call ``worker(w, W, *arguments)`` for w = 0 … W − 1 at once (W = :func:`worker_count`).
+
+    Worker 0 runs on the calling thread (so that a first call compiles there), the others
+    on a pool of threads kept for the next call. An exception in any worker is raised here
+    once all of them have finished.
+    """
+    count = worker_count(pieces)
+    if count > 1 and count - 1 not in _pools:
+        _pools[count - 1] = ThreadPoolExecutor(count - 1, thread_name_prefix="inei-worker")
+    others = [_pools[count - 1].submit(worker, np.int64(w), count, *arguments) for w in range(1, count)]
+    try:
+        worker(np.int64(0), count, *arguments)
+    finally:
+        for future in others:
+            future.result()
