@@ -1,0 +1,32 @@
+"""inei.workers: every piece of work is done once, by the worker that owns it, on numba's thread count."""
+import numpy as np
+import pytest
+from numba import get_num_threads, njit
+
+from inei.workers import run_workers, worker_count
+
+
+@njit(nogil=True, cache=False)
+def _mark(worker, count, owner, counts):
+    for i in range(worker, owner.shape[0], count):
+        owner[i] = worker
+        counts[i] += 1
+
+
+@pytest.mark.parametrize("pieces", [0, 1, 2, 7, 100])
+def test_each_piece_is_done_once_by_its_worker(pieces):
+    owner, counts = np.full(pieces, -1, np.int64), np.zeros(pieces, np.int64)
+    run_workers(_mark, pieces, owner, counts)
+    workers = worker_count(pieces)
+    assert workers == max(1, min(get_num_threads(), pieces))
+    assert np.all(counts == 1)
+    assert np.array_equal(owner, np.arange(pieces) % workers)
+
+
+def test_a_worker_that_fails_raises_here():
+    def failing(worker, count):
+        if worker == count - 1:
+            raise RuntimeError(f"worker {worker}")
+
+    with pytest.raises(RuntimeError, match="worker"):
+        run_workers(failing, 8)
