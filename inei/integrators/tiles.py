@@ -18,13 +18,12 @@ from collections import namedtuple
 from typing import Callable, Optional
 
 import numpy as np
-from numba import njit, types
+from numba import njit, prange, types
 from numba.extending import overload
 
 from ..sampling import qmc_2d, seed_state
 from ..unowned import keep_alive, unowned, unowned_fields
 from ..vecmath import FASTMATH, add
-from ..workers import run_workers
 from .kernels import camera_ray, new_tile_scratch, unowned_scratch
 from .packed import pack_scene
 from .progressive import Progressive, resolve_budget
@@ -83,66 +82,67 @@ def _all_finite(L, terms):
     return True
 
 
-@njit(fastmath=FASTMATH, cache=True, nogil=True)
-def _render_tiles_worker(worker, worker_count, tiles, samples, tracer, triangles, surfaces, materials, lights, view,
-                         settings, out):
-    """Every sample of every pixel of tiles ``worker``, ``worker + worker_count``, … into ``out``, on one thread.
+@njit(fastmath=FASTMATH, cache=True)
+def _render_tile(tile, samples, scene, settings, size, out):
+    """Every sample of every pixel of one ``tile`` (x0, y0, x1, y1) into ``out``, on one thread.
 
-    ``tiles`` is (K, 4) of (x0, y0, x1, y1), ``samples`` (start, count, seed), ``view``
-    (camera, width, height, epsilon) and ``out`` (accumulator, terms, want_terms).
-
-    The trace functions compile with ``_nrt=False``: numba otherwise increments and
-    decrements the reference count of every array of a table each time the table is passed
-    on (about 60 arrays in a scene), which made a path 3.5× slower; they allocate nothing,
-    and the arrays are kept alive by the caller. A sample that fails numerically (a
-    non-finite value anywhere) counts as black.
+    Ordinary compiled code under the parallel loop: numba's parfor lowering of a loop body
+    rejects NamedTuples nested in NamedTuples and can lose writes to arrays unpacked from
+    tuples, so the loop body only builds the tile's scene and calls this. ``size`` is
+    (width, height).
     """
-    camera, width, height, epsilon = view[0], view[1], view[2], view[3]
-    # Views without reference counts for the hot loop (see inei.unowned)
-    scene = SceneArrays(unowned_fields(tracer), unowned(triangles), unowned_fields(surfaces),
-                        unowned_fields(materials), unowned_fields(lights), unowned(camera), epsilon)
     sample_start, sample_count, seed = samples
+    width, height = size
     accumulator, terms, want_terms = out
     scratch = new_tile_scratch()
     state, stack, words, floats = unowned_scratch(scratch)
     sample_scratch = new_sample_scratch(settings)
     pixel_terms = np.zeros(terms.shape[2])
-    for k in range(worker, tiles.shape[0], worker_count):
-        tile = tiles[k]
-        for y in range(tile[1], tile[3]):
-            for x in range(tile[0], tile[2]):
-                pixel = y * width + x
-                total = (0.0, 0.0, 0.0)
-                pixel_terms[:] = 0.0
-                for s in range(sample_start, sample_start + sample_count):
-                    seed_state(state, seed, pixel, s)
-                    jitter_x, jitter_y = qmc_2d(state, 0)
-                    o, d = camera_ray(scene.camera, x, y, jitter_x, jitter_y, width, height)
-                    L, sample_terms = trace_sample(settings, scene, o, d, state, (stack, words, floats),
-                                                   sample_scratch)
-                    if not _all_finite(L, sample_terms):
-                        continue
-                    total = add(total, L)
-                    if want_terms:
-                        for j in range(len(sample_terms)):
-                            for c in range(3):
-                                pixel_terms[3 * j + c] += sample_terms[j][c]
-                for c in range(3):
-                    accumulator[y, x, c] += total[c]
+    for y in range(tile[1], tile[3]):
+        for x in range(tile[0], tile[2]):
+            pixel = y * width + x
+            total = (0.0, 0.0, 0.0)
+            pixel_terms[:] = 0.0
+            for s in range(sample_start, sample_start + sample_count):
+                seed_state(state, seed, pixel, s)
+                jitter_x, jitter_y = qmc_2d(state, 0)
+                o, d = camera_ray(scene.camera, x, y, jitter_x, jitter_y, width, height)
+                L, sample_terms = trace_sample(settings, scene, o, d, state, (stack, words, floats), sample_scratch)
+                if not _all_finite(L, sample_terms):
+                    continue
+                total = add(total, L)
                 if want_terms:
-                    for c in range(terms.shape[2]):
-                        terms[y, x, c] += pixel_terms[c]
+                    for j in range(len(sample_terms)):
+                        for c in range(3):
+                            pixel_terms[3 * j + c] += sample_terms[j][c]
+            for c in range(3):
+                accumulator[y, x, c] += total[c]
+            if want_terms:
+                for c in range(terms.shape[2]):
+                    terms[y, x, c] += pixel_terms[c]
     keep_alive(scratch, sample_scratch)
 
 
-def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, lights, view, settings, out) -> None:
+@njit(fastmath=FASTMATH, cache=True, parallel=True)
+def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, lights, view, settings, out):
     """Add samples ``start`` … ``start + count − 1`` of every pixel of ``tiles`` into ``out``, tiles in parallel.
 
-    The arguments are those of :func:`_render_tiles_worker`; the workers take every W-th
-    tile each, on W threads (:func:`inei.workers.run_workers`).
+    ``samples`` is (start, count, seed), ``view`` (camera, width, height, epsilon) and ``out``
+    (accumulator, terms, want_terms). The scene's parts come one by one, as parallel regions
+    need (a NamedTuple inside a NamedTuple cannot cross into one).
+
+    The trace functions compile with ``_nrt=False``: numba otherwise increments and
+    decrements the reference count of every array of a table each time the table is passed
+    on (about 60 arrays in a scene), which made a path 3.5× slower; they allocate nothing,
+    and the arrays are kept alive by the caller. A sample that fails
+    numerically (a non-finite value anywhere) counts as black.
     """
-    run_workers(_render_tiles_worker, len(tiles), tiles, samples, tracer, triangles, surfaces, materials, lights,
-                view, settings, out)
+    camera, width, height, epsilon = view[0], view[1], view[2], view[3]
+    for k in prange(tiles.shape[0]):
+        # Views without reference counts for the hot loop (see inei.unowned)
+        scene = SceneArrays(unowned_fields(tracer), unowned(triangles), unowned_fields(surfaces),
+                            unowned_fields(materials), unowned_fields(lights), unowned(camera), epsilon)
+        _render_tile(tiles[k], samples, scene, settings, (width, height), out)
 
 
 def scene_arrays(packed) -> SceneArrays:
