@@ -4,8 +4,10 @@ A worker is an ``@njit(nogil=True)`` function whose first two arguments are its 
 the worker count W; it does every W-th piece of the work from w. Called from Python
 threads, such workers run in parallel, because they release the GIL. This replaces a
 ``prange`` over the workers, which costs compile time: numba compiles a parallel region's
-callee again inside it, so a kernel called from a ``prange`` loop is optimised twice (about
-40 % of a first render's compile time for the local model).
+callee again inside it, so a kernel called from a ``prange`` loop is optimised twice (a third
+of the compile time of a first local render went there). Each worker's share is fixed, so
+this suits pieces of about equal cost (the shading kernels' blocks of points); work whose
+pieces differ (the path tracer's tiles, taken one at a time) keeps its ``prange``.
 """
 from __future__ import annotations
 
