@@ -153,8 +153,8 @@ class DelayedProgress:
 
     def _show(self):
         with self._lock:
-            if self._progress is not None:
-                return
+            if self._progress is not None or not stderr.is_terminal:
+                return       # shown already, or ended; nothing to draw on in a log (the end line says it all)
             self._progress = Progress(SpinnerColumn(), TextColumn("{task.description}"), BarColumn(),
                                       TaskProgressColumn(), TextColumn("{task.fields[rate]}"), TimeElapsedColumn(),
                                       TextColumn("ETA"), TimeRemainingColumn(), console=stderr, transient=True)
@@ -164,7 +164,7 @@ class DelayedProgress:
     def _compile_started(self):
         with self._lock:
             self._show()
-            if self._progress is not True:
+            if self._progress not in (None, True):
                 self._progress.update(self._task, description=COMPILING_NOTE)
 
     def _compile_finished(self, seconds: float):

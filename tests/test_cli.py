@@ -143,7 +143,7 @@ def test_warnings_are_one_line_each(tmp_path):
     scene = small_scene(tmp_path, GOOD.replace('primitive = "sphere"', 'mesh = "tri.obj"') + "\n[render]\nseed = 3\n")
     result = run("render", scene, "-o", tmp_path / "out.png")
     assert result.exit_code == 0, result.output
-    lines = result.output.strip().splitlines()
+    lines = [line for line in result.output.strip().splitlines() if not line.startswith("compiled kernels in ")]
     warnings = [line for line in lines if line.startswith("inei: warning: ")]
     assert any("tri.obj" in line and "frobnicate" in line for line in warnings), lines
     assert any(f"{scene}: render.seed: not used by the local integrator" in line for line in warnings), lines
