@@ -229,7 +229,8 @@ def test_missing_output_folders_are_created(tmp_path):
     result = run("render", small_scene(tmp_path), "-o", output, "--aov-dir", tmp_path / "new" / "aovs")
     assert result.exit_code == 0, result.output
     assert read_image(output).shape == (16, 16, 3) and any((tmp_path / "new" / "aovs").glob("*.exr"))
-    assert result.output.strip().splitlines()[0].startswith(f"wrote {output} ")
+    lines = [line for line in result.output.strip().splitlines() if not line.startswith("compiled kernels in ")]
+    assert lines[0].startswith(f"wrote {output} ")
 
 
 def test_a_render_that_compiles_says_so_and_how_long_it_took(monkeypatch):
