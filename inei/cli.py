@@ -35,7 +35,8 @@ from typing import Callable, Optional
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import (BarColumn, Progress, SpinnerColumn, TaskProgressColumn, TextColumn, TimeElapsedColumn,
+                           TimeRemainingColumn)
 
 from . import interrupts
 from .errors import InputError, is_inei_warning, warning_line
@@ -73,6 +74,7 @@ app = typer.Typer(cls=OneLineErrors, add_completion=False, no_args_is_help=True,
                   help="inei (陰影): the classic illumination model, exactly, and a path tracer.")
 stderr = Console(stderr=True)
 PROGRESS_DELAY_SECONDS = 1.0
+COMPILING_NOTE = "compiling kernels, first run only"
 OUTPUT_SUFFIXES = (".png", ".jpg", ".jpeg", ".exr", ".npy")
 DEFAULT_OUTPUT_SUFFIX = ".png"
 
@@ -243,47 +245,72 @@ def saved(write: Callable[[], object], path: Path, option: str):
 
 
 class DelayedProgress:
-    """A progress bar that appears only once a render has taken longer than about a second."""
+    """A progress bar that appears once a render has taken longer than about a second.
+
+    It appears at once, with :data:`COMPILING_NOTE`, while numba compiles kernels (a first
+    run, or the first after an update), and a line at the end says how long compiling took.
+    """
 
     def __init__(self, description: str, pixels: int = 0, delay: float = PROGRESS_DELAY_SECONDS):
         """``pixels`` > 0 shows a samples-per-second rate (progress counted in samples per pixel)."""
         self.description, self.pixels, self.delay = description, pixels, delay
         self.done, self.total = 0, None
         self.started = time.perf_counter()
-        self._lock = threading.Lock()
+        self.compile_seconds = 0.0
+        self._lock = threading.RLock()
         self._progress = None
         self._task = None
         self._timer = threading.Timer(delay, self._show)
         self._timer.daemon = True
+        self._compiles = None
 
     def __enter__(self):
+        from ._numba_cache import watching_compiles
+
         self._timer.start()
+        self._compiles = watching_compiles(self._compile_started, self._compile_finished)
+        self._compiles.__enter__()
         return self
 
     def _show(self):
         with self._lock:
-            if self._progress is not None:
-                return
-            self._progress = Progress(TextColumn("{task.description}"), BarColumn(), TaskProgressColumn(),
-                                      TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), TextColumn("ETA"),
-                                      TimeRemainingColumn(), console=stderr, transient=True)
+            if self._progress is not None or not stderr.is_terminal:
+                return       # shown already, or ended; nothing to draw on in a log (the end line says it all)
+            self._progress = Progress(SpinnerColumn(), TextColumn("{task.description}"), BarColumn(),
+                                      TaskProgressColumn(), TextColumn("{task.fields[rate]}"), TimeElapsedColumn(),
+                                      TextColumn("ETA"), TimeRemainingColumn(), console=stderr, transient=True)
             self._progress.start()
             self._task = self._progress.add_task(self.description, total=self.total, completed=self.done, rate="")
+
+    def _compile_started(self):
+        with self._lock:
+            self._show()
+            if self._progress not in (None, True):
+                self._progress.update(self._task, description=COMPILING_NOTE)
+
+    def _compile_finished(self, seconds: float):
+        with self._lock:
+            self.compile_seconds += seconds
+            if self._progress not in (None, True):
+                self._progress.update(self._task, description=self.description)
 
     def __call__(self, done, total=None):
         with self._lock:
             self.done, self.total = done, total
-            if self._progress is not None:
+            if self._progress not in (None, True):
                 elapsed = max(time.perf_counter() - self.started, 1e-9)
                 rate = f"{done * self.pixels / elapsed / 1e6:.2f} M samples/s" if done and self.pixels else ""
                 self._progress.update(self._task, completed=done, total=total, rate=rate)
 
     def __exit__(self, *exc):
         self._timer.cancel()
+        self._compiles.__exit__(*exc)
         with self._lock:
-            if self._progress is not None:
+            if self._progress not in (None, True):
                 self._progress.stop()
             self._progress = True  # never show after the end
+        if self.compile_seconds > 0:
+            say(f"compiled kernels in {self.compile_seconds:.1f} s (first run only: they are kept for later runs)")
 
 
 def parse_image_size(size: Optional[str]) -> tuple[Optional[int], Optional[int]]:
@@ -374,7 +401,7 @@ def render(
     if denoise and not denoiser_available():
         raise InputError(None, "--denoise", "needs Open Image Denoise: pip install pyoidn")
     width, height = parse_image_size(size)
-    with memory_limit_from(max_memory):
+    with memory_limit_from(max_memory), DelayedProgress(f"rendering {scene.name}") as progress:
         loaded = api.load_scene(scene)
         loaded = api.apply_overrides(loaded, width=width, height=height, spp=spp, specular=value_of(specular),
                                      convention=value_of(convention), shading=value_of(shading),
@@ -384,7 +411,7 @@ def render(
         check_output_file(output, "-o", inputs=[scene])
         if aov_dir is not None:
             check_output_folder(aov_dir, "--aov-dir")
-        pixels = loaded.camera.width * loaded.camera.height if loaded.settings.integrator != "local" else 0
+        progress.pixels = loaded.camera.width * loaded.camera.height if loaded.settings.integrator != "local" else 0
         want_aovs = aov_dir is not None or output.suffix.lower() == ".exr"
         if scheduler is not None:
             from .batch.split import render_split
@@ -395,9 +422,7 @@ def render(
                 raise InputError(None, "--denoise", "denoise the merged image of a split render with a later render")
             result = render_split(loaded, scheduler=scheduler, aovs=want_aovs)
         else:
-            with DelayedProgress(f"rendering {scene.name}", pixels) as progress:
-                result = api.render(loaded, aovs=want_aovs, time_budget=time_budget, progress=progress,
-                                    denoise=denoise)
+            result = api.render(loaded, aovs=want_aovs, time_budget=time_budget, progress=progress, denoise=denoise)
     result.exposure, result.tonemap = exposure, tonemap.value
     saved(lambda: result.save(output), output, "-o")
     note = " (interrupted)" if result.interrupted else ""
@@ -434,7 +459,7 @@ def explain(
 
     x, y = parse_pixel(pixel)
     width, height = parse_image_size(size)
-    with memory_limit_from(max_memory):
+    with memory_limit_from(max_memory), DelayedProgress(f"explaining {scene.name}"):
         loaded = api.apply_overrides(api.load_scene(scene), width=width, height=height, spp=spp,
                                      specular=value_of(specular), convention=value_of(convention),
                                      shading=value_of(shading), integrator=value_of(integrator), seed=seed,
@@ -561,20 +586,25 @@ def gallery(
     strict: bool = StrictOption,
 ):
     """Render the lecture's figures and write a self-contained OUTDIR/index.html; re-renders only what changed."""
+    from ._numba_cache import watching_compiles
     from .gallery import build_gallery
     from .io.files import check_output_folder
 
     names = [name.strip() for name in only.split(",") if name.strip()] if only is not None else None
     check_output_folder(outdir, "OUTDIR")
     with memory_limit_from(max_memory), Progress(
-            TextColumn("{task.description}"), BarColumn(), TaskProgressColumn(), TimeElapsedColumn(),
+            SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), TaskProgressColumn(), TimeElapsedColumn(),
             console=stderr, transient=True) as bar:
-        task = bar.add_task("gallery", total=None)
+        task = bar.add_task("gallery", total=None, label="gallery")
 
         def progress(done, total, label):
-            bar.update(task, completed=done, total=max(total, 1), description=label)
+            bar.update(task, completed=done, total=max(total, 1), description=label, label=label)
 
-        report = build_gallery(outdir, scale=scale, spp=spp, progress=progress, only=names, force=force)
+        def compiled(seconds):
+            bar.update(task, description=bar.tasks[0].fields["label"])
+
+        with watching_compiles(lambda: bar.update(task, description=COMPILING_NOTE), compiled):
+            report = build_gallery(outdir, scale=scale, spp=spp, progress=progress, only=names, force=force)
     for entry_id, problem in report.failed.items():
         say(f"inei: {entry_id}: {problem}")
     say(f"wrote {report.index} ({len(report.rendered)} rendered, {len(report.skipped)} up to date, "
@@ -604,6 +634,36 @@ def batch(
     status = batch_command(job, output=output, workers=workers, scheduler=scheduler, yes=yes, manifest=manifest,
                            contact_sheet=contact_sheet, video=video, console=stderr)
     raise typer.Exit(status)
+
+
+examples_app = typer.Typer(help="The example scenes shipped with inei: list them, or copy them out.",
+                            invoke_without_command=True, no_args_is_help=False)
+app.add_typer(examples_app, name="examples")
+
+
+@examples_app.callback()
+def examples(context: typer.Context):
+    """List the example scenes (name and title); ``inei examples copy DIR`` copies them out."""
+    from .io.examples import list_examples
+
+    if context.invoked_subcommand is None:
+        listed = list_examples()
+        width = max(len(example.name) for example in listed)
+        for example in listed:
+            typer.echo(f"{example.name:<{width}}  {example.title}")
+
+
+@examples_app.command("copy")
+@guarded("copying the examples to {directory}")
+def examples_copy(
+    directory: Path = typer.Argument(..., metavar="DIR", help="Folder to copy into (created if missing)."),
+    force: bool = typer.Option(False, "--force", help="Overwrite files of the same name."),
+):
+    """Copy every example scene and the assets they read into DIR; render them from there."""
+    from .io.examples import copy_examples
+
+    written = copy_examples(directory, overwrite=force)
+    say(f"wrote {len(written)} files to {directory}")
 
 
 def main():  # pragma: no cover - console entry point; inei.__main__ adds start-up and signal handling

@@ -5,12 +5,13 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from inei import cli
 from inei.cli import app
 from inei.io.images import read_image
 
 from tests.paths import EXAMPLES
 
-COMMANDS = ["render", "explain", "convert", "lobe", "compare", "gallery", "batch"]
+COMMANDS = ["render", "explain", "convert", "lobe", "compare", "gallery", "batch", "examples"]
 
 
 def run(*args):
@@ -149,7 +150,7 @@ def test_warnings_are_one_line_each(tmp_path):
     scene = small_scene(tmp_path, GOOD.replace('primitive = "sphere"', 'mesh = "tri.obj"') + "\n[render]\nseed = 3\n")
     result = run("render", scene, "-o", tmp_path / "out.png")
     assert result.exit_code == 0, result.output
-    lines = result.output.strip().splitlines()
+    lines = [line for line in result.output.strip().splitlines() if not line.startswith("compiled kernels in ")]
     warnings = [line for line in lines if line.startswith("inei: warning: ")]
     assert any("tri.obj" in line and "frobnicate" in line for line in warnings), lines
     assert any(f"{scene}: render.seed: not used by the local integrator" in line for line in warnings), lines
@@ -235,7 +236,8 @@ def test_missing_output_folders_are_created(tmp_path):
     result = run("render", small_scene(tmp_path), "-o", output, "--aov-dir", tmp_path / "new" / "aovs")
     assert result.exit_code == 0, result.output
     assert read_image(output).shape == (16, 16, 3) and any((tmp_path / "new" / "aovs").glob("*.exr"))
-    assert result.output.strip().splitlines()[0].startswith(f"wrote {output} ")
+    lines = [line for line in result.output.strip().splitlines() if not line.startswith("compiled kernels in ")]
+    assert lines[0].startswith(f"wrote {output} ")
 
 
 # --- choices, version, defaults, formats ---------------------------------------------------------
@@ -379,3 +381,19 @@ def test_an_empty_scene_file_is_an_error(tmp_path):
     scene = small_scene(tmp_path, "# nothing yet\n")
     result = run("render", scene, "-o", tmp_path / "x.png")
     assert result.exit_code == 2 and one_line(result).startswith(f"inei: {scene}: scene: the file is empty")
+
+
+def test_a_render_that_compiles_says_so_and_how_long_it_took(monkeypatch):
+    from numba import njit
+
+    lines = []
+    monkeypatch.setattr(cli, "say", lines.append)
+
+    @njit(cache=False)
+    def fresh_kernel(x):
+        return x + 0.5
+
+    with cli.DelayedProgress("rendering test.toml", delay=60.0) as progress:
+        fresh_kernel(1.0)
+    assert progress.compile_seconds > 0
+    assert len(lines) == 1 and lines[0].startswith("compiled kernels in ") and "first run only" in lines[0]
