@@ -36,7 +36,9 @@ def test_every_command_has_complete_help(command):
     from typer.main import get_command
 
     click_command = get_command(app).commands[command]
-    options = [p for p in click_command.params if isinstance(p, TyperOption) and p.name != "help"]
+    # A command group (``examples``) is checked through its subcommands.
+    commands = list(getattr(click_command, "commands", {}).values()) or [click_command]
+    options = [p for c in commands for p in c.params if isinstance(p, TyperOption) and p.name != "help"]
     assert options, f"{command}: no options found (has the parser's class changed?)"
     for parameter in options:
         assert parameter.help, f"{command} {parameter.opts[0]} has no help text"

@@ -16,6 +16,7 @@ from pathlib import Path
 from ..errors import InputError
 
 EXAMPLES_DIR = Path(__file__).resolve().parents[1] / "examples"
+JOBS_FOLDER = "jobs"
 ASSETS_FOLDER = "assets"
 
 
@@ -47,9 +48,10 @@ def list_examples(folder: str | os.PathLike = EXAMPLES_DIR) -> list[Example]:
 
 
 def example_files(folder: str | os.PathLike = EXAMPLES_DIR) -> list[Path]:
-    """Every file a copy needs, relative to ``folder``: the scene files and the assets folder."""
+    """Every file a copy needs, relative to ``folder``: the scene files, the batch jobs and the assets folder."""
     folder = Path(folder)
     files = [path.relative_to(folder) for path in sorted(folder.glob("*.toml"))]
+    files += [path.relative_to(folder) for path in sorted((folder / JOBS_FOLDER).glob("*.toml"))]
     files += [path.relative_to(folder) for path in sorted((folder / ASSETS_FOLDER).rglob("*")) if path.is_file()]
     return files
 
