@@ -12,6 +12,7 @@ from typing import Optional
 import numpy as np
 
 from ..vecmath import RGB, as_rgb
+from .textures import MaterialTextures
 
 SPECULAR_MODELS = ("blinn", "phong")
 DEFAULT_SPECULAR_MODEL = "blinn"
@@ -45,6 +46,10 @@ class Material:
         Index of refraction (MTL Ni).
     subsurface : Subsurface or None
         Random-walk subsurface scattering inside a closed mesh (path tracer).
+    name : str
+        For messages.
+    textures : MaterialTextures
+        Textures that modulate these parameters (:mod:`.textures`; none by default).
     """
 
     ambient: RGB = (0.2, 0.2, 0.2)
@@ -59,6 +64,7 @@ class Material:
     ior: float = 1.0
     subsurface: Optional["Subsurface"] = None
     name: str = ""
+    textures: MaterialTextures = MaterialTextures()
 
     def __post_init__(self):
         for colour in ("ambient", "diffuse", "specular", "emission", "mirror", "transmission"):
@@ -70,6 +76,8 @@ class Material:
             raise ValueError(f"specular_model must be one of {SPECULAR_MODELS}, got {self.specular_model!r}")
         if not np.isfinite(self.ior) or self.ior <= 0:
             raise ValueError(f"ior must be > 0, got {self.ior!r}")
+        if not isinstance(self.textures, MaterialTextures):
+            raise ValueError(f"textures must be a MaterialTextures, got {self.textures!r}")
 
     @property
     def back_material(self) -> "Material":
