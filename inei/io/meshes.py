@@ -1,6 +1,7 @@
 """One registry of mesh file loaders, picked by file suffix.
 
-Every loader takes ``(path, strict_materials=False)`` and returns one
+Every loader takes ``(path, strict_materials=False, textures=None)`` (a
+:class:`~inei.io.textures.TextureCache` for the materials' images) and returns one
 :class:`~inei.geometry.mesh.TriangleMesh`; a glTF loader (``.gltf``/``.glb``) can be added
 by registering it here.
 """

@@ -33,7 +33,28 @@ MTL        Material                            notes
 Statements that are absent keep :class:`Material`'s defaults. Negative numbers are an
 :class:`~inei.errors.InputError` naming the file, line and statement. Texture maps
 (``map_Kd``, ``bump``, ``refl``, ... with options such as ``-bm 3`` or ``-o 0.1 0 0``)
-are parsed and kept in :attr:`MtlRecord.textures` but not used.
+are parsed and kept in :attr:`MtlRecord.textures`. Read with a
+:class:`~inei.io.textures.TextureCache`, these become the material's textures
+(:class:`~inei.materials.MaterialTextures`, the images decoded once):
+
+=============================  ===============  ======================================
+MTL                            slot             decoded as; options used
+=============================  ===============  ======================================
+``map_Ka``                     ``ambient``      sRGB colour
+``map_Kd``                     ``diffuse``      sRGB colour
+``map_Ks``                     ``specular``     sRGB colour
+``map_Ke``                     ``emission``     sRGB colour
+``map_Ns``                     ``shininess``    linear scalar (R, or ``-imfchan``)
+``map_d``                      ``alpha``        linear scalar (A if the image has it, else R)
+``norm``                       ``normal``       linear tangent-space normals, ``-bm`` its xy scale
+``bump``, ``map_bump``         ``bump``         linear heights (R, or ``-imfchan``), ``-bm`` their scale
+=============================  ===============  ======================================
+
+``-clamp on`` clamps to the edge (else the texture repeats), ``-colorspace`` overrides the
+colour space. ``-o``, ``-s``, ``-t``, ``-mm``, ``-texres``, ``-blendu``/``-blendv``,
+``-boost``, ``-cc`` and the other maps (``disp``, ``decal``, ``refl``) are not used. A
+texture file that cannot be found or decoded is an InputError naming the MTL file and the
+statement's line (a warning, and the texture is dropped, when the cache is not ``strict``).
 """
 from __future__ import annotations
 
@@ -46,9 +67,10 @@ from typing import Optional
 
 from ..errors import InputError
 from .files import read_input_bytes
-from ..materials import Material
+from ..materials import Material, MaterialTextures, TextureRef
 from ..vecmath import RGB
 from ._text import decode_text, logical_lines, parse_float, parse_floats, strip_comment
+from .textures import TextureCache
 
 GLASS_IOR = 1.5
 """Index of refraction of a transparent illum (4, 6, 7, 9) material without ``Ni``."""
@@ -84,11 +106,14 @@ class TextureMap:
         ``filename`` relative to the MTL file's folder, backslashes read as separators.
     options : dict of str to tuple of str
         Options as written, e.g. ``{"-bm": ("3",), "-o": ("0.1", "0", "0")}``.
+    line : int
+        Line of the statement.
     """
 
     filename: str
     path: Path
     options: dict = field(default_factory=dict)
+    line: int = 0
 
 
 @dataclass
@@ -177,7 +202,7 @@ def _texture(keyword: str, line: str, file, where: str, base_dir: Path) -> Optio
         warnings.warn(f"{file}: {where}: {keyword} names no file; ignored", stacklevel=4)
         return None
     filename = line[name_spans[0][1]:name_spans[-1][2]]
-    return TextureMap(filename, base_dir / filename.replace("\\", "/"), options)
+    return TextureMap(filename, base_dir / filename.replace("\\", "/"), options, int(where.split()[-1]))
 
 
 def _material(name: str, values: dict, illum: Optional[int]) -> Material:
@@ -306,8 +331,68 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
     return records
 
 
-def read_mtl(path: str | PathLike) -> dict[str, MtlRecord]:
-    """Read an MTL file (see :func:`parse_mtl`); texture names resolve beside it."""
+# Keyword -> (slot of MaterialTextures, colour space).
+TEXTURE_SLOTS = {
+    "map_ka": ("ambient", "srgb"), "map_kd": ("diffuse", "srgb"), "map_ks": ("specular", "srgb"),
+    "map_ke": ("emission", "srgb"), "map_ns": ("shininess", "linear"), "map_d": ("alpha", "linear"),
+    "norm": ("normal", "linear"), "map_bump": ("bump", "linear"), "bump": ("bump", "linear"),
+}
+IMFCHAN_CHANNELS = {"r": 0, "g": 1, "b": 2, "m": 3}  # "l" (luminance) and "z" keep the slot's default
+COLOUR_SPACE_OPTION = {"srgb": "srgb", "linear": "linear"}
+
+
+def _texture_ref(keyword: str, texture: TextureMap, colour_space: str, cache: TextureCache, file) -> TextureRef:
+    """One texture statement as a TextureRef, its image decoded (through ``cache``)."""
+    where = f"line {texture.line}"
+    options = {name: tuple(value.lower() for value in values) for name, values in texture.options.items()}
+    colour_space = COLOUR_SPACE_OPTION.get(options.get("-colorspace", ("",))[0], colour_space)
+    wrap = "clamp_to_edge" if options.get("-clamp", ("off",))[0] == "on" else "repeat"
+    scale = 1.0
+    if "-bm" in options:
+        scale = parse_float(texture.options["-bm"][0], file, where, "-bm")
+    channel = IMFCHAN_CHANNELS.get(options.get("-imfchan", ("",))[0])
+    try:
+        image = cache.texture(texture.path, colour_space, file, where)
+    except InputError as error:
+        raise InputError(file, where, f"{keyword} {texture.filename!r}: {error.problem}") from None
+    return TextureRef(str(texture.path), wrap_s=wrap, wrap_t=wrap, colour_space=colour_space, scale=scale,
+                      channel=channel, image=image)
+
+
+def material_textures(record: MtlRecord, cache: TextureCache) -> MaterialTextures:
+    """The textures of one record (the module docstring's table), decoded through ``cache``.
+
+    A texture that cannot be read is an InputError naming the MTL file and line, or, when
+    the cache is not ``strict``, a warning (and no texture in that slot).
+    """
+    slots = {}
+    for keyword, texture in record.textures.items():
+        if keyword not in TEXTURE_SLOTS:
+            continue
+        slot, colour_space = TEXTURE_SLOTS[keyword]
+        if slot in slots:
+            continue  # map_bump and bump: the first written wins
+        try:
+            slots[slot] = _texture_ref(keyword, texture, colour_space, cache, record.file)
+        except InputError as error:
+            if cache.strict:
+                raise
+            warnings.warn(f"{error}; the texture is not used", stacklevel=3)
+    return MaterialTextures(**slots)
+
+
+def read_mtl(path: str | PathLike, textures: Optional[TextureCache] = None) -> dict[str, MtlRecord]:
+    """Read an MTL file (see :func:`parse_mtl`); texture names resolve beside it.
+
+    With ``textures`` (a cache of decoded images), each material gets its textures
+    (:func:`material_textures`).
+    """
     path = Path(path)
     data = read_input_bytes(path, "mtllib")
-    return parse_mtl(decode_text(data, path), path, path.parent)
+    records = parse_mtl(decode_text(data, path), path, path.parent)
+    if textures is not None:
+        for record in records.values():
+            found = material_textures(record, textures)
+            if found:
+                record.material = record.material.with_(textures=found)
+    return records

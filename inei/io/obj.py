@@ -44,6 +44,7 @@ import warnings
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
@@ -54,6 +55,7 @@ from ..geometry.polygons import triangulate_polygons
 from ..materials import Material
 from ._text import FLOAT, FLOAT_TOKEN, NON_FINITE_TOKEN, decode_text, logical_lines, parse_floats, strip_comment
 from .mtl import material_name, read_mtl
+from .textures import TextureCache, cached
 
 NUMBERS = re.compile(rf"{FLOAT}(?:\s+{FLOAT})*")
 CORNER = r"[+-]?\d+(?:/[+-]?\d*){0,2}"
@@ -277,7 +279,7 @@ def _find_library(name: str, folders: list[Path]):
     return None
 
 
-def _materials(reader: _Reader, folders: list[Path], strict: bool, used):
+def _materials(reader: _Reader, folders: list[Path], strict: bool, used, textures: TextureCache):
     """Read the libraries and resolve the ``usemtl`` names of faces.
 
     Returns the materials for the ids in ``used`` (in that order), the libraries read and
@@ -301,7 +303,7 @@ def _materials(reader: _Reader, folders: list[Path], strict: bool, used):
         for path in found:
             if path is not None and path not in libraries:
                 libraries.append(path)
-                for name, record in read_mtl(path).items():
+                for name, record in read_mtl(path, textures).items():
                     records.setdefault(name, record)
 
     names = list(reader.material_ids)
@@ -349,7 +351,8 @@ def _repair_normals(mesh: TriangleMesh, file) -> None:
         mesh.normals = given
 
 
-def read_obj(path: str | PathLike, strict_materials: bool = False, search_paths=()) -> ObjFile:
+def read_obj(path: str | PathLike, strict_materials: bool = False, search_paths=(),
+             textures: Optional[TextureCache] = None) -> ObjFile:
     """Read an OBJ file and its materials (see the module docstring).
 
     Parameters
@@ -360,6 +363,9 @@ def read_obj(path: str | PathLike, strict_materials: bool = False, search_paths=
         Missing material libraries and unknown ``usemtl`` names are errors, not warnings.
     search_paths : sequence of path-like
         Further folders to look for ``mtllib`` files in, after the OBJ's own folder.
+    textures : TextureCache, optional
+        Where the materials' texture images are decoded (once each); a scene passes one
+        strict cache to all its files. Default: a new cache that warns about unreadable textures.
 
     Returns
     -------
@@ -415,7 +421,7 @@ def read_obj(path: str | PathLike, strict_materials: bool = False, search_paths=
     triangles, polygon = triangulate_polygons(positions[v], counts)
     used, face_materials = np.unique(np.array(reader.face_materials)[kept][polygon], return_inverse=True)
     materials, libraries, records = _materials(reader, [file.parent, *map(Path, search_paths)],
-                                               strict_materials, used)
+                                               strict_materials, used, cached(textures))
     groups_used, face_groups = np.unique(np.array(reader.face_groups)[kept][polygon], return_inverse=True)
     group_names = list(reader.group_ids)
 
@@ -434,6 +440,7 @@ def read_obj(path: str | PathLike, strict_materials: bool = False, search_paths=
                    libraries, records)
 
 
-def load_obj(path: str | PathLike, strict_materials: bool = False, search_paths=()) -> TriangleMesh:
+def load_obj(path: str | PathLike, strict_materials: bool = False, search_paths=(),
+             textures: Optional[TextureCache] = None) -> TriangleMesh:
     """Read an OBJ file into one triangle mesh (all groups merged); see :func:`read_obj`."""
-    return read_obj(path, strict_materials, search_paths).mesh
+    return read_obj(path, strict_materials, search_paths, textures).mesh

@@ -319,7 +319,7 @@ def read_ply_elements(path: str | PathLike) -> tuple[list, dict]:
     return elements, _payload(file, data, order, elements, offset)
 
 
-def load_ply(path: str | PathLike, strict_materials: bool = False) -> TriangleMesh:
+def load_ply(path: str | PathLike, strict_materials: bool = False, textures=None) -> TriangleMesh:
     """Read a PLY mesh (see the module docstring).
 
     Parameters
@@ -329,6 +329,8 @@ def load_ply(path: str | PathLike, strict_materials: bool = False) -> TriangleMe
     strict_materials : bool
         Accepted so all mesh loaders share one signature; PLY has no materials (the mesh
         gets the default :class:`~inei.materials.Material`).
+    textures : TextureCache, optional
+        Accepted for the same reason; PLY names no textures (its ``uv`` are read).
     """
     file, data, order, elements, offset = _read_header(path)
     declared = {element.name: element for element in elements}

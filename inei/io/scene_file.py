@@ -16,6 +16,7 @@ from ..scene.build import Scene, build_scene
 from ..scene.schema import SceneSpec
 from .envmap import read_envmap
 from .meshes import load_mesh
+from .textures import TextureCache
 
 # pydantic appends the union member's tag to the location; these are not field names.
 _UNION_TAGS = {"directional", "point", "spot", "rect", "disk", "sphere", "sky", "gradient_sky", "sun", "envmap",
@@ -67,12 +68,13 @@ class SceneFolder:
 
     def __init__(self, folder):
         self.folder = Path(folder)
+        self.textures = TextureCache(strict=True)  # each image decoded once, however many meshes use it
 
     def mesh(self, path: str) -> TriangleMesh:
         mesh_path = self.folder / path
         if not mesh_path.is_file():
             raise InputError(None, None, f"file not found: {path}")
-        return load_mesh(mesh_path, strict_materials=True)
+        return load_mesh(mesh_path, strict_materials=True, textures=self.textures)
 
     def environment_map(self, path: str):
         map_path = self.folder / path

@@ -337,7 +337,9 @@ def test_empty_usemtl_and_newmtl_names_issue_1111():
 
 
 def test_mtl_in_a_sub_folder_resolves_textures_beside_it():
-    obj = quietly(ASSIMP / "mtl_different_folder.obj")
+    obj, messages = with_warnings(ASSIMP / "mtl_different_folder.obj")
+    assert any("mtl_different_folder.mtl: line 12: map_kd 'image.jpg'" in message and "not found" in message
+               for message in messages)  # the asset lacks the image: the material goes without it
     record = obj.material_records["Whatever"]
     assert record.textures["map_kd"].path == ASSIMP / "folder" / "image.jpg"
     assert obj.mesh.materials[0].name == "Whatever"
