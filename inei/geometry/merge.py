@@ -3,10 +3,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Optional
 
 import numpy as np
 
 from .mesh import face_normals
+from .tangents import vertex_tangents
 
 
 @dataclass
@@ -25,6 +27,12 @@ class MergedGeometry:
         Index of the object each face came from.
     materials : list
         The meshes' materials, each once (by identity); empty when there are no objects.
+    uvs : (V, 2) float64 or None
+        Texture coordinates; 0 for the vertices of objects without them; ``None`` when no
+        object has any.
+    given_tangents : (V, 4) float64 or None
+        Tangents the files gave (:mod:`.tangents`), w = 0 where they gave none; ``None``
+        when none did.
     """
 
     positions: np.ndarray
@@ -33,6 +41,8 @@ class MergedGeometry:
     face_materials: np.ndarray
     face_objects: np.ndarray
     materials: list
+    uvs: Optional[np.ndarray] = None
+    given_tangents: Optional[np.ndarray] = None
 
     @property
     def triangle_count(self) -> int:
@@ -43,10 +53,20 @@ class MergedGeometry:
         """(F, 3) unit geometric normals (counter-clockwise winding); zero for degenerate faces."""
         return face_normals(self.positions, self.faces)
 
+    @cached_property
+    def tangents(self) -> np.ndarray:
+        """(V, 4) tangents with handedness: the files' where given, else from the UVs (:mod:`.tangents`)."""
+        uvs = self.uvs if self.uvs is not None else np.zeros((len(self.positions), 2))
+        tangents = vertex_tangents(self.positions, self.faces, self.normals, uvs)
+        if self.given_tangents is not None:
+            given = self.given_tangents[:, 3] != 0
+            tangents[given] = self.given_tangents[given]
+        return tangents
+
 
 def merge_objects(objects) -> MergedGeometry:
     """Concatenate the meshes of ``objects`` (each with ``.mesh``), sharing equal materials."""
-    positions, normals, faces, face_materials, face_objects = [], [], [], [], []
+    positions, normals, faces, face_materials, face_objects, uvs, tangents = [], [], [], [], [], [], []
     materials: list = []
     material_index: dict[int, int] = {}
     vertex_offset = 0
@@ -64,6 +84,8 @@ def merge_objects(objects) -> MergedGeometry:
         faces.append(mesh.faces + vertex_offset)
         face_materials.append(np.asarray(local_to_global, dtype=np.int32)[mesh.face_materials])
         face_objects.append(np.full(len(mesh.faces), object_index, dtype=np.int32))
+        uvs.append(mesh.uvs)
+        tangents.append(mesh.tangents)
         vertex_offset += len(mesh.positions)
     if not objects:
         empty3 = np.zeros((0, 3))
@@ -73,4 +95,12 @@ def merge_objects(objects) -> MergedGeometry:
         positions=np.concatenate(positions), normals=np.concatenate(normals),
         faces=np.concatenate(faces).astype(np.int32),
         face_materials=np.concatenate(face_materials), face_objects=np.concatenate(face_objects),
-        materials=materials)
+        materials=materials, uvs=_concatenated(uvs, positions, 2), given_tangents=_concatenated(tangents, positions, 4))
+
+
+def _concatenated(parts, positions, width):
+    """Per-vertex arrays of the objects that have them, zeros for the others; ``None`` if none has."""
+    if all(part is None for part in parts):
+        return None
+    return np.concatenate([np.zeros((len(p), width)) if part is None else np.asarray(part, np.float64).reshape(-1, width)
+                           for part, p in zip(parts, positions)])

@@ -37,6 +37,9 @@ class TriangleMesh:
         object without materials is given the default ``Material()``.
     name : str
         Name for messages.
+    tangents : (V, 4) float64 or None
+        Tangents with handedness, (T, w) with bitangent w (N × T) (MikkTSpace's convention,
+        :mod:`.tangents`), where the file gives them; ``None`` computes them from the UVs.
     """
 
     positions: np.ndarray
@@ -46,6 +49,7 @@ class TriangleMesh:
     face_materials: Optional[np.ndarray] = None
     materials: list = field(default_factory=list)
     name: str = "mesh"
+    tangents: Optional[np.ndarray] = None
 
     def __post_init__(self):
         self.positions = np.ascontiguousarray(self.positions, dtype=np.float64).reshape(-1, 3)
@@ -89,10 +93,18 @@ class TriangleMesh:
             normals = self.normals @ normal_matrix.T
             length = np.linalg.norm(normals, axis=1, keepdims=True)
             normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
+        tangents = None
+        if self.tangents is not None:  # T as a direction on the surface; w flips with a mirror
+            directions = self.tangents[:, :3] @ matrix[:3, :3].T
+            length = np.linalg.norm(directions, axis=1, keepdims=True)
+            directions = np.divide(directions, length, out=np.zeros_like(directions), where=length > 0)
+            tangents = np.concatenate([directions, self.tangents[:, 3:] * np.sign(np.linalg.det(matrix[:3, :3]))],
+                                      axis=1)
         faces = self.faces
         if np.linalg.det(matrix[:3, :3]) < 0:  # a mirroring transform flips winding
             faces = faces[:, ::-1]
-        return TriangleMesh(positions, faces, normals, self.uvs, self.face_materials, list(self.materials), self.name)
+        return TriangleMesh(positions, faces, normals, self.uvs, self.face_materials, list(self.materials), self.name,
+                            tangents)
 
     def without_degenerate_faces(self) -> "TriangleMesh":
         """A copy without zero-area faces (they can be neither seen nor shaded)."""
@@ -100,4 +112,4 @@ class TriangleMesh:
         if keep.all():
             return self
         return TriangleMesh(self.positions, self.faces[keep], self.normals, self.uvs,
-                            self.face_materials[keep], list(self.materials), self.name)
+                            self.face_materials[keep], list(self.materials), self.name, self.tangents)

@@ -20,6 +20,9 @@ enter the sum, i.e. already multiplied by C_spot and d), ``light{k}.spot`` (C_sp
 ``light{k}.attenuation`` (d); plus ``normal``, ``depth`` (distance along the view axis,
 inf where nothing is hit) and ``position``. The colour buffers add up to the unclamped
 beauty image.
+
+Textures (:mod:`.texturing`) modulate the material parameters at the evaluation points
+before the kernels run, and alpha-tested samples see through to the surface behind.
 """
 from __future__ import annotations
 
@@ -34,6 +37,7 @@ from ..camera import stratified_offsets
 from ..geometry.merge import MergedGeometry, merge_objects
 from ..geometry import visibility
 from ..shading import kernels
+from . import texturing
 from .result import IntegratorResult
 
 SHADING_MODES = ("phong", "gouraud", "flat")
@@ -79,10 +83,19 @@ class Visibility:
         return np.stack([1.0 - u - v, u, v], axis=1)
 
 
-def primary_visibility(geometry: MergedGeometry, camera, spp: int) -> Visibility:
-    """Primary visibility for ``spp`` stratified samples per pixel."""
+def primary_visibility(geometry: MergedGeometry, camera, spp: int,
+                       textures: Optional[texturing.MaterialTextureTable] = None) -> Visibility:
+    """Primary visibility for ``spp`` stratified samples per pixel (alpha-tested with ``textures``)."""
     offsets = stratified_offsets(spp)
     hits = visibility.primary_hits(geometry.positions, geometry.faces, camera, offsets)
+    samples = _visibility(hits, geometry)
+    if textures is not None:
+        samples = texturing.alpha_tested(samples, geometry, textures, camera, offsets,
+                                         lambda updated: _visibility(updated, geometry))
+    return samples
+
+
+def _visibility(hits: visibility.Hits, geometry: MergedGeometry) -> Visibility:
     sample_index = hits.covered()
     points = visibility.hit_points(hits, geometry.positions, geometry.faces, sample_index)
     return Visibility(hits.shape, hits, sample_index, points)
@@ -190,8 +203,12 @@ class LocalRenderer:
     def __init__(self, scene):
         self.scene = scene
         self.geometry = merge_objects(scene.objects)
-        self.visibility = primary_visibility(self.geometry, scene.camera, scene.settings.spp)
+        self.textures = texturing.pack_material_textures(self.geometry.materials)
+        if self.textures is not None and self.geometry.uvs is None:
+            self.geometry.uvs = np.zeros((len(self.geometry.positions), 2))
+        self.visibility = primary_visibility(self.geometry, scene.camera, scene.settings.spp, self.textures)
         self._inputs: dict[tuple, kernels.GBuffer] = {}
+        self._surfaces: dict[str, tuple] = {}
 
     def inputs(self, mode: str, two_sided: bool = True) -> kernels.GBuffer:
         """The cached shading inputs of a mode (back faces found only when ``two_sided``)."""
@@ -200,6 +217,39 @@ class LocalRenderer:
             self._inputs[key] = shading_inputs(self.geometry, self.visibility, mode, self.scene.camera.position,
                                                two_sided)
         return self._inputs[key]
+
+    def surface(self, mode: str) -> tuple:
+        """(SurfaceUVs, tangent frames (E, 4)) at the mode's evaluation points (cached)."""
+        if mode not in self._surfaces:
+            geometry, samples = self.geometry, self.visibility
+            uvs = texturing.evaluation_uvs(geometry, samples, mode, self.scene.camera,
+                                           stratified_offsets(self.scene.settings.spp))
+            tangents = geometry.tangents
+            if mode == "phong":
+                frames = np.concatenate([
+                    visibility.interpolate_normals(samples.hits, tangents[:, :3], geometry.faces, samples.sample_index,
+                                                   np.float64),
+                    tangents[geometry.faces[samples.face_ids, 0], 3:]], axis=1)
+            elif mode == "gouraud":
+                frames = tangents[geometry.faces].reshape(-1, 4)
+            else:
+                frames = np.concatenate([tangents[geometry.faces][:, :, :3].mean(axis=1),
+                                         tangents[geometry.faces[:, 0], 3:]], axis=1)
+            self._surfaces[mode] = (uvs, frames)
+        return self._surfaces[mode]
+
+    def textured(self, inputs: kernels.GBuffer, materials, table, mode: str):
+        """(GBuffer, MaterialTable, TexturedShading or None): the inputs with ``materials``' textures applied."""
+        textures = self.textures if materials is self.geometry.materials else \
+            texturing.pack_material_textures(materials)
+        if textures is None:
+            return inputs, table, None
+        if self.geometry.uvs is None:
+            self.geometry.uvs = np.zeros((len(self.geometry.positions), 2))
+        uvs, frames = self.surface(mode)
+        shading = texturing.textured_shading(table, textures, inputs.material_ids, inputs.normals, uvs, frames)
+        return (kernels.GBuffer(inputs.points, shading.normals, shading.material_ids, inputs.back_facing),
+                shading.materials, shading)
 
     def shading_settings(self, settings) -> kernels.ShadingSettings:
         return kernels.ShadingSettings(
@@ -220,6 +270,7 @@ class LocalRenderer:
         eye = np.asarray(self.scene.camera.position)
         light_table = kernels.light_table(lights)
         material_table = kernels.material_table(materials)
+        inputs, material_table, _ = self.textured(inputs, materials, material_table, mode)
         shading = self.shading_settings(settings)
         background = np.asarray(settings.background, dtype=np.float64)
         if not aovs:

@@ -247,8 +247,10 @@ def flat_normals(mesh: TriangleMesh) -> TriangleMesh:
     positions = mesh.positions[corners]
     normals = np.repeat(mesh.face_normals, 3, axis=0)
     uvs = mesh.uvs[corners] if mesh.uvs is not None else None
+    tangents = mesh.tangents[corners] if mesh.tangents is not None else None
     faces = np.arange(len(corners), dtype=np.int32).reshape(-1, 3)
-    return TriangleMesh(positions, faces, normals, uvs, mesh.face_materials, list(mesh.materials), mesh.name)
+    return TriangleMesh(positions, faces, normals, uvs, mesh.face_materials, list(mesh.materials), mesh.name,
+                        tangents)
 
 
 def build_object(index: int, spec: schema.ObjectSpec, materials: dict, resources: Resources, file) -> SceneObject:
@@ -268,7 +270,7 @@ def build_object(index: int, spec: schema.ObjectSpec, materials: dict, resources
         if spec.material not in materials:
             raise InputError(file, f"{field_name}.material", f"unknown material {spec.material!r}")
         mesh = TriangleMesh(mesh.positions, mesh.faces, mesh.normals, mesh.uvs, None,
-                            [materials[spec.material]], name)
+                            [materials[spec.material]], name, mesh.tangents)
     mesh = mesh.without_degenerate_faces()
     if len(mesh.faces) == 0:
         raise InputError(file, f"{field_name}.mesh", "mesh has no faces")
