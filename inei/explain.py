@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .integrators.local import LocalRenderer
+from .shading.kernels import material_table
 from .lights import DirectionalLight, PointLight, SpotLight
 from .shading.reference import terms as reference_terms
 
@@ -25,6 +26,9 @@ class Evaluation:
     material_name: str
     back_facing: bool
     terms: object  # ShadingTerms for one point
+    texels: dict = field(default_factory=dict)  # slot -> RGBA texel read at this point
+    uv: object = None                           # (s, t) where the texels were read
+    textured: dict = field(default_factory=dict)  # the material's values with the texels applied
 
     @property
     def total(self) -> np.ndarray:
@@ -75,6 +79,14 @@ def _format(e: PixelExplanation):
         yield ""
         yield f"{ev.label} (weight {ev.weight:.6g}): material {ev.material_name!r}" + (" [back face]" if ev.back_facing else "")
         yield f"  P = {_v(ev.point)}"
+        if ev.texels:
+            yield f"  texture coordinates (s, t) = {_v(ev.uv)}"
+            for slot, texel in ev.texels.items():
+                yield f"    {slot} texel (linear RGBA) = {_v(texel)}"
+            yield (f"    K_amb = {_v(ev.textured['ambient'])}   K_diff = "
+                   f"{_v(ev.textured['diffuse'])}   K_spec = {_v(ev.textured['specular'])}"
+                   f"   K_shi = {ev.textured['shininess']:.6g}   L_emi = "
+                   f"{_v(ev.textured['emission'])}  (textured)")
         yield f"  N = {_v(t.normal[0])}   V = {_v(t.to_eye[0])}"
         yield f"  L_emi = {_v(t.emission[0])}"
         yield f"  L_glob ⊗ K_amb = {_v(t.global_ambient[0])}"
@@ -99,6 +111,17 @@ def _format(e: PixelExplanation):
     yield f"rendered = {_v(e.rendered)}   |difference| = {np.max(np.abs(e.total - e.rendered)):.2g}"
 
 
+TEXTURED_VALUES = ("ambient", "diffuse", "specular", "shininess", "emission")
+
+
+def _textured_material(material, table, row: int):
+    """``material`` with the textured values of its table row (and of that row's back row)."""
+    values = lambda r: {name: tuple(float(c) for c in getattr(table, name)[r]) for name in  # noqa: E731
+                        ("ambient", "diffuse", "specular", "emission")} | {"shininess": float(table.shininess[r])}
+    back = material.back_material.with_(**values(int(table.back[row])), back=None)
+    return material.with_(**values(row), back=back)
+
+
 def explain_pixel(scene, x: int, y: int, renderer: LocalRenderer | None = None) -> PixelExplanation:
     """Every term at pixel (x, y) (column, row from the top) of the local-model render."""
     camera, settings = scene.camera, scene.settings
@@ -120,17 +143,26 @@ def explain_pixel(scene, x: int, y: int, renderer: LocalRenderer | None = None) 
                                    background=np.asarray(settings.background, dtype=np.float64),
                                    light_names=[_light_name(k, light) for k, light in enumerate(scene.lights)])
 
+    textured_inputs, table, shading = renderer.textured(inputs, geometry.materials,
+                                                       material_table(geometry.materials), mode)
+
     def evaluate(index: int, label: str, weight: float):
         material = geometry.materials[inputs.material_ids[index]]
         explanation.specular = settings.specular or specular_of(material)
-        t = reference_terms(inputs.points[index:index + 1], inputs.normals[index:index + 1], camera.position,
+        normals, texels, uv = inputs.normals, {}, None
+        if shading is not None and shading.textured[index]:
+            material, texels = _textured_material(material, table, int(textured_inputs.material_ids[index])), {
+                slot: values[int(np.count_nonzero(shading.textured[:index]))] for slot, values in shading.texels.items()}
+            normals, uv = textured_inputs.normals, renderer.surface(mode)[0].uv[index]
+        t = reference_terms(inputs.points[index:index + 1], normals[index:index + 1], camera.position,
                             material, scene.lights, global_ambient=settings.global_ambient,
                             specular=settings.specular, convention=settings.convention,
                             local_viewer=settings.local_viewer, viewer_direction=camera.basis()[2],
                             two_sided=settings.two_sided, back_facing=inputs.back_facing[index:index + 1],
                             clamp=settings.clamp, separate_specular=settings.separate_specular)
+        textured = {name: getattr(material, name) for name in TEXTURED_VALUES} if texels else {}
         explanation.evaluations.append(Evaluation(label, weight, inputs.points[index], material_names[inputs.material_ids[index]],
-                                                  bool(inputs.back_facing[index]), t))
+                                                  bool(inputs.back_facing[index]), t, texels, uv, textured))
 
     for s, flat_index in enumerate(pixel_samples):
         if int(flat_index) not in covered:
