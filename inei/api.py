@@ -97,6 +97,7 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
         ``integrator``, ``seed``, ``max_depth``, ``blinn_match`` ...) and ``width`` / ``height``.
     """
     from .integrators.settings import warn_unused_settings
+    from .integrators.texturing import warn_unread_textures
 
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
@@ -104,6 +105,7 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     settings = scene.settings
     given = scene.given_settings | {k for k, v in overrides.items() if v is not None and k not in ("width", "height")}
     warn_unused_settings(settings.integrator, given, str(scene.path) if scene.path else None)
+    warn_unread_textures(scene.objects, settings.integrator, str(scene.path) if scene.path else None)
     started = time.perf_counter()
     if settings.integrator == "local":
         from .integrators.local import render_local

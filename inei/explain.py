@@ -153,7 +153,7 @@ def explain_pixel(scene, x: int, y: int, renderer: LocalRenderer | None = None) 
         if shading is not None and shading.textured[index]:
             material, texels = _textured_material(material, table, int(textured_inputs.material_ids[index])), {
                 slot: values[int(np.count_nonzero(shading.textured[:index]))] for slot, values in shading.texels.items()}
-            normals, uv = textured_inputs.normals, renderer.surface(mode)[0].uv[index]
+            normals, uv = textured_inputs.normals, renderer.surface(mode).uv[index]
         t = reference_terms(inputs.points[index:index + 1], normals[index:index + 1], camera.position,
                             material, scene.lights, global_ambient=settings.global_ambient,
                             specular=settings.specular, convention=settings.convention,

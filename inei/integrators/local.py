@@ -204,11 +204,11 @@ class LocalRenderer:
         self.scene = scene
         self.geometry = merge_objects(scene.objects)
         self.textures = texturing.pack_material_textures(self.geometry.materials)
-        if self.textures is not None and self.geometry.uvs is None:
-            self.geometry.uvs = np.zeros((len(self.geometry.positions), 2))
+        if self.textures is not None:
+            texturing.ensure_uvs(self.geometry)
         self.visibility = primary_visibility(self.geometry, scene.camera, scene.settings.spp, self.textures)
         self._inputs: dict[tuple, kernels.GBuffer] = {}
-        self._surfaces: dict[str, tuple] = {}
+        self._surfaces: dict = {}
 
     def inputs(self, mode: str, two_sided: bool = True) -> kernels.GBuffer:
         """The cached shading inputs of a mode (back faces found only when ``two_sided``)."""
@@ -218,25 +218,19 @@ class LocalRenderer:
                                                two_sided)
         return self._inputs[key]
 
-    def surface(self, mode: str) -> tuple:
-        """(SurfaceUVs, tangent frames (E, 4)) at the mode's evaluation points (cached)."""
+    def surface(self, mode: str) -> texturing.SurfaceUVs:
+        """The UVs and footprints at the mode's evaluation points (cached)."""
         if mode not in self._surfaces:
-            geometry, samples = self.geometry, self.visibility
-            uvs = texturing.evaluation_uvs(geometry, samples, mode, self.scene.camera,
-                                           stratified_offsets(self.scene.settings.spp))
-            tangents = geometry.tangents
-            if mode == "phong":
-                frames = np.concatenate([
-                    visibility.interpolate_normals(samples.hits, tangents[:, :3], geometry.faces, samples.sample_index,
-                                                   np.float64),
-                    tangents[geometry.faces[samples.face_ids, 0], 3:]], axis=1)
-            elif mode == "gouraud":
-                frames = tangents[geometry.faces].reshape(-1, 4)
-            else:
-                frames = np.concatenate([tangents[geometry.faces][:, :, :3].mean(axis=1),
-                                         tangents[geometry.faces[:, 0], 3:]], axis=1)
-            self._surfaces[mode] = (uvs, frames)
+            self._surfaces[mode] = texturing.evaluation_uvs(self.geometry, self.visibility, mode, self.scene.camera,
+                                                            stratified_offsets(self.scene.settings.spp))
         return self._surfaces[mode]
+
+    def tangent_frames(self, mode: str) -> np.ndarray:
+        """(E, 4) tangents with handedness at the mode's evaluation points (cached)."""
+        key = ("tangents", mode)
+        if key not in self._surfaces:
+            self._surfaces[key] = texturing.evaluation_tangents(self.geometry, self.visibility, mode)
+        return self._surfaces[key]
 
     def textured(self, inputs: kernels.GBuffer, materials, table, mode: str):
         """(GBuffer, MaterialTable, TexturedShading or None): the inputs with ``materials``' textures applied."""
@@ -244,10 +238,10 @@ class LocalRenderer:
             texturing.pack_material_textures(materials)
         if textures is None:
             return inputs, table, None
-        if self.geometry.uvs is None:
-            self.geometry.uvs = np.zeros((len(self.geometry.positions), 2))
-        uvs, frames = self.surface(mode)
-        shading = texturing.textured_shading(table, textures, inputs.material_ids, inputs.normals, uvs, frames)
+        texturing.ensure_uvs(self.geometry)
+        frames = self.tangent_frames(mode) if textures.perturbs_normals else None
+        shading = texturing.textured_shading(table, textures, inputs.material_ids, inputs.normals, self.surface(mode),
+                                             frames)
         return (kernels.GBuffer(inputs.points, shading.normals, shading.material_ids, inputs.back_facing),
                 shading.materials, shading)
 

@@ -25,6 +25,7 @@ one, up to ``MAX_ALPHA_LAYERS`` surfaces.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from typing import NamedTuple, Optional, Sequence
 
@@ -40,7 +41,7 @@ from ..textures import TextureTable, pack_textures
 from ..textures.sampling import level_of_detail, sample
 
 MAX_ALPHA_LAYERS = 16
-ALPHA_RAY_OFFSET = 1e-6   # a continued ray starts this far past the surface, times the scene's size
+ALPHA_RAY_OFFSET = 1e-5   # a continued ray starts this far past the surface, times the scene's size (Embree is float32)
 COLOUR_SLOTS = {"ambient": "ambient", "diffuse": "diffuse", "specular": "specular", "emission": "emission"}
 SCALAR_DEFAULT_CHANNEL = 0   # R, for K_shi and bump heights
 ALPHA_CHANNEL = 3
@@ -93,6 +94,11 @@ class MaterialTextureTable:
     def textured_rows(self) -> np.ndarray:
         return (self.slot_texture >= 0).any(axis=1)
 
+    @property
+    def perturbs_normals(self) -> bool:
+        """Whether some row has a normal or bump map (and so needs tangent frames)."""
+        return bool(self.rows_with("normal").any() or self.rows_with("bump").any())
+
 
 def _default_channel(slot: str, ref) -> int:
     if ref.channel is not None:
@@ -123,6 +129,23 @@ def pack_material_textures(materials: Sequence) -> Optional[MaterialTextureTable
     return MaterialTextureTable(pack_textures(refs), slot_texture, np.array(channel, np.int32),
                                 np.array(scale, np.float64),
                                 np.array([material.textures.alpha_cutoff for material in rows], np.float64))
+
+
+INTEGRATORS_WITH_TEXTURES = ("local",)
+
+
+def warn_unread_textures(objects, integrator: str, file: Optional[str] = None) -> bool:
+    """Warn, once, when the objects' materials have textures that ``integrator`` does not read yet."""
+    if integrator in INTEGRATORS_WITH_TEXTURES:
+        return False
+    textured = sorted({material.name or "(unnamed)" for scene_object in objects
+                       for material in scene_object.mesh.materials if material.textures})
+    if textured:
+        where = f"{file}: " if file else ""
+        warnings.warn(f"{where}materials {', '.join(map(repr, textured[:3]))}{' ...' if len(textured) > 3 else ''}: "
+                      f"textures are not used by the {integrator} integrator yet (the local model reads them)",
+                      stacklevel=3)
+    return bool(textured)
 
 
 # --- UVs and their footprints ----------------------------------------------------------------
@@ -201,6 +224,26 @@ def evaluation_uvs(geometry, samples, mode: str, camera, sample_offsets) -> Surf
     corners = geometry.uvs[geometry.faces]
     uv = corners.reshape(-1, 2) if mode == "gouraud" else corners.mean(axis=1)
     return SurfaceUVs(np.ascontiguousarray(uv), np.zeros((len(uv), 4)))
+
+
+def evaluation_tangents(geometry, samples, mode: str) -> np.ndarray:
+    """(E, 4) tangents with handedness at a shading mode's evaluation points: interpolated
+    at samples (w from the face's first corner), the corners' own, or a face's mean."""
+    tangents = geometry.tangents
+    corners = tangents[geometry.faces]
+    if mode == "phong":
+        directions = visibility.interpolate_normals(samples.hits, tangents[:, :3], geometry.faces,
+                                                    samples.sample_index, np.float64)
+        return np.concatenate([directions, corners[samples.face_ids, 0, 3:]], axis=1)
+    if mode == "gouraud":
+        return corners.reshape(-1, 4)
+    return np.concatenate([corners[:, :, :3].mean(axis=1), corners[:, 0, 3:]], axis=1)
+
+
+def ensure_uvs(geometry) -> None:
+    """Give a geometry without texture coordinates (0, 0) at every vertex."""
+    if geometry.uvs is None:
+        geometry.uvs = np.zeros((len(geometry.positions), 2))
 
 
 # --- lookups --------------------------------------------------------------------------------

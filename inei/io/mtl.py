@@ -60,7 +60,7 @@ from __future__ import annotations
 
 import re
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from os import PathLike
 from pathlib import Path
 from typing import Optional
@@ -202,7 +202,7 @@ def _texture(keyword: str, line: str, file, where: str, base_dir: Path) -> Optio
         warnings.warn(f"{file}: {where}: {keyword} names no file; ignored", stacklevel=4)
         return None
     filename = line[name_spans[0][1]:name_spans[-1][2]]
-    return TextureMap(filename, base_dir / filename.replace("\\", "/"), options, int(where.split()[-1]))
+    return TextureMap(filename, base_dir / filename.replace("\\", "/"), options)
 
 
 def _material(name: str, values: dict, illum: Optional[int]) -> Material:
@@ -294,7 +294,7 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
         if lower.startswith("map_") or lower in TEXTURE_KEYWORDS:
             texture = _texture(keyword, stripped, file, where, base_dir)
             if texture is not None:
-                textures[lower] = texture
+                textures[lower] = replace(texture, line=number)
             continue
         tokens = strip_comment(rest).split()
         if lower in COLOUR_KEYWORDS:

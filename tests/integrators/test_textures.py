@@ -213,3 +213,42 @@ def test_objects_using_one_image_share_its_decoded_texels(tmp_path):
     scene = inei.load_scene(scene_file)
     first, second = (obj.mesh.materials[0].textures.diffuse.image for obj in scene.objects)
     assert first is second
+
+
+def test_integrators_that_do_not_read_textures_yet_say_so(tmp_path):
+    scene = inei.load_scene(write_spot_scene(tmp_path))
+    from inei.integrators.texturing import warn_unread_textures
+
+    with pytest.warns(UserWarning, match="textures are not used by the path integrator yet"):
+        assert warn_unread_textures(scene.objects, "path", "spot.toml")
+    assert not warn_unread_textures(scene.objects, "local")
+
+
+@pytest.mark.parametrize("mode", ["flat", "gouraud"])
+def test_flat_and_gouraud_read_the_texture_at_their_evaluation_points(mode):
+    pixels = np.array([[[255, 0, 0], [0, 255, 0]], [[0, 0, 255], [255, 255, 0]]], np.uint8)  # top row first
+    camera = Camera(position=(0, 0, 5), look_at=(0, 0, 0), fov=30, width=12, height=12)
+    material = inei.Material(diffuse=(1, 1, 1), textures=textured(pixels, mag_filter="nearest"), **UNLIT)
+    image = inei.render(scene_of([quad(material)], camera, shading=mode)).image
+    if mode == "flat":
+        # Triangle (0, 2, 3) covers the top left, its centroid at uv (1/3, 2/3): the file's top-left texel;
+        # triangle (0, 1, 2) the bottom right, at uv (2/3, 1/3): the bottom-right one.
+        np.testing.assert_allclose(image[1, 1], [1, 0, 0], atol=1e-6)
+        np.testing.assert_allclose(image[-2, -2], [1, 1, 0], atol=1e-6)
+    else:
+        # The corners, at uv (0, 0), (1, 0), (1, 1), (0, 1), read the four corner texels and the
+        # colours are interpolated over each triangle.
+        h = QUAD_HALF_SIZE
+        corners = np.array([[-h, -h], [h, -h], [h, h], [-h, h]])
+        colours = np.array([[0, 0, 1], [1, 1, 0], [0, 1, 0], [1, 0, 0]], float)
+        directions = camera.ray_directions(np.array([[0.5, 0.5]])).reshape(12, 12, 3)
+        points = (np.asarray(camera.position) + (-5 / directions[..., 2])[..., None] * directions)[..., :2]
+        expected = np.empty((12, 12, 3))
+        for row, column in np.ndindex(12, 12):
+            p = points[row, column]
+            triangle = [0, 2, 3] if p[1] > p[0] else [0, 1, 2]
+            a, b, c = corners[triangle]
+            weights = np.linalg.solve(np.array([b - a, c - a]).T, p - a)
+            barycentric = [1 - weights.sum(), *weights]
+            expected[row, column] = barycentric @ colours[triangle]
+        np.testing.assert_allclose(image, expected, atol=1e-5)

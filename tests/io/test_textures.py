@@ -96,6 +96,7 @@ def test_without_a_cache_the_records_keep_their_statements_only(tmp_path):
     assert not record.material.textures and record.textures["map_kd"].line == 2
 
 
+@pytest.mark.filterwarnings("ignore:.*vertex normal")  # the asset's own zero normals
 def test_a_textured_obj_from_the_assets_with_windows_paths():
     obj = read_obj(ASSIMP_OBJ / "spider.obj")  # map_Kd .\\wal67ar_small.jpg and the like
     textures = {material.name: material.textures.diffuse for material in obj.mesh.materials}
