@@ -228,7 +228,8 @@ def test_integrators_that_do_not_read_textures_yet_say_so(tmp_path):
 def test_flat_and_gouraud_read_the_texture_at_their_evaluation_points(mode):
     pixels = np.array([[[255, 0, 0], [0, 255, 0]], [[0, 0, 255], [255, 255, 0]]], np.uint8)  # top row first
     camera = Camera(position=(0, 0, 5), look_at=(0, 0, 0), fov=30, width=12, height=12)
-    material = inei.Material(diffuse=(1, 1, 1), textures=textured(pixels, mag_filter="nearest"), **UNLIT)
+    edges = dict(wrap_s="clamp_to_edge", wrap_t="clamp_to_edge")  # so that s = 1 reads the last texel
+    material = inei.Material(diffuse=(1, 1, 1), textures=textured(pixels, mag_filter="nearest", **edges), **UNLIT)
     image = inei.render(scene_of([quad(material)], camera, shading=mode)).image
     if mode == "flat":
         # Triangle (0, 2, 3) covers the top left, its centroid at uv (1/3, 2/3): the file's top-left texel;
