@@ -422,15 +422,19 @@ def textured_shading(table: MaterialTable, textures: MaterialTextureTable, mater
     for name in LOCAL_COLUMNS:
         base = getattr(table, name)
         columns[name] = [base[:count], base[fronts], base[count:], base[backs]]
+    # A back row without textures of its own (no back material) reads the front's texels again.
+    same_back = {slot: np.array_equal(textures.slot_texture[fronts, k], textures.slot_texture[backs, k])
+                 for k, slot in enumerate(TEXTURE_SLOTS)}
     for side, rows in ((1, fronts), (3, backs)):  # the textured front rows, then the back rows
         for slot, column in COLOUR_SLOTS.items():
             if textures.rows_with(slot)[rows].any():
-                texel = texels(textures, slot, rows, uv)
+                texel = found[slot] if side == 3 and same_back[slot] else texels(textures, slot, rows, uv)
                 columns[column][side] = columns[column][side] * texel[:, :3]   # K ⊗ τ
                 if side == 1:
                     found[slot] = texel
         if textures.rows_with("shininess")[rows].any():
-            value = scalar_texels(textures, "shininess", rows, uv)
+            value = found["shininess"][:, 0] if side == 3 and same_back["shininess"] else \
+                scalar_texels(textures, "shininess", rows, uv)
             columns["shininess"][side] = columns["shininess"][side] * value   # K_shi · τ
             if side == 1:
                 found["shininess"] = np.repeat(value[:, None], 4, axis=1)
