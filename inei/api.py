@@ -8,50 +8,119 @@
 from __future__ import annotations
 
 import time
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
-from typing import Callable, Optional, Union
+from typing import Annotated, Callable, Optional, Union
 
+import numpy as np
+from pydantic import Field, Strict, TypeAdapter, ValidationError
+
+from .budget import require
 from .errors import InputError
 from .result import RenderResult
 from .scene.build import RenderSettings, Scene
+from .scene.schema import PixelCount, RenderSpec
 
-# Overrides that are render settings, with the values each may take.
-_SETTING_CHOICES = {
-    "specular": ("blinn", "phong"),
-    "convention": ("lecture", "opengl"),
-    "shading": ("phong", "gouraud", "flat"),
-    "integrator": ("local", "whitted", "path", "ao"),
-    "encoding": ("auto", "clamp", "srgb"),
-    "blinn_match": ("none", "rule", "fit"),
-}
-_POSITIVE_INTEGERS = ("spp", "width", "height")
+_PIXEL_COUNT = TypeAdapter(PixelCount)
+_TIME_BUDGET = TypeAdapter(Optional[Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]])
+
+RENDER_BYTES_PER_PIXEL = 512
+MAX_FIRST_SAMPLE = 2**62       # a split render's sample ranges start below this: numba's int64 never overflows
+"""Estimated bytes per pixel of any render: the image, its float64 accumulators and the term buffers."""
 
 
-def load_scene(path: Union[str, Path]) -> Scene:
-    """Read, validate and build a TOML scene file."""
+def load_scene(path: Union[str, Path], root: Union[str, Path, None] = None) -> Scene:
+    """Read, validate and build a TOML scene file, or a glTF file (``.gltf``, ``.glb``) as a whole scene.
+
+    ``root``: for scenes from other people, the scene file and every file it names (meshes,
+    MTL libraries, textures, environment maps, glTF buffers and images) must resolve inside
+    this folder, symlinks followed; ``..``, absolute paths and links out of it are an
+    ``InputError``. ``None`` (the CLI) allows any path.
+    """
     from .io.scene_file import load_scene as load_scene_file
 
-    return load_scene_file(path)
+    return load_scene_file(path, root=root)
+
+
+def _plain(value):
+    """NumPy scalars as Python numbers, so that strict validation judges the value, not its type."""
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def _validated(adapter: TypeAdapter, value, name: str):
+    try:
+        return adapter.validate_python(value)
+    except ValidationError as error:
+        raise InputError(None, name, error.errors()[0]["msg"].removeprefix("Value error, ")) from None
+
+
+def scene_description(path: Union[str, Path], root: Union[str, Path, None] = None) -> dict:
+    """What a scene file sets, validated, as plain nested data (tables as dicts, arrays as lists or tuples).
+
+    Batch jobs change keys of it and build each variant with :func:`scene_from_description`.
+    ``root`` confines the file as in :func:`load_scene`.
+    """
+    from .io.inputs import resolve_inside
+    from .io.scene_file import read_scene_spec
+
+    resolve_inside(root, path, path, "scene")
+    return read_scene_spec(path).model_dump(exclude_unset=True)
+
+
+def scene_from_description(description: dict, path: Union[str, Path], root: Union[str, Path, None] = None) -> Scene:
+    """Validate and build a :func:`scene_description` (perhaps changed) as the scene file ``path``.
+
+    Files the scene names are read relative to ``path``'s folder (and, with ``root``, must
+    resolve inside it); a problem is an :class:`InputError` naming ``path`` and the field,
+    as for the file itself.
+    """
+    from pydantic import ValidationError
+
+    from .io.scene_file import SceneFolder, validation_error_line
+    from .scene.build import build_scene
+    from .scene.schema import SceneSpec
+
+    path = Path(path)
+    try:
+        spec = SceneSpec.model_validate(description)
+    except ValidationError as error:
+        raise validation_error_line(path, error) from None
+    return build_scene(spec, SceneFolder(path.parent, root), path)
 
 
 def apply_overrides(scene: Scene, **overrides) -> Scene:
-    """A copy of ``scene`` with render overrides (``None`` values are ignored)."""
-    overrides = {k: v for k, v in overrides.items() if v is not None}
-    for name, value in overrides.items():
-        if name in _SETTING_CHOICES and value not in _SETTING_CHOICES[name]:
-            raise InputError(None, name, f"must be one of {', '.join(_SETTING_CHOICES[name])}, got {value!r}")
-        if name in _POSITIVE_INTEGERS and (not isinstance(value, int) or value < 1):
-            raise InputError(None, name, f"must be a positive integer, got {value!r}")
+    """A copy of ``scene`` with render overrides (``None`` values are ignored).
+
+    Overrides go through the scene file's own validation (:class:`inei.scene.schema.RenderSpec`
+    and the camera's resolution), so they take the same values with the same bounds.
+
+    Raises
+    ------
+    InputError
+        ``(None, setting, problem)`` for an unknown setting or a value the file would refuse.
+    """
+    from .io.scene_file import validation_error_line
+
+    overrides = {k: _plain(v) for k, v in overrides.items() if v is not None}
     camera = scene.camera
     width, height = overrides.pop("width", camera.width), overrides.pop("height", camera.height)
     if (width, height) != (camera.width, camera.height):
+        width, height = (_validated(_PIXEL_COUNT, v, name) for v, name in ((width, "width"), (height, "height")))
         scene = replace(scene, camera=camera.with_resolution(width, height))
-    known = set(RenderSettings.__dataclass_fields__)
-    unknown = set(overrides) - known
+    unknown = set(overrides) - set(RenderSettings.__dataclass_fields__)
     if unknown:
         raise InputError(None, sorted(unknown)[0], "unknown render setting")
-    return scene.with_settings(**overrides) if overrides else scene
+    if not overrides:
+        return scene
+    try:
+        spec = RenderSpec.model_validate({**asdict(scene.settings), **overrides})
+    except ValidationError as error:
+        raise validation_error_line(None, error) from None
+    return scene.with_settings(**{name: getattr(spec, name) for name in overrides})
 
 
 def with_matched_blinn_exponents(scene: Scene) -> Scene:
@@ -79,7 +148,8 @@ def with_matched_blinn_exponents(scene: Scene) -> Scene:
 
 
 def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: Optional[float] = None,
-           progress: Optional[Callable[[int, Optional[int]], None]] = None, **overrides) -> RenderResult:
+           progress: Optional[Callable[[int, Optional[int]], None]] = None, root: Union[str, Path, None] = None,
+           first_sample: int = 0, **overrides) -> RenderResult:
     """Render a scene (or a scene file) with optional overrides of its render settings.
 
     Parameters
@@ -89,33 +159,56 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     aovs : bool
         Also return the term buffers (``result.aovs``).
     time_budget : float, optional
-        Seconds a progressive integrator may take (path, whitted, ao).
+        Seconds a progressive integrator may take (path, whitted, ao): finite and > 0.
     progress : callable, optional
         Called as ``progress(done, total)`` while rendering.
+    root : path, optional
+        For a scene file: confine it and what it names to this folder (:func:`load_scene`).
+    first_sample : int
+        Progressive integrators take samples ``first_sample`` … ``first_sample + spp − 1`` of
+        every pixel; ``count × image`` of disjoint ranges add up to the render of their union.
     **overrides
         Any render setting (``spp``, ``specular``, ``convention``, ``shading``,
         ``integrator``, ``seed``, ``max_depth``, ``blinn_match`` ...) and ``width`` / ``height``.
     """
+    from .integrators.checks import warn_scene_problems
     from .integrators.settings import warn_unused_settings
     from .integrators.texturing import warn_unread_textures
 
+    time_budget = _validated(_TIME_BUDGET, _plain(time_budget), "time_budget")
+    if isinstance(first_sample, bool) or not isinstance(first_sample, int) or not 0 <= first_sample <= MAX_FIRST_SAMPLE:
+        raise InputError(None, "first_sample", f"must be an integer in [0, {MAX_FIRST_SAMPLE}], got {first_sample!r}")
     if not isinstance(scene, Scene):
-        scene = load_scene(scene)
+        scene = load_scene(scene, root=root)
     scene = with_matched_blinn_exponents(apply_overrides(scene, **overrides))
     settings = scene.settings
+    width, height = scene.camera.width, scene.camera.height
+    require(width * height * RENDER_BYTES_PER_PIXEL, f"a {width} x {height} image", scene.path, "camera.resolution")
     given = scene.given_settings | {k for k, v in overrides.items() if v is not None and k not in ("width", "height")}
     warn_unused_settings(settings.integrator, given, str(scene.path) if scene.path else None)
     warn_unread_textures(scene.objects, settings.integrator, str(scene.path) if scene.path else None)
+    warn_scene_problems(scene)
     started = time.perf_counter()
     if settings.integrator == "local":
         from .integrators.local import render_local
 
+        if first_sample != 0:
+            raise InputError(None, "first_sample", "only the whitted, path and ao integrators take sample ranges")
         result = render_local(scene, aovs=aovs, progress=progress)
     else:
         from .integrators import path, whitted, ao
 
         integrate = {"path": path.render_path, "whitted": whitted.render_whitted, "ao": ao.render_ao}[settings.integrator]
         result = integrate(scene, spp=settings.spp, time_budget=time_budget, seed=settings.seed,
-                           progress=progress, aovs=aovs)
+                           progress=progress, aovs=aovs, first_sample=first_sample)
     return RenderResult(image=result.image, aovs=result.aovs, encoding=settings.png_encoding, spp=result.spp,
-                        interrupted=result.interrupted, seconds=time.perf_counter() - started)
+                        interrupted=result.interrupted, seconds=time.perf_counter() - started,
+                        settings=recorded_settings(scene))
+
+
+def recorded_settings(scene: Scene) -> dict:
+    """What an image file records of its render: the scene file, the size and every render setting."""
+    from dataclasses import asdict
+
+    return {"scene": scene.path.name if scene.path else None, "width": scene.camera.width,
+            "height": scene.camera.height, **asdict(scene.settings)}

@@ -47,6 +47,39 @@ CASES = {
     "missing mesh": (GOOD.replace('primitive = "sphere"', 'mesh = "does-not-exist.obj"'), "objects[0].mesh: file not found: does-not-exist.obj"),
     "no mesh source": (GOOD.replace('primitive = "sphere"\n', ''), "objects[0]"),
     "unknown light type": (GOOD.replace('type = "point"', 'type = "laser"'), "lights[0]"),
+    # issue 13: the stated ranges (inei.limits), one case per root cause
+    "plane size 0": (GOOD.replace('"sphere"', '"plane"\nsize = 0'), "objects[0].size: must be > 0"),
+    "box size -1": (GOOD.replace('"sphere"', '"box"\nsize = [1, -1, 1]'), "objects[0].size: must be > 0"),
+    "plane size inf": (GOOD.replace('"sphere"', '"plane"\nsize = inf'), "objects[0].size: value must be finite"),
+    "plane size nan": (GOOD.replace('"sphere"', '"plane"\nsize = nan'), "objects[0].size: value must be finite"),
+    "box size of 2": (GOOD.replace('"sphere"', '"box"\nsize = [1, 1]'), "objects[0].size: a box size needs 3"),
+    "plane subdivisions 1e5": (GOOD.replace('"sphere"', '"plane"\nsubdivisions = 100000'), "objects[0].subdivisions"),
+    "plane subdivisions over budget": (GOOD.replace('"sphere"', '"plane"\nsubdivisions = 40000'),
+                                       "objects[0].subdivisions: a plane of"),
+    "teapot subdivisions 1e4": (GOOD.replace('"sphere"', '"teapot"\nsubdivisions = 10000'), "memory limit"),
+    "sphere rings 1e7": (GOOD.replace('"sphere"', '"sphere"\nrings = 10000000'), "objects[0].rings"),
+    "infinite intensity": (GOOD.replace("position = [1, 1, 3]", "position = [1, 1, 3]\nintensity = inf"),
+                           "lights[0].intensity"),
+    "light colour 1e308": (GOOD.replace("position = [1, 1, 3]", "position = [1, 1, 3]\ncolor = 1e308"),
+                           "lights[0].color: must be <= 1e+06"),
+    "huge diffuse": (GOOD.replace("diffuse = 0.5", "diffuse = 1e300"), "materials.m.diffuse"),
+    "infinite spot exponent": (GOOD.replace('type = "point"', 'type = "spot"\nspot_exponent = inf'),
+                               "lights[0].spot_exponent"),
+    "envmap rotation inf": (GOOD.replace('type = "point"\nposition = [1, 1, 3]', 'type = "envmap"\npath = "x.hdr"\n'
+                                         'rotation = inf'), "lights[0].rotation"),
+    "sun 1e-300": (GOOD.replace('type = "point"\nposition = [1, 1, 3]', 'type = "sun"\nangular_diameter = 1e-300'),
+                   "lights[0].angular_diameter"),
+    "ior 1e-300": (GOOD.replace("diffuse = 0.5", "transmission = 1\nior = 1e-300"), "materials.m.ior"),
+    "ior 1e300": (GOOD.replace("diffuse = 0.5", "transmission = 1\nior = 1e300"), "materials.m.ior"),
+    "seed 2**63": (GOOD + "\n[render]\nseed = 9223372036854775808\n", "render.seed"),
+    "max_depth 2**62": (GOOD + "\n[render]\nmax_depth = 4611686018427387904\n", "render.max_depth"),
+    "spp 2**62": (GOOD + "\n[render]\nspp = 4611686018427387904\n", "render.spp"),
+    "spp a float": (GOOD + "\n[render]\nspp = 2.0\n", "render.spp"),
+    "resolution 1e6": (GOOD.replace("[16, 16]", "[1000000, 16]"), "camera.resolution"),
+    "resolution over budget": (GOOD.replace("[16, 16]", "[65536, 65536]"), "camera.resolution: a 65536 x 65536"),
+    "local spp over budget": (GOOD.replace("[16, 16]", "[1024, 1024]") + "\n[render]\nspp = 1048576\n",
+                              "render.spp: 1048576 samples per pixel"),
+    "too many lights": (GOOD + '\n[[lights]]\ntype = "point"\n' * 4097, "lights: List should have at most 4096"),
 }
 
 
@@ -150,3 +183,47 @@ def test_real_process_exit_status_and_stderr(tmp_path):
     assert process.returncode == 2
     assert process.stderr.count("\n") == 1 and "Traceback" not in process.stderr
     assert process.stderr.startswith(f"inei: {scene}: lights[0].position")
+
+
+# --- signals, in a real process -------------------------------------------------------------
+
+import os  # noqa: E402
+import signal  # noqa: E402
+import time  # noqa: E402
+
+STARTUP_SECONDS = 0.4   # inside the imports of typer, numba and the kernels
+
+
+def start_render(tmp_path, *args):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(GOOD)
+    return subprocess.Popen([sys.executable, "-m", "inei", "render", str(scene), *map(str, args)],
+                            stderr=subprocess.PIPE, text=True)
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_start_up_is_one_line_and_exit_130(tmp_path):
+    process = start_render(tmp_path, "-o", tmp_path / "out.png")
+    time.sleep(STARTUP_SECONDS)
+    process.send_signal(signal.SIGINT)
+    stderr = process.communicate(timeout=120)[1]
+    if "wrote" in stderr:
+        pytest.skip("the render finished before the signal")
+    assert process.returncode in (130, -signal.SIGINT)  # Python may leave by SIGINT itself: a shell shows 130
+    assert stderr == "inei: interrupted\n"
+    assert not (tmp_path / "out.png").exists()
+
+
+@pytest.mark.slow
+def test_sigterm_during_a_render_keeps_the_old_file_and_leaves_no_temporary(tmp_path):
+    output = tmp_path / "out.exr"
+    output.write_bytes(b"old")
+    process = start_render(tmp_path, "-o", output, "--integrator", "path", "--size", "256x256",
+                           "--spp", "100000", "--time", "60")
+    time.sleep(3.0)
+    process.send_signal(signal.SIGTERM)
+    stderr = process.communicate(timeout=120)[1]
+    assert process.returncode == 128 + signal.SIGTERM, stderr
+    assert stderr == "inei: terminated\n"
+    assert output.read_bytes() == b"old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.exr", "scene.toml"]

@@ -2,8 +2,7 @@
 
 Every loader takes ``(path, strict_materials=False, textures=None)`` (a
 :class:`~inei.io.textures.TextureCache` for the materials' images) and returns one
-:class:`~inei.geometry.mesh.TriangleMesh`; a glTF loader (``.gltf``/``.glb``) can be added
-by registering it here.
+:class:`~inei.geometry.mesh.TriangleMesh` (a glTF file: the triangles of its default scene).
 """
 from __future__ import annotations
 
@@ -13,12 +12,15 @@ from typing import Callable
 
 from ..errors import InputError
 from ..geometry.mesh import TriangleMesh
+from .gltf import load_gltf
 from .obj import load_obj
 from .ply import load_ply
 
 MESH_LOADERS: dict[str, Callable[..., TriangleMesh]] = {
     ".obj": load_obj,
     ".ply": load_ply,
+    ".gltf": load_gltf,
+    ".glb": load_gltf,
 }
 """Lower-case suffix -> loader."""
 

@@ -55,6 +55,9 @@ colour space. ``-o``, ``-s``, ``-t``, ``-mm``, ``-texres``, ``-blendu``/``-blend
 ``-boost``, ``-cc`` and the other maps (``disp``, ``decal``, ``refl``) are not used. A
 texture file that cannot be found or decoded is an InputError naming the MTL file and the
 statement's line (a warning, and the texture is dropped, when the cache is not ``strict``).
+Statements that are read but change nothing (the other maps, the PBR extension's
+``Pr``/``Pm``/..., ``Tf`` or ``d`` outside a glass, vendor extensions) are named in one
+warning per file (:func:`unused_keywords`).
 """
 from __future__ import annotations
 
@@ -65,8 +68,8 @@ from os import PathLike
 from pathlib import Path
 from typing import Optional
 
-from ..errors import InputError
-from .files import read_input_bytes
+from ..errors import InputError, InputWarning
+from .inputs import MTL_FILE_MAX_BYTES, quoted, read_input_bytes, resolve_inside
 from ..materials import Material, MaterialTextures, TextureRef
 from ..vecmath import RGB
 from ._text import decode_text, logical_lines, parse_float, parse_floats, strip_comment
@@ -87,11 +90,24 @@ TEXTURE_OPTION_ARGUMENTS = {  # option: (fewest, most) arguments
     "-texres": (1, 1), "-type": (1, 1), "-colorspace": (1, 1),
 }
 ILLUM_MAX = 10
+MAX_KEYWORDS_NAMED = 5     # unused keywords a warning names before "..."
 ILLUM_COLOUR_ONLY = 0
 ILLUM_NO_HIGHLIGHT = 1
 ILLUM_MIRRORS = (3, 5, 8)
 ILLUM_GLASSES = (4, 6, 7, 9)
 ILLUM_HIGHLIGHT_MODEL = "blinn"
+USED_KEYWORDS = ("Ka", "Kd", "Ks", "Ke", "Ns", "Ni")        # by every material (see _material)
+FILTER_KEYWORDS = ("Tf", "Kt")                               # a glass's filter: meaningless on an opaque illum
+# Texture keyword -> (slot of MaterialTextures, colour space); the other maps are not used.
+TEXTURE_SLOTS = {
+    "map_ka": ("ambient", "srgb"), "map_kd": ("diffuse", "srgb"), "map_ks": ("specular", "srgb"),
+    "map_ke": ("emission", "srgb"), "map_ns": ("shininess", "linear"), "map_d": ("alpha", "linear"),
+    "norm": ("normal", "linear"), "map_bump": ("bump", "linear"), "bump": ("bump", "linear"),
+}
+
+
+class UnusedMtlWarning(InputWarning):
+    """MTL statements that are read but do not change the material."""
 
 
 @dataclass(frozen=True)
@@ -158,7 +174,8 @@ def material_name(text: str) -> str:
 def _colour(keyword: str, tokens: list[str], file, where: str) -> Optional[RGB]:
     """``K r [g b]``; ``spectral`` and ``xyz`` forms are skipped with a warning."""
     if tokens and tokens[0].lower() in ("spectral", "xyz"):
-        warnings.warn(f"{file}: {where}: {keyword} {tokens[0]} colours are not supported; ignored", stacklevel=4)
+        warnings.warn(f"{file}: {where}: {keyword} {tokens[0].lower()} colours are not supported; ignored",
+                      stacklevel=4)
         return None
     if len(tokens) not in (1, 3):
         raise InputError(file, where, f"{keyword} needs 1 or 3 numbers, got {len(tokens)}")
@@ -168,7 +185,7 @@ def _colour(keyword: str, tokens: list[str], file, where: str) -> Optional[RGB]:
     return (values[0], values[1], values[2])
 
 
-def _texture(keyword: str, line: str, file, where: str, base_dir: Path) -> Optional[TextureMap]:
+def _texture(keyword: str, line: str, file, where: str, base_dir: Path, root=None) -> Optional[TextureMap]:
     """``map_Kd [-option args ...] file name.png [-option args ...]``.
 
     Options may come before or after the name; the name is what is left, and may contain
@@ -196,13 +213,15 @@ def _texture(keyword: str, line: str, file, where: str, base_dir: Path) -> Optio
             arguments.append(token)
             position += 1
         if len(arguments) < fewest:
-            raise InputError(file, where, f"{keyword} option {option} needs {fewest} argument(s)")
+            raise InputError(file, where, f"{quoted(keyword)} option {option} needs {fewest} argument(s)")
         options[option] = tuple(arguments)
     if not name_spans:
-        warnings.warn(f"{file}: {where}: {keyword} names no file; ignored", stacklevel=4)
+        warnings.warn(f"{file}: {where}: {quoted(keyword)} names no file; ignored", stacklevel=4)
         return None
     filename = line[name_spans[0][1]:name_spans[-1][2]]
-    return TextureMap(filename, base_dir / filename.replace("\\", "/"), options)
+    path = base_dir / filename.replace("\\", "/")
+    resolve_inside(root, path, file, where, written=filename)
+    return TextureMap(filename, path, options)
 
 
 def _material(name: str, values: dict, illum: Optional[int]) -> Material:
@@ -239,6 +258,19 @@ def _material(name: str, values: dict, illum: Optional[int]) -> Material:
     return Material(**parameters)
 
 
+def unused_keywords(record: "MtlRecord") -> list[str]:
+    """The statements of one record that :func:`_material` does not use, in their usual spelling.
+
+    Outside a glass, ``d`` and ``Tr`` count only when they ask for transparency (exporters write
+    ``d 1`` and ``Tr 0`` on every opaque material), and the filter ``Tf`` never does.
+    """
+    used = set(USED_KEYWORDS) | set(FILTER_KEYWORDS)
+    if record.illum in ILLUM_GLASSES or _dissolve({k: v for k, v in record.values.items() if k in ("d", "Tr")}) == 1:
+        used |= {"d", "Tr"}
+    unused = [key for key in record.values if key not in used]
+    return unused + [key for key in record.textures if key not in TEXTURE_SLOTS]
+
+
 def _dissolve(values: dict) -> float:
     if "d" in values:
         return values["d"][0]
@@ -247,7 +279,8 @@ def _dissolve(values: dict) -> float:
     return 1.0
 
 
-def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLike = ".") -> dict[str, MtlRecord]:
+def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLike = ".",
+              root=None) -> dict[str, MtlRecord]:
     """Parse MTL text into records by material name (a later duplicate replaces, with a warning).
 
     Parameters
@@ -258,24 +291,31 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
         Named in errors and warnings.
     base_dir : path-like
         Folder that texture file names are relative to.
+    root : path-like, optional
+        Texture files must resolve inside this folder (:func:`~inei.io.inputs.resolve_inside`).
+
+    Text that is not a material library (no ``newmtl`` before other statements) is
+    ignored with a warning that quotes none of it.
     """
     base_dir = Path(base_dir)
     records: dict[str, MtlRecord] = {}
     current = None  # (name, line, values, textures, illum)
+    ignored: set[str] = set()
 
     def finish():
         if current is None:
             return
         name, line, values, textures, illum = current
         if name in records:
-            warnings.warn(f"{file}: line {line}: material {name!r} defined again; the later one is used",
+            warnings.warn(f"{file}: line {line}: material {quoted(name)} defined again; the later one is used",
                           stacklevel=3)
         try:
             material = _material(name, values, illum)
         except ValueError as error:  # Material's own checks
-            raise InputError(file, f"line {line}", f"material {name!r}: {error}") from None
+            raise InputError(file, f"line {line}", f"material {quoted(name)}: {error}") from None
         records[name] = MtlRecord(name, material, illum, _dissolve(values), values, textures, str(file), line)
 
+    skipped = []  # lines of statements before the first newmtl
     for number, raw in logical_lines(text):
         stripped = raw.strip()
         if not stripped or stripped.startswith("#"):
@@ -287,12 +327,12 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
             finish()
             current = (material_name(rest), number, {}, {}, None)
             continue
-        if current is None:
-            warnings.warn(f"{file}: {where}: {keyword} before any newmtl; ignored", stacklevel=2)
+        if current is None:  # nothing quoted: the file may not be a material library at all
+            skipped.append(number)
             continue
         values, textures = current[2], current[3]
         if lower.startswith("map_") or lower in TEXTURE_KEYWORDS:
-            texture = _texture(keyword, stripped, file, where, base_dir)
+            texture = _texture(keyword, stripped, file, where, base_dir, root)
             if texture is not None:
                 textures[lower] = replace(texture, line=number)
             continue
@@ -303,7 +343,7 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
             if colour is None:
                 continue
             if min(colour) < 0:
-                raise InputError(file, where, f"{spelling} must not be negative, got {' '.join(tokens)}")
+                raise InputError(file, where, f"{spelling} must not be negative")
             values[spelling] = colour
         elif lower in SCALAR_KEYWORDS:
             spelling = SCALAR_KEYWORDS[lower]
@@ -311,14 +351,15 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
                 raise InputError(file, where, f"{spelling} needs one number, got {len(tokens)}")
             value = parse_float(tokens[0], file, where, spelling)
             if value < 0:
-                raise InputError(file, where, f"{spelling} must not be negative, got {tokens[0]}")
+                raise InputError(file, where, f"{spelling} must not be negative, got {value:g}")
             if spelling in UNIT_INTERVAL and value > 1:
-                raise InputError(file, where, f"{spelling} must lie in [0, 1], got {tokens[0]}")
+                raise InputError(file, where, f"{spelling} must lie in [0, 1], got {value:g}")
             values[spelling] = (value,)
         elif lower == "illum":
             if len(tokens) != 1 or not re.fullmatch(r"[+-]?\d+", tokens[0]):
-                raise InputError(file, where, f"illum needs one whole number, got {' '.join(tokens)!r}")
-            illum = int(tokens[0])
+                raise InputError(file, where, f"illum needs one whole number, got {len(tokens)} token(s) "
+                                             f"starting {quoted(tokens[0]) if tokens else 'nothing'}")
+            illum = int(tokens[0]) if len(tokens[0]) <= len(str(ILLUM_MAX)) + 1 else ILLUM_MAX + 1
             if illum < 0:
                 raise InputError(file, where, f"illum must not be negative, got {illum}")
             if illum > ILLUM_MAX:
@@ -326,17 +367,23 @@ def parse_mtl(text: str, file: str | PathLike = "<mtl>", base_dir: str | PathLik
                               stacklevel=2)
                 illum = 2
             current = current[:4] + (illum,)
-        # other statements (vendor extensions) are ignored
+        else:
+            ignored.add(keyword)  # other statements (vendor extensions) are ignored
     finish()
+    if skipped:
+        what = "not a material library (no newmtl)" if not records else f"{len(skipped)} statement(s) before any newmtl"
+        warnings.warn(f"{file}: line {skipped[0]}: {what}; ignored", InputWarning, stacklevel=2)
+    # Known keywords are named; other statements (vendor extensions) only counted, never quoted.
+    unused = sorted({key for record in records.values() for key in unused_keywords(record)})
+    others = len(ignored) if records else 0
+    if unused or others:
+        named = (unused[:MAX_KEYWORDS_NAMED] + (["..."] if len(unused) > MAX_KEYWORDS_NAMED else [])
+                 + ([f"{others} other statement(s)"] if others else []))
+        warnings.warn(f"{file}: {', '.join(named)}: parsed but not used by the renderers (ignored)", UnusedMtlWarning,
+                      stacklevel=2)
     return records
 
 
-# Keyword -> (slot of MaterialTextures, colour space).
-TEXTURE_SLOTS = {
-    "map_ka": ("ambient", "srgb"), "map_kd": ("diffuse", "srgb"), "map_ks": ("specular", "srgb"),
-    "map_ke": ("emission", "srgb"), "map_ns": ("shininess", "linear"), "map_d": ("alpha", "linear"),
-    "norm": ("normal", "linear"), "map_bump": ("bump", "linear"), "bump": ("bump", "linear"),
-}
 IMFCHAN_CHANNELS = {"r": 0, "g": 1, "b": 2, "m": 3}  # "l" (luminance) and "z" keep the slot's default
 COLOUR_SPACE_OPTION = {"srgb": "srgb", "linear": "linear"}
 
@@ -354,7 +401,7 @@ def _texture_ref(keyword: str, texture: TextureMap, colour_space: str, cache: Te
     try:
         image = cache.texture(texture.path, colour_space, file, where)
     except InputError as error:
-        raise InputError(file, where, f"{keyword} {texture.filename!r}: {error.problem}") from None
+        raise InputError(file, where, f"{keyword} {quoted(texture.filename, keep_end=True)}: {error.problem}") from None
     return TextureRef(str(texture.path), wrap_s=wrap, wrap_t=wrap, colour_space=colour_space, scale=scale,
                       channel=channel, image=image)
 
@@ -377,19 +424,19 @@ def material_textures(record: MtlRecord, cache: TextureCache) -> MaterialTexture
         except InputError as error:
             if cache.strict:
                 raise
-            warnings.warn(f"{error}; the texture is not used", stacklevel=3)
+            warnings.warn(f"{error}; the texture is not used", InputWarning, stacklevel=3)
     return MaterialTextures(**slots)
 
 
-def read_mtl(path: str | PathLike, textures: Optional[TextureCache] = None) -> dict[str, MtlRecord]:
-    """Read an MTL file (see :func:`parse_mtl`); texture names resolve beside it.
+def read_mtl(path: str | PathLike, textures: Optional[TextureCache] = None, root=None) -> dict[str, MtlRecord]:
+    """Read an MTL file (see :func:`parse_mtl`); texture names resolve beside it (inside ``root``).
 
     With ``textures`` (a cache of decoded images), each material gets its textures
     (:func:`material_textures`).
     """
     path = Path(path)
-    data = read_input_bytes(path, "mtllib")
-    records = parse_mtl(decode_text(data, path), path, path.parent)
+    data = read_input_bytes(path, "mtllib", max_bytes=MTL_FILE_MAX_BYTES)
+    records = parse_mtl(decode_text(data, path), path, path.parent, root)
     if textures is not None:
         for record in records.values():
             found = material_textures(record, textures)

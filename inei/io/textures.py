@@ -1,7 +1,9 @@
 """Texture image files -> :class:`~inei.textures.TextureImage`, each decoded once.
 
-Files are read through :func:`~inei.io.files.read_input_bytes` (so they get the same limits
-as every input) and decoded with Pillow (PNG, JPEG, TGA, BMP and the rest of its formats,
+Files are read through :func:`~inei.io.inputs.read_input_bytes` (OpenEXR files, which the
+OpenEXR package opens itself, are checked by :func:`~inei.io.inputs.check_input_file`), so
+they get the same limits as every input, and decoded with Pillow (PNG, JPEG, TGA, BMP and the
+rest of its formats,
 8 or 16 bits, grey, grey and alpha, RGB, RGBA, palettes), or as OpenEXR. The memory a
 texture will take, mipmaps included, is checked with :func:`inei.budget.require` from the
 header before its pixels are decoded.
@@ -22,7 +24,7 @@ import numpy as np
 from ..budget import require
 from ..errors import InputError
 from ..textures import TextureImage, texture_bytes, texture_image
-from .files import read_input_bytes
+from .inputs import check_input_file, quoted, read_input_bytes
 
 EXR_SUFFIX = ".exr"
 
@@ -48,7 +50,7 @@ def _pillow_pixels(data: bytes, name: str, file, field: str) -> np.ndarray:
         raise
     except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError,
             Image.DecompressionBombWarning) as error:
-        raise InputError(file, field, f"cannot decode texture {name}: {error}") from None
+        raise InputError(file, field, f"cannot decode texture {quoted(name, keep_end=True)}") from None
 
 
 def _exr_pixels(path: Path, file, field: str) -> np.ndarray:
@@ -57,10 +59,10 @@ def _exr_pixels(path: Path, file, field: str) -> np.ndarray:
     try:
         channels = OpenEXR.File(str(path), separate_channels=True).channels()
     except Exception as error:  # the binding raises plain Exception subclasses
-        raise InputError(file, field, f"cannot read OpenEXR texture {path.name}: {error}") from None
+        raise InputError(file, field, f"cannot read OpenEXR texture {quoted(path.name, keep_end=True)}") from None
     names = [name for name in ("R", "G", "B", "A") if name in channels] or (["Y"] if "Y" in channels else [])
     if not names:
-        raise InputError(file, field, f"OpenEXR texture {path.name} has no R, G, B or Y channel")
+        raise InputError(file, field, f"OpenEXR texture {quoted(path.name, keep_end=True)} has no R, G, B or Y channel")
     first = channels[names[0]].pixels
     require(texture_bytes(first.shape[1], first.shape[0]), f"a {first.shape[1]} x {first.shape[0]} texture",
             file, field)
@@ -81,15 +83,16 @@ def read_texture(path: str | os.PathLike, colour_space: str, file=None, field: s
     path = Path(path)
     file = path if file is None else file
     if not path.is_file():
-        raise InputError(file, field, f"texture {str(path)!r} not found" if not path.exists()
-                         else f"texture {str(path)!r} is not a file")
+        raise InputError(file, field, f"texture {quoted(path, keep_end=True)} not found" if not path.exists()
+                         else f"texture {quoted(path, keep_end=True)} is not a file")
     try:
         if path.suffix.lower() == EXR_SUFFIX:
+            check_input_file(path, field)
             return texture_image(_exr_pixels(path, file, field), "linear", str(path))
         data = read_input_bytes(path, field)
     except InputError as error:
         if error.file == path and file != path:
-            raise InputError(file, field, f"texture {str(path)!r}: {error.problem}") from None
+            raise InputError(file, field, f"texture {quoted(path, keep_end=True)}: {error.problem}") from None
         raise
     return decode_texture(data, colour_space, str(path), file, field)
 
