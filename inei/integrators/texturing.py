@@ -152,23 +152,27 @@ def warn_unread_textures(objects, integrator: str, file: Optional[str] = None) -
 
 @njit(cache=True, inline="always")
 def _ray(rays, x, y, width, height):
-    """The unit direction of the camera ray through raster point (x, y), as Camera.ray_directions."""
-    ndc_x = (x / width * 2.0 - 1.0) * rays.tan_half_fov * rays.aspect
-    ndc_y = (1.0 - y / height * 2.0) * rays.tan_half_fov
-    right, up, backward = rays.right, rays.up, rays.backward
+    """(origin x, y, z, unit direction x, y, z) of the camera ray through raster point (x, y),
+    as Camera.ray_directions (orthographic: from the image plane along −backward)."""
+    ndc_x = (x / width * 2.0 - 1.0) * rays.half_width
+    ndc_y = (1.0 - y / height * 2.0) * rays.half_height
+    right, up, backward, origin = rays.right, rays.up, rays.backward, rays.origin
     d_x = ndc_x * right[0] + ndc_y * up[0] - backward[0]
     d_y = ndc_x * right[1] + ndc_y * up[1] - backward[1]
     d_z = ndc_x * right[2] + ndc_y * up[2] - backward[2]
+    o_x, o_y, o_z = origin[0], origin[1], origin[2]
+    if rays.orthographic:
+        o_x, o_y, o_z = o_x + d_x + backward[0], o_y + d_y + backward[1], o_z + d_z + backward[2]
+        d_x, d_y, d_z = -backward[0], -backward[1], -backward[2]
     inverse_length = 1.0 / np.sqrt(d_x * d_x + d_y * d_y + d_z * d_z)
-    return d_x * inverse_length, d_y * inverse_length, d_z * inverse_length
+    return o_x, o_y, o_z, d_x * inverse_length, d_y * inverse_length, d_z * inverse_length
 
 
 @njit(cache=True, inline="always")
-def _uv_on_face(rays, direction, positions, faces, uvs, f):
-    """(s, t, ok) where the ray from the eye along ``direction`` meets the plane of face f."""
+def _uv_on_face(ray, positions, faces, uvs, f):
+    """(s, t, ok) where ``ray`` (:func:`_ray`'s origin and direction) meets the plane of face f."""
     a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
-    origin = rays.origin
-    t, u, v, ok = moller_trumbore((origin[0], origin[1], origin[2]), direction,
+    t, u, v, ok = moller_trumbore((ray[0], ray[1], ray[2]), (ray[3], ray[4], ray[5]),
                                   (positions[a, 0], positions[a, 1], positions[a, 2]),
                                   (positions[b, 0], positions[b, 1], positions[b, 2]),
                                   (positions[c, 0], positions[c, 1], positions[c, 2]))
@@ -187,9 +191,9 @@ def _sample_uvs(face_id, index, shape, positions, faces, uvs, rays, samples, spa
         s_index, pixel = n // (height * width), n % (height * width)
         x, y = pixel % width + sample_x[s_index], pixel // width + sample_y[s_index]
         f = face_id[n]
-        s, t, ok = _uv_on_face(rays, _ray(rays, x, y, width, height), positions, faces, uvs, f)
-        s_x, t_x, ok_x = _uv_on_face(rays, _ray(rays, x + spacing, y, width, height), positions, faces, uvs, f)
-        s_y, t_y, ok_y = _uv_on_face(rays, _ray(rays, x, y + spacing, width, height), positions, faces, uvs, f)
+        s, t, ok = _uv_on_face(_ray(rays, x, y, width, height), positions, faces, uvs, f)
+        s_x, t_x, ok_x = _uv_on_face(_ray(rays, x + spacing, y, width, height), positions, faces, uvs, f)
+        s_y, t_y, ok_y = _uv_on_face(_ray(rays, x, y + spacing, width, height), positions, faces, uvs, f)
         uv_out[m, 0], uv_out[m, 1] = s, t
         if ok and ok_x and ok_y:
             derivatives_out[m, 0], derivatives_out[m, 1] = s_x - s, t_x - t
@@ -205,8 +209,9 @@ def sample_uvs(geometry, hits: visibility.Hits, index, camera, sample_offsets) -
     offsets = np.asarray(sample_offsets, np.float64).reshape(-1, 2)
     spacing = 1.0 / math.sqrt(len(offsets))
     right, up, backward = (readonly(axis, np.float64) for axis in camera.basis())
-    rays = RayBasis(readonly(camera.position, np.float64), right, up, backward, float(camera.tan_half_fov),
-                    float(camera.aspect))
+    half_width, half_height = camera.half_extent
+    rays = RayBasis(readonly(camera.position, np.float64), right, up, backward, float(half_width),
+                    float(half_height), bool(camera.orthographic))
     uv = np.empty((len(index), 2))
     derivatives = np.empty((len(index), 4))
     _sample_uvs(readonly(hits.face_id, np.int32).reshape(-1), index, hits.shape,

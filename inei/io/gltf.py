@@ -11,9 +11,11 @@ onto inei's descriptions:
 - KHR_lights_punctual's directional, point and spot lights, with glTF's falloff models
   (``distance_falloff = "windowed"``, ``cone_falloff = "smooth"``);
 - metallic-roughness materials (:class:`~inei.materials.MetallicRoughness`, mapped onto
-  the classic material), their texture references, alphaMode and doubleSided.
+  the classic material), their textures (decoded once per image through a
+  :class:`~inei.io.textures.TextureCache`), alphaMode and doubleSided;
+- texture coordinates stored as (u, 1 − v): glTF's v runs down the image, inei's (OpenGL's) up.
 
-Every file is read through :func:`inei.io.files.read_input_bytes`. Bad input is one
+Every file is read through :func:`inei.io.inputs.read_input_bytes`. Bad input is one
 :class:`~inei.errors.InputError` naming the file and the JSON path of the problem; no
 message quotes the file's content. ``docs/gltf.md`` lists what is mapped and how.
 """
@@ -37,11 +39,11 @@ from ..errors import InputError
 from ..geometry.mesh import TriangleMesh
 from ..lights import DirectionalLight, PointLight, SpotLight
 from ..lights.colours import UNIT_BRIDGE_FACTOR
-from ..materials import Material, MetallicRoughness, TextureRef, material_from_metallic_roughness
-from ..materials.texture_ref import GLTF_MAG_FILTER, GLTF_MIN_FILTER, GLTF_WRAP
+from ..materials import Material, MaterialTextures, MetallicRoughness, TextureRef, material_from_metallic_roughness
+from ..materials.textures import GLTF_MAG_FILTER, GLTF_MIN_FILTER, GLTF_WRAP
 from ..scene.build import RenderSettings, Scene, SceneObject
-from .files import read_input_bytes
-from .inputs import resolve_inside
+from .inputs import read_input_bytes, resolve_inside
+from .textures import TextureCache, cached
 
 # Extensions inei understands; a file whose extensionsRequired names another is refused.
 SUPPORTED_EXTENSIONS = frozenset({"KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_unlit"})
@@ -146,8 +148,10 @@ def _document(path: Path):
 class _Reader:
     """Resolves a document's references (buffers, accessors, images), each checked."""
 
-    def __init__(self, path: Path, document, binary: Optional[bytes], root=None):
+    def __init__(self, path: Path, document, binary: Optional[bytes], root=None,
+                 textures: Optional[TextureCache] = None):
         self.path, self.document, self.binary, self.root = Path(path), document, binary, root
+        self.textures = cached(textures)
         self.folder = self.path.parent
         self._buffers: dict[int, bytes] = {}
 
@@ -346,7 +350,7 @@ def _texture(reader: _Reader, info, where: str, colour_space: str, scale: float 
     image_where = f"images[{texture.source}]"
     if image.uri is not None:
         encoded = reader.external(image.uri, f"{image_where}.uri")
-        source = str(reader.folder / unquote(image.uri)) if not image.uri.startswith("data:") else \
+        source = str((reader.folder / unquote(image.uri)).resolve()) if not image.uri.startswith("data:") else \
             f"{reader.path}#{image_where}"
     elif image.bufferView is not None:
         data, start, length, _ = reader.buffer_view(image.bufferView, f"{image_where}.bufferView")
@@ -366,9 +370,13 @@ def _texture(reader: _Reader, info, where: str, colour_space: str, scale: float 
         except KeyError:
             reader.fail(sampler_where, "unknown wrap or filter mode")
     texcoord = info.texCoord or 0
-    return TextureRef(source=source, encoded=encoded, mime_type=image.mimeType, texcoord=texcoord, wrap_s=wrap_s,
-                      wrap_t=wrap_t, mag_filter=mag_filter, min_filter=min_filter, colour_space=colour_space,
-                      scale=float(scale))
+    if not isinstance(texcoord, int) or texcoord < 0:
+        reader.fail(f"{where}.texCoord", "must be a whole number >= 0")
+    if not (isinstance(scale, (int, float)) and math.isfinite(scale)):
+        reader.fail(where, "scale or strength must be a finite number")
+    decoded = reader.textures.embedded(source, encoded, colour_space, reader.path, image_where)
+    return TextureRef(source, texcoord=texcoord, wrap_s=wrap_s, wrap_t=wrap_t, mag_filter=mag_filter,
+                      min_filter=min_filter, colour_space=colour_space, scale=float(scale), image=decoded)
 
 
 def gltf_material(reader: _Reader, index: int) -> Material:
@@ -410,7 +418,8 @@ def gltf_material(reader: _Reader, index: int) -> Material:
     name = material.name or f"material{index}"
     if "KHR_materials_unlit" in (material.extensions or {}):   # the base colour as it is, lit or not
         return Material(ambient=0.0, diffuse=0.0, specular=0.0, emission=description.base_color, name=name,
-                        metallic_roughness=description)
+                        metallic_roughness=description,
+                        textures=MaterialTextures(emission=description.base_color_texture))
     return material_from_metallic_roughness(description, name=name)
 
 
@@ -474,8 +483,9 @@ def _primitive(reader: _Reader, mesh_index: int, p: int, primitive, material_slo
             normals = normals / length
     if attribute("TEXCOORD_0") is not None:
         uvs = reader.accessor(attribute("TEXCOORD_0"), f"{where}.attributes.TEXCOORD_0").astype(np.float64)
-        if uvs.shape != (len(positions), 2):
-            reader.fail(f"{where}.attributes.TEXCOORD_0", "must be VEC2, one per vertex")
+        if uvs.shape != (len(positions), 2) or not np.all(np.isfinite(uvs)):
+            reader.fail(f"{where}.attributes.TEXCOORD_0", "must be finite VEC2, one per vertex")
+        uvs[:, 1] = 1.0 - uvs[:, 1]     # glTF's v runs down the image, OpenGL's up
     return TriangleMesh(positions, faces.astype(np.int32), normals, uvs,
                         np.full(len(faces), material_slot, np.int32), [], f"mesh{mesh_index}")
 
@@ -617,8 +627,9 @@ def framing_camera(mesh: Optional[TriangleMesh]) -> Camera:
 
 # --- the whole file ---------------------------------------------------------------------
 
-def read_gltf(path, root=None) -> GltfScene:
-    """Map a glTF file onto inei's descriptions (:class:`GltfScene`).
+def read_gltf(path, root=None, textures: Optional[TextureCache] = None) -> GltfScene:
+    """Map a glTF file onto inei's descriptions (:class:`GltfScene`); its images are decoded
+    through ``textures`` (a new cache by default).
 
     Raises
     ------
@@ -629,7 +640,7 @@ def read_gltf(path, root=None) -> GltfScene:
     """
     path = Path(path)
     document, binary = _document(path)
-    reader = _Reader(path, document, binary, root)
+    reader = _Reader(path, document, binary, root, textures)
     asset = document.asset
     if asset is None or not str(asset.version or "").startswith("2."):
         reader.fail("asset.version", "only glTF 2.0 is supported")
@@ -691,14 +702,14 @@ def read_gltf(path, root=None) -> GltfScene:
                      light_descriptions=descriptions)
 
 
-def load_gltf(path, strict_materials: bool = False, root=None) -> TriangleMesh:
+def load_gltf(path, strict_materials: bool = False, root=None, textures: Optional[TextureCache] = None) -> TriangleMesh:
     """The triangles of a glTF file's default scene as one world-space mesh (the mesh loader).
 
     Lights and cameras are left out: an inei scene that names the file as an object brings
     its own. ``strict_materials`` is accepted for the loader registry (glTF materials are
     always checked).
     """
-    scene = read_gltf(path, root)
+    scene = read_gltf(path, root, textures)
     if scene.mesh is None:
         raise InputError(path, "meshes", "the default scene has no triangles")
     return scene.mesh

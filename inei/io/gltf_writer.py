@@ -146,7 +146,8 @@ def scene_document(scene: Scene) -> tuple[dict, bytes]:
         attributes = {"POSITION": positions,
                       "NORMAL": buffer.add(mesh.vertex_normals().astype(np.float32), "VEC3", FLOAT, ARRAY_BUFFER)}
         if mesh.uvs is not None:
-            attributes["TEXCOORD_0"] = buffer.add(mesh.uvs.astype(np.float32), "VEC2", FLOAT, ARRAY_BUFFER)
+            flipped = np.column_stack([mesh.uvs[:, 0], 1.0 - mesh.uvs[:, 1]])    # glTF's v runs down the image
+            attributes["TEXCOORD_0"] = buffer.add(flipped.astype(np.float32), "VEC2", FLOAT, ARRAY_BUFFER)
         primitives = []
         for slot in np.unique(mesh.face_materials):
             faces = mesh.faces[mesh.face_materials == slot].astype(np.uint32).reshape(-1)

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import InputError
 from ..limits import MAX_COLOUR, MAX_REFLECTANCE, MAX_COORDINATE, MAX_EXPONENT, MAX_IOR, MIN_IOR, bounded_number, bounded_rgb
 from ..vecmath import RGB
-from .metallic_roughness import MetallicRoughness, classic_from_metallic_roughness
+from .metallic_roughness import MetallicRoughness, classic_from_metallic_roughness, classic_textures
 from .textures import MaterialTextures
 
 SPECULAR_MODELS = ("blinn", "phong")
@@ -140,7 +140,8 @@ def material_from_metallic_roughness(description: MetallicRoughness, name: str =
     """The classic material of a metallic-roughness one, by the rule of :mod:`.metallic_roughness`."""
     terms = classic_from_metallic_roughness(description)
     return Material(ambient=terms.ambient, diffuse=terms.diffuse, specular=terms.specular, shininess=terms.shininess,
-                    emission=terms.emission, specular_model="blinn", name=name, metallic_roughness=description)
+                    emission=terms.emission, specular_model="blinn", name=name, metallic_roughness=description,
+                    textures=classic_textures(description))
 
 
 def resolve_specular_model(material: Material, specular: Optional[str]) -> str:

@@ -11,21 +11,28 @@ The rule (``docs/gltf.md``), with c the base colour, m the metalness and ρ the 
     L_emi  = emissiveFactor · emissive_strength
 
 The last line but one is the classic equivalence of the Blinn-Phong and Beckmann
-distributions (Walter et al. 2007, eq. 30). The path tracer uses the same classic material
+distributions (Walter et al. 2007, eq. 30).
+
+Textures (:func:`classic_textures`) modulate the same terms where the rule is a product:
+the base colour texture multiplies c in K_diff and K_amb (and in K_spec = F0 for a pure
+metal, m = 1, where F0 = c), the emissive texture L_emi; the normal texture perturbs N
+(its scale kept); alphaMode MASK tests the base colour's alpha, factor × texel, against
+alphaCutoff. The metallic-roughness texture is not read per texel: m and ρ are the
+factors (the texture's G and B would enter F0 and K_shi non-linearly). The path tracer uses the same classic material
 for now (an interim mapping until a GGX BRDF lands).
 """
 from __future__ import annotations
 
 import math
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional
 
 import numpy as np
 
 from ..limits import MAX_EXPONENT
 from ..vecmath import RGB, as_rgb
-from .texture_ref import TextureRef
+from .textures import ALPHA_CHANNEL, ALPHA_CUTOFF, MaterialTextures, TextureRef
 
 # F0 of dielectrics (an index of refraction of 1.5): ((n − 1)/(n + 1))² = 0.04.
 DIELECTRIC_F0 = 0.04
@@ -105,6 +112,21 @@ class ClassicTerms:
     emission: RGB
     F0: RGB
     alpha: float
+
+
+def classic_textures(material: MetallicRoughness) -> MaterialTextures:
+    """The classic material's textures for a metallic-roughness one (the module's rule)."""
+    base = material.base_color_texture
+    slots = {"ambient": base, "diffuse": base, "emission": material.emissive_texture,
+             "normal": material.normal_texture}
+    if material.metallic == 1.0:
+        slots["specular"] = base
+    cutoff = ALPHA_CUTOFF
+    if material.alpha_mode == "MASK" and base is not None:
+        # factor × texel < cutoff  ⇔  texel < cutoff / factor (a zero factor keeps only texels of alpha 1)
+        slots["alpha"] = replace(base, channel=ALPHA_CHANNEL)
+        cutoff = min(material.alpha_cutoff / material.alpha, 1.0) if material.alpha > 0 else 1.0
+    return MaterialTextures(**slots, alpha_cutoff=cutoff)
 
 
 def blinn_exponent(roughness: float) -> float:

@@ -23,6 +23,13 @@ MIN_FILTERS = ("nearest", "linear", "nearest_mipmap_nearest", "linear_mipmap_nea
                "nearest_mipmap_linear", "linear_mipmap_linear")
 COLOUR_SPACES = ("srgb", "linear")
 CHANNELS = (0, 1, 2, 3)  # R, G, B, A
+ALPHA_CHANNEL = 3
+
+# glTF sampler enums (OpenGL's) -> the names above.
+GLTF_WRAP = {10497: "repeat", 33071: "clamp_to_edge", 33648: "mirrored_repeat"}
+GLTF_MAG_FILTER = {9728: "nearest", 9729: "linear"}
+GLTF_MIN_FILTER = {9728: "nearest", 9729: "linear", 9984: "nearest_mipmap_nearest", 9985: "linear_mipmap_nearest",
+                   9986: "nearest_mipmap_linear", 9987: "linear_mipmap_linear"}
 
 
 @dataclass(frozen=True)

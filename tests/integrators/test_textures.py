@@ -1,6 +1,7 @@
 """Textures in the local model: against a NumPy reference render, a golden image, normal and
 alpha maps, explain, and the errors."""
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -15,6 +16,7 @@ from inei.materials import MaterialTextures, TextureRef
 from inei.scene.build import RenderSettings, Scene, SceneObject
 from inei.textures import srgb_to_linear, texture_image
 
+from tests.paths import ASSETS
 from tests.integrators.textured import GOLDEN, render_spot, write_spot_scene
 from tests.textures import reference
 
@@ -253,3 +255,32 @@ def test_flat_and_gouraud_read_the_texture_at_their_evaluation_points(mode):
             barycentric = [1 - weights.sum(), *weights]
             expected[row, column] = barycentric @ colours[triangle]
         np.testing.assert_allclose(image, expected, atol=1e-5)
+
+
+def test_a_textured_gltf_model_renders_with_its_base_colour_texture():
+    """BoxTextured (Khronos glTF sample models, as copied into assimp's tests): without highlights the local model
+    is (L_glob + Σ L_amb) ⊗ K_amb + Σ L_diff ⊗ K_diff, and the glTF rule textures both K_amb
+    and K_diff with the base colour, so textured / untextured is the texel under each pixel."""
+    from inei.io.gltf import load_gltf_scene
+
+    path = ASSETS / "assimp" / "test" / "models" / "glTF2" / "BoxTextured-glTF" / "BoxTextured.gltf"
+    scene = load_gltf_scene(path)
+    mesh = scene.objects[0].mesh
+    material = mesh.materials[0].with_(specular=0.0)
+    texture = material.textures.diffuse
+    assert texture is not None and material.textures.ambient is texture
+
+    def rendered(m):
+        objects = [replace(scene.objects[0], mesh=replace(mesh, materials=[m]))]
+        return inei.render(replace(scene, objects=objects), width=48, height=48).image.astype(np.float64)
+
+    textured_image, plain = rendered(material), rendered(material.with_(textures=MaterialTextures()))
+    lit = plain.sum(axis=2) > 0.05
+    assert lit.sum() > 200
+    ratio = textured_image[lit] / plain[lit]
+    texels = texture.image.levels[0][..., :3].reshape(-1, 3)
+    assert np.all(ratio <= texels.max(axis=0) + 1e-3) and np.all(ratio >= texels.min(axis=0) - 1e-3)
+    # the logo's colours appear: each lit pixel is near some texel (filtering blends only neighbours)
+    nearest = np.min(np.linalg.norm(ratio[:, None, :] - texels[None, ::7, :], axis=2), axis=1)
+    assert np.quantile(nearest, 0.9) < 0.05
+    assert ratio.std(axis=0).max() > 0.1     # not one flat colour

@@ -174,8 +174,10 @@ def test_a_missing_image_is_refused(tmp_path):
 
 def test_texture_references_keep_their_sampler(tmp_path):
     scene = read_gltf(GLTF2 / "BoxTextured-glTF" / "BoxTextured.gltf")
-    texture = scene.mesh.materials[0].metallic_roughness.base_color_texture
-    assert texture.source.endswith("CesiumLogoFlat.png") and texture.encoded[:4] == b"\x89PNG"
+    material = scene.mesh.materials[0]
+    texture = material.metallic_roughness.base_color_texture
+    assert texture.path.endswith("CesiumLogoFlat.png") and texture.image is not None
+    assert material.textures.diffuse is texture and material.textures.ambient is texture   # K_amb = K_diff
     assert texture.colour_space == "srgb" and texture.texcoord == 0
     document = json.loads((GLTF2 / "BoxTextured-glTF" / "BoxTextured.gltf").read_text())
     sampler = document["samplers"][document["textures"][0]["sampler"]]
