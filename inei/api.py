@@ -177,6 +177,7 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     """
     from .integrators.checks import warn_scene_problems
     from .integrators.settings import warn_unused_settings
+    from .integrators.texturing import warn_unread_textures
 
     time_budget = _validated(_TIME_BUDGET, _plain(time_budget), "time_budget")
     if isinstance(first_sample, bool) or not isinstance(first_sample, int) or not 0 <= first_sample <= MAX_FIRST_SAMPLE:
@@ -194,6 +195,7 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     require(width * height * RENDER_BYTES_PER_PIXEL, f"a {width} x {height} image", scene.path, "camera.resolution")
     given = scene.given_settings | {k for k, v in overrides.items() if v is not None and k not in ("width", "height")}
     warn_unused_settings(settings.integrator, given, str(scene.path) if scene.path else None)
+    warn_unread_textures(scene.objects, settings.integrator, str(scene.path) if scene.path else None)
     warn_scene_problems(scene)
     started = time.perf_counter()
     if settings.integrator == "local":

@@ -32,7 +32,7 @@ def index_problem(mesh: "TriangleMesh", material_count: int) -> str | None:
         return f"face_materials must have one entry per face, got shape {face_materials.shape}"
     if len(faces) and (face_materials.min() < 0 or face_materials.max() >= max(material_count, 1)):
         return f"face material indices must lie in [0, {max(material_count, 1)})"
-    for name in ("normals", "uvs"):
+    for name in ("normals", "uvs", "tangents"):
         values = getattr(mesh, name)
         if values is not None and len(values) != vertex_count:
             return f"{name} must have one row per vertex ({vertex_count}), got {len(values)}"
@@ -68,6 +68,9 @@ class TriangleMesh:
         object without materials is given the default ``Material()``.
     name : str
         Name for messages.
+    tangents : (V, 4) float64 or None
+        Tangents with handedness, (T, w) with bitangent w (N × T) (MikkTSpace's convention,
+        :mod:`.tangents`), where the file gives them; ``None`` computes them from the UVs.
 
     The arrays are read-only views (a new mesh is made to change them), and face indices
     are checked against the vertex count: the renderers' compiled kernels index with them.
@@ -80,6 +83,7 @@ class TriangleMesh:
     face_materials: Optional[np.ndarray] = None
     materials: list = field(default_factory=list)
     name: str = "mesh"
+    tangents: Optional[np.ndarray] = None
 
     def __post_init__(self):
         self.positions = _frozen(np.ascontiguousarray(self.positions, dtype=np.float64).reshape(-1, 3))
@@ -94,6 +98,8 @@ class TriangleMesh:
             self.normals = _frozen(np.ascontiguousarray(self.normals, dtype=np.float64).reshape(-1, 3))
         if self.uvs is not None:
             self.uvs = _frozen(np.ascontiguousarray(self.uvs, dtype=np.float64))
+        if self.tangents is not None:
+            self.tangents = _frozen(np.ascontiguousarray(self.tangents, dtype=np.float64).reshape(-1, 4))
 
     @property
     def face_normals(self) -> np.ndarray:
@@ -128,10 +134,18 @@ class TriangleMesh:
             normals = self.normals @ normal_matrix.T
             length = np.linalg.norm(normals, axis=1, keepdims=True)
             normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
+        tangents = None
+        if self.tangents is not None:  # T as a direction on the surface; w flips with a mirror
+            directions = self.tangents[:, :3] @ matrix[:3, :3].T
+            length = np.linalg.norm(directions, axis=1, keepdims=True)
+            directions = np.divide(directions, length, out=np.zeros_like(directions), where=length > 0)
+            tangents = np.concatenate([directions, self.tangents[:, 3:] * np.sign(np.linalg.det(matrix[:3, :3]))],
+                                      axis=1)
         faces = self.faces
         if np.linalg.det(matrix[:3, :3]) < 0:  # a mirroring transform flips winding
             faces = faces[:, ::-1]
-        return TriangleMesh(positions, faces, normals, self.uvs, self.face_materials, list(self.materials), self.name)
+        return TriangleMesh(positions, faces, normals, self.uvs, self.face_materials, list(self.materials), self.name,
+                            tangents)
 
     def without_degenerate_faces(self) -> "TriangleMesh":
         """A copy without zero-area faces (they can be neither seen nor shaded)."""
@@ -139,4 +153,4 @@ class TriangleMesh:
         if keep.all():
             return self
         return TriangleMesh(self.positions, self.faces[keep], self.normals, self.uvs,
-                            self.face_materials[keep], list(self.materials), self.name)
+                            self.face_materials[keep], list(self.materials), self.name, self.tangents)

@@ -20,6 +20,9 @@ enter the sum, i.e. already multiplied by C_spot and d), ``light{k}.spot`` (C_sp
 ``light{k}.attenuation`` (d); plus ``normal``, ``depth`` (distance along the view axis,
 inf where nothing is hit) and ``position``. The colour buffers add up to the unclamped
 beauty image.
+
+Textures (:mod:`.texturing`) modulate the material parameters at the evaluation points
+before the kernels run, and alpha-tested samples see through to the surface behind.
 """
 from __future__ import annotations
 
@@ -35,6 +38,7 @@ from ..camera import stratified_offsets
 from ..geometry.merge import MergedGeometry, merge_objects
 from ..geometry import visibility
 from ..shading import kernels
+from . import texturing
 from .result import IntegratorResult
 
 SHADING_MODES = ("phong", "gouraud", "flat")
@@ -83,10 +87,19 @@ class Visibility:
         return np.stack([1.0 - u - v, u, v], axis=1)
 
 
-def primary_visibility(geometry: MergedGeometry, camera, spp: int) -> Visibility:
-    """Primary visibility for ``spp`` stratified samples per pixel."""
+def primary_visibility(geometry: MergedGeometry, camera, spp: int,
+                       textures: Optional[texturing.MaterialTextureTable] = None) -> Visibility:
+    """Primary visibility for ``spp`` stratified samples per pixel (alpha-tested with ``textures``)."""
     offsets = stratified_offsets(spp)
     hits = visibility.primary_hits(geometry.positions, geometry.faces, camera, offsets)
+    samples = _visibility(hits, geometry)
+    if textures is not None:
+        samples = texturing.alpha_tested(samples, geometry, textures, camera, offsets,
+                                         lambda updated: _visibility(updated, geometry))
+    return samples
+
+
+def _visibility(hits: visibility.Hits, geometry: MergedGeometry) -> Visibility:
     sample_index = hits.covered()
     points = visibility.hit_points(hits, geometry.positions, geometry.faces, sample_index)
     return Visibility(hits.shape, hits, sample_index, points)
@@ -213,8 +226,12 @@ class LocalRenderer:
         require(camera.width * camera.height * spp * LOCAL_BYTES_PER_SAMPLE,
                 f"{spp} samples per pixel of a {camera.width} x {camera.height} image", scene.path, "render.spp")
         self.geometry = merge_objects(scene.objects)
-        self.visibility = primary_visibility(self.geometry, scene.camera, scene.settings.spp)
+        self.textures = texturing.pack_material_textures(self.geometry.materials)
+        if self.textures is not None:
+            texturing.ensure_uvs(self.geometry)
+        self.visibility = primary_visibility(self.geometry, scene.camera, scene.settings.spp, self.textures)
         self._inputs: dict[tuple, kernels.GBuffer] = {}
+        self._surfaces: dict = {}
 
     def inputs(self, mode: str, two_sided: bool = True) -> kernels.GBuffer:
         """The cached shading inputs of a mode (back faces found only when ``two_sided``)."""
@@ -224,6 +241,33 @@ class LocalRenderer:
             to_eye = camera.basis()[2] if camera.orthographic else None
             self._inputs[key] = shading_inputs(self.geometry, self.visibility, mode, camera.position, two_sided, to_eye)
         return self._inputs[key]
+
+    def surface(self, mode: str) -> texturing.SurfaceUVs:
+        """The UVs and footprints at the mode's evaluation points (cached)."""
+        if mode not in self._surfaces:
+            self._surfaces[mode] = texturing.evaluation_uvs(self.geometry, self.visibility, mode, self.scene.camera,
+                                                            stratified_offsets(self.scene.settings.spp))
+        return self._surfaces[mode]
+
+    def tangent_frames(self, mode: str) -> np.ndarray:
+        """(E, 4) tangents with handedness at the mode's evaluation points (cached)."""
+        key = ("tangents", mode)
+        if key not in self._surfaces:
+            self._surfaces[key] = texturing.evaluation_tangents(self.geometry, self.visibility, mode)
+        return self._surfaces[key]
+
+    def textured(self, inputs: kernels.GBuffer, materials, table, mode: str):
+        """(GBuffer, MaterialTable, TexturedShading or None): the inputs with ``materials``' textures applied."""
+        textures = self.textures if materials is self.geometry.materials else \
+            texturing.pack_material_textures(materials)
+        if textures is None:
+            return inputs, table, None
+        texturing.ensure_uvs(self.geometry)
+        frames = self.tangent_frames(mode) if textures.perturbs_normals else None
+        shading = texturing.textured_shading(table, textures, inputs.material_ids, inputs.normals, self.surface(mode),
+                                             frames)
+        return (kernels.GBuffer(inputs.points, shading.normals, shading.material_ids, inputs.back_facing),
+                shading.materials, shading)
 
     def shading_settings(self, settings) -> kernels.ShadingSettings:
         return kernels.ShadingSettings(
@@ -246,6 +290,7 @@ class LocalRenderer:
         eye = np.asarray(self.scene.camera.position)
         light_table = kernels.light_table(lights)
         material_table = kernels.material_table(materials)
+        inputs, material_table, _ = self.textured(inputs, materials, material_table, mode)
         shading = self.shading_settings(settings)
         background = np.asarray(settings.background, dtype=np.float64)
         if not aovs:

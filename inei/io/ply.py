@@ -361,7 +361,7 @@ def read_ply_elements(path: str | PathLike) -> tuple[list, dict]:
     return elements, _payload(file, data, order, elements, offset)
 
 
-def load_ply(path: str | PathLike, strict_materials: bool = False, root=None) -> TriangleMesh:
+def load_ply(path: str | PathLike, strict_materials: bool = False, textures=None, root=None) -> TriangleMesh:
     """Read a PLY mesh (see the module docstring).
 
     Parameters
@@ -371,6 +371,8 @@ def load_ply(path: str | PathLike, strict_materials: bool = False, root=None) ->
     strict_materials : bool
         Accepted so all mesh loaders share one signature; PLY has no materials (the mesh
         gets the default :class:`~inei.materials.Material`).
+    textures : TextureCache, optional
+        Accepted for the same reason; PLY names no textures (its ``uv`` are read).
     root : path-like, optional
         Accepted for the same reason: a PLY file names no other files.
     """

@@ -27,6 +27,7 @@ from ..scene.schema import SceneSpec
 from .envmap import read_envmap
 from .inputs import MAX_QUOTED, SCENE_FILE_MAX_BYTES, read_input_bytes, resolve_inside
 from .meshes import load_mesh
+from .textures import TextureCache
 
 _TOML_POSITION = re.compile(r"\(at (?:line \d+, column \d+|end of document)\)$")
 MAX_TOML_NESTING = 32
@@ -129,6 +130,7 @@ class SceneFolder:
 
     def __init__(self, folder, root: Optional[os.PathLike | str] = None):
         self.folder = Path(folder)
+        self.textures = TextureCache(strict=True)  # each image decoded once, however many meshes use it
         self.root = root
 
     def _resolve(self, path: str, field: Optional[str]) -> Path:
@@ -138,7 +140,7 @@ class SceneFolder:
         mesh_path = self._resolve(path, None)
         if not mesh_path.is_file():
             raise InputError(None, None, f"file not found: {path}")
-        return load_mesh(mesh_path, strict_materials=True, root=self.root)
+        return load_mesh(mesh_path, strict_materials=True, textures=self.textures, root=self.root)
 
     def environment_map(self, path: str):
         map_path = self._resolve(path, "path")

@@ -4,9 +4,8 @@ from .material import (DEFAULT_SPECULAR_MODEL, SPECULAR_MODELS, Material, Subsur
                        resolve_specular_model)
 from .metallic_roughness import MetallicRoughness, classic_from_metallic_roughness
 from .table import MaterialTable, pack_materials
+from .textures import MaterialTextures, TextureRef
 
-from .texture_ref import TextureRef
-
-__all__ = ["DEFAULT_SPECULAR_MODEL", "MaterialTable", "Material", "MetallicRoughness", "SPECULAR_MODELS", "Subsurface",
-           "TextureRef", "classic_from_metallic_roughness", "material_from_metallic_roughness", "pack_materials",
-           "resolve_specular_model"]
+__all__ = ["DEFAULT_SPECULAR_MODEL", "MaterialTable", "MaterialTextures", "Material", "MetallicRoughness",
+           "SPECULAR_MODELS", "Subsurface", "TextureRef", "classic_from_metallic_roughness",
+           "material_from_metallic_roughness", "pack_materials", "resolve_specular_model"]

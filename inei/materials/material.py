@@ -15,7 +15,8 @@ import numpy as np
 from ..errors import InputError
 from ..limits import MAX_COLOUR, MAX_REFLECTANCE, MAX_COORDINATE, MAX_EXPONENT, MAX_IOR, MIN_IOR, bounded_number, bounded_rgb
 from ..vecmath import RGB
-from .metallic_roughness import MetallicRoughness, classic_from_metallic_roughness
+from .metallic_roughness import MetallicRoughness, classic_from_metallic_roughness, classic_textures
+from .textures import MaterialTextures
 
 SPECULAR_MODELS = ("blinn", "phong")
 DEFAULT_SPECULAR_MODEL = "blinn"
@@ -52,6 +53,10 @@ class Material:
     finite in [0, MAX_COLOUR], ``shininess`` in [0, MAX_EXPONENT].
     subsurface : Subsurface or None
         Random-walk subsurface scattering inside a closed mesh (path tracer).
+    name : str
+        For messages.
+    textures : MaterialTextures
+        Textures that modulate these parameters (:mod:`.textures`; none by default).
     metallic_roughness : MetallicRoughness or None
         The glTF material this one was mapped from (its factors, textures and flags), kept
         for ``explain``, the texture sampler and ``convert``.
@@ -69,6 +74,7 @@ class Material:
     ior: float = 1.0
     subsurface: Optional["Subsurface"] = None
     name: str = ""
+    textures: MaterialTextures = MaterialTextures()
     metallic_roughness: Optional["MetallicRoughness"] = None
 
     def __post_init__(self):
@@ -81,6 +87,8 @@ class Material:
         if self.specular_model is not None and self.specular_model not in SPECULAR_MODELS:
             raise InputError(None, "specular_model", f"must be one of {SPECULAR_MODELS}, got {self.specular_model!r}")
         object.__setattr__(self, "ior", bounded_number(self.ior, "ior", MIN_IOR, MAX_IOR))
+        if not isinstance(self.textures, MaterialTextures):
+            raise InputError(None, "textures", f"must be a MaterialTextures, got {type(self.textures).__name__}")
 
     @property
     def back_material(self) -> "Material":
@@ -132,7 +140,8 @@ def material_from_metallic_roughness(description: MetallicRoughness, name: str =
     """The classic material of a metallic-roughness one, by the rule of :mod:`.metallic_roughness`."""
     terms = classic_from_metallic_roughness(description)
     return Material(ambient=terms.ambient, diffuse=terms.diffuse, specular=terms.specular, shininess=terms.shininess,
-                    emission=terms.emission, specular_model="blinn", name=name, metallic_roughness=description)
+                    emission=terms.emission, specular_model="blinn", name=name, metallic_roughness=description,
+                    textures=classic_textures(description))
 
 
 def resolve_specular_model(material: Material, specular: Optional[str]) -> str:

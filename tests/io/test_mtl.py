@@ -300,9 +300,17 @@ def _unused_warnings(text):
 
 
 def test_keys_parsed_but_not_used_are_one_warning_per_file():
-    text = "newmtl a\nKd 1 0 0\nPr 0.5\nmap_Kd tex.png\nnewmtl b\nPm 1\nd 0.5\nvendor_thing 3\n"
-    assert _unused_warnings(text) == ["lib.mtl: Pm, Pr, d, map_kd, 1 other statement(s): parsed but not used "
+    text = "newmtl a\nKd 1 0 0\nPr 0.5\nmap_Kd tex.png\nrefl r.png\nnewmtl b\nPm 1\nd 0.5\nvendor_thing 3\n"
+    assert _unused_warnings(text) == ["lib.mtl: Pm, Pr, d, refl, 1 other statement(s): parsed but not used "
                                       "by the renderers (ignored)"]
+
+
+def test_texture_maps_the_renderers_read_are_not_named_unused():
+    used = "".join(f"{keyword} t.png\n" for keyword in ("map_Ka", "map_Kd", "map_Ks", "map_Ke", "map_Ns", "map_d",
+                                                         "norm", "bump", "map_bump"))
+    assert _unused_warnings("newmtl a\n" + used) == []
+    assert _unused_warnings("newmtl a\n" + used + "disp d.png\n") == [
+        "lib.mtl: disp: parsed but not used by the renderers (ignored)"]
 
 
 def test_used_keys_give_no_warning():
