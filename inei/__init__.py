@@ -19,12 +19,18 @@ __version__ = "0.1.0"
 # Each public name and the module that defines it.
 _LAZY_NAMES = {
     "ATTENUATION_PRESETS": "lights", "DirectionalLight": "lights", "PointLight": "lights", "SpotLight": "lights",
+    "RectLight": "lights", "DiskLight": "lights", "SphereLight": "lights", "UniformSky": "lights",
+    "GradientSky": "lights", "SunLight": "lights", "EnvironmentMap": "lights",
     "Material": "materials", "Subsurface": "materials", "shading": None,
-    "load_scene": "api", "render": "api",
+    "Scene": "compose", "Camera": "compose", "Sphere": "compose", "Plane": "compose", "Box": "compose",
+    "Teapot": "compose", "Mesh": "compose", "load_dict": "compose",
+    "load_scene": "api", "render": "api", "quick_look_scene": "api",
 }
 
-__all__ = ["ATTENUATION_PRESETS", "DirectionalLight", "InputError", "Material", "PointLight", "SpotLight",
-           "Subsurface", "load_scene", "render", "shading", "__version__"]
+__all__ = ["ATTENUATION_PRESETS", "Box", "Camera", "DirectionalLight", "DiskLight", "EnvironmentMap", "GradientSky",
+           "InputError", "Material", "Mesh", "Plane", "PointLight", "RectLight", "Scene", "Sphere", "SphereLight",
+           "SpotLight", "Subsurface", "SunLight", "Teapot", "UniformSky", "load_dict", "load_scene",
+           "quick_look_scene", "render", "shading", "__version__"]
 
 
 def __getattr__(name):

@@ -154,8 +154,8 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
 
     Parameters
     ----------
-    scene : Scene or path
-        A built scene, or a TOML scene file.
+    scene : Scene, inei.Scene or path
+        A built scene, a scene written in Python (:class:`inei.Scene`), or a TOML scene file.
     aovs : bool
         Also return the term buffers (``result.aovs``).
     time_budget : float, optional
@@ -177,7 +177,11 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     time_budget = _validated(_TIME_BUDGET, _plain(time_budget), "time_budget")
     if isinstance(first_sample, bool) or not isinstance(first_sample, int) or not 0 <= first_sample <= MAX_FIRST_SAMPLE:
         raise InputError(None, "first_sample", f"must be an integer in [0, {MAX_FIRST_SAMPLE}], got {first_sample!r}")
-    if not isinstance(scene, Scene):
+    from .compose import Scene as SceneDescription
+
+    if isinstance(scene, SceneDescription):
+        scene = scene.build()
+    elif not isinstance(scene, Scene):
         scene = load_scene(scene, root=root)
     scene = with_matched_blinn_exponents(apply_overrides(scene, **overrides))
     settings = scene.settings
