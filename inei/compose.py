@@ -42,7 +42,7 @@ LIGHT_TYPES = {
 FILE_KEYS = {"objects": "mesh", "lights": "path"}
 """The keys of ``[[objects]]`` and ``[[lights]]`` tables that name files (relative to the scene's folder)."""
 FRAME_MARGIN = 1.1
-"""How much larger than the objects' bounding sphere :meth:`Scene.frame` makes the view."""
+"""How much larger than the objects' extent :meth:`Scene.frame` makes the view."""
 
 
 def _plain(value):
@@ -294,30 +294,36 @@ class Scene:
     def frame(self, margin: float = FRAME_MARGIN) -> "Scene":
         """Place the camera so that the objects fill the view; returns the scene.
 
-        The camera keeps its viewing direction and moves along it until the objects' bounding
-        sphere, ``margin`` times larger, just fits the narrower of the two fields of view
-        (an orthographic camera takes the sphere's diameter as its ``view_height``).
+        The camera keeps its viewing direction and its up vector, looks at the centre of the
+        objects' bounding box and moves along the view direction until every vertex lies
+        inside a view ``margin`` times larger than the image (an orthographic camera instead
+        sets its ``view_height``).
         """
         built = self.build()
         if not built.objects:
             raise InputError(None, "objects", "there is nothing to frame")
-        positions = np.concatenate([o.mesh.positions for o in built.objects])
-        low, high = positions.min(axis=0), positions.max(axis=0)
-        centre, radius = (low + high) / 2, max(float(np.linalg.norm(high - low)) / 2 * margin, 1e-6)
-        camera = built.camera
-        forward = np.asarray(self.camera.get("look_at"), float) - np.asarray(self.camera.get("position"), float)
+        positions = np.concatenate([o.mesh.positions for o in built.objects]).astype(float)
+        centre = (positions.min(axis=0) + positions.max(axis=0)) / 2
+        forward = np.subtract(self.camera.get("look_at"), self.camera.get("position"), dtype=float)
         forward /= np.linalg.norm(forward)
-        aspect = camera.width / camera.height
+        right = np.cross(forward, self.camera.get("up"))
+        right /= np.linalg.norm(right)
+        up = np.cross(right, forward)
+        # every vertex in the camera's frame: x right, y up, z along the view, from the centre
+        x, y, z = ((positions - centre) @ axis for axis in (right, up, forward))
+        aspect = built.camera.width / built.camera.height
         keys = dict(self.camera.keys)
         if self.camera.get("projection") == "orthographic":
-            keys["view_height"] = 2 * radius / min(aspect, 1.0)
-            distance = 2 * radius
+            keys["view_height"] = max(2 * margin * max(np.abs(y).max(), np.abs(x).max() / aspect), 1e-6)
+            distance = float(np.max(-z)) + keys["view_height"]   # every vertex in front of the camera
         else:
-            half_vertical = math.radians(self.camera.get("fov")) / 2
-            half_narrowest = min(half_vertical, math.atan(math.tan(half_vertical) * aspect))
-            distance = radius / math.sin(half_narrowest)
-        keys["look_at"] = _plain(centre.astype(float))
-        keys["position"] = _plain((centre - distance * forward).astype(float))
+            tan_vertical = math.tan(math.radians(self.camera.get("fov")) / 2) / margin
+            tan_horizontal = tan_vertical * aspect
+            # a vertex at depth distance + z is in view when |x| <= tan_h (distance + z), |y| <= tan_v (distance + z)
+            distance = float(np.max(np.maximum(np.abs(x) / tan_horizontal, np.abs(y) / tan_vertical) - z))
+            distance = max(distance, 1e-6)
+        keys["look_at"] = _plain(centre)
+        keys["position"] = _plain(centre - distance * forward)
         self.camera = Camera(**keys)
         return self
 
