@@ -455,6 +455,32 @@ def convert(
     say(f"wrote {output}")
 
 
+@app.command()
+@guarded("writing the scene schema")
+def schema(
+    output: Optional[Path] = typer.Option(None, "-o", "--output",
+                                          help="Write the schema to this file instead of printing it."),
+):
+    """Print the JSON Schema of the scene format, for editors that complete and check scene files."""
+    import json
+
+    from .io.files import atomic_write, check_output_file
+    from .scene.schema import scene_json_schema
+
+    text = json.dumps(scene_json_schema(), indent=2, ensure_ascii=False) + "\n"
+    if output is None:
+        sys.stdout.write(text)
+        return
+    check_output_file(output, "-o")
+
+    def write():
+        with atomic_write(output) as temporary:
+            temporary.write_text(text, encoding="utf-8")
+
+    saved(write, output, "-o")
+    say(f"wrote {output}")
+
+
 def parse_numbers(text: str, option: str) -> list[float]:
     try:
         values = [float(part) for part in text.split(",") if part.strip()]

@@ -379,3 +379,27 @@ class SceneSpec(Strict):
     objects: list[ObjectSpec] = []
     title: Optional[str] = None
     description: Optional[str] = None
+
+
+def _tuples_as_draft_7(node):
+    """pydantic's tuples (``prefixItems``, draft 2020-12) as draft 7's ``items`` arrays, everywhere in ``node``."""
+    if isinstance(node, dict):
+        node = {key: _tuples_as_draft_7(value) for key, value in node.items()}
+        if "prefixItems" in node:
+            node["items"] = node.pop("prefixItems")
+        return node
+    if isinstance(node, list):
+        return [_tuples_as_draft_7(item) for item in node]
+    return node
+
+
+def scene_json_schema() -> dict:
+    """The JSON Schema (draft 7) of a scene file, from :class:`SceneSpec`: every table, key, default and bound.
+
+    Draft 7, the newest that TOML editors' schema support (Taplo, Even Better TOML) reads in
+    full, so that they complete and check scene files with it; ``inei schema`` prints it.
+    """
+    document = _tuples_as_draft_7(SceneSpec.model_json_schema(mode="validation"))
+    document["title"] = "inei scene file"
+    document["description"] = "A scene for the inei renderer: camera, render settings, materials, lights, objects."
+    return {"$schema": "http://json-schema.org/draft-07/schema#", **document}
