@@ -42,6 +42,55 @@ def load_scene(path: Union[str, Path], root: Union[str, Path, None] = None) -> S
     return load_scene_file(path, root=root)
 
 
+# The quick look's default rig (docs/cli.md): a 3/4 view from above, a headlight and a key light.
+QUICK_LOOK_VIEW = (1.0, 0.8, 2.5)
+"""Where the quick-look camera looks from, relative to the mesh (then moved back until the mesh fills the view)."""
+HEADLIGHT_COLOUR = 0.5
+"""A point light at the camera: every visible face is lit, with no shadow the view can see."""
+KEY_LIGHT_COLOUR = 0.6
+KEY_LIGHT_FROM = (-0.5, 1.0, 0.7)
+"""The key light comes from the camera's upper left, in front of the mesh: (right, up, back) in the camera's frame."""
+QUICK_LOOK_AMBIENT = 0.2
+
+
+def is_mesh_file(path: Union[str, Path]) -> bool:
+    """True for a file that the mesh loader registry reads and that is not a scene format (glTF is a scene)."""
+    from .io.meshes import MESH_LOADERS
+    from .io.scene_file import GLTF_SUFFIXES
+
+    suffix = Path(path).suffix.lower()
+    return suffix in MESH_LOADERS and suffix not in GLTF_SUFFIXES
+
+
+def quick_look_scene(path: Union[str, Path], width: Optional[int] = None, height: Optional[int] = None) -> Scene:
+    """A scene that shows one mesh file: framed, lit by the default rig, with the mesh's own materials.
+
+    The camera looks from :data:`QUICK_LOOK_VIEW` and is moved so that the mesh fills a
+    ``width`` × ``height`` image (512 × 512 by default). The rig is a headlight (a point
+    light at the camera, :data:`HEADLIGHT_COLOUR`) and a key light (a directional light from
+    the camera's upper left, :data:`KEY_LIGHT_COLOUR`), with global ambient
+    :data:`QUICK_LOOK_AMBIENT`; lighting is two-sided, so faces wound either way are lit.
+    """
+    from .compose import Camera, Mesh, Scene as SceneDescription
+    from .lights import DirectionalLight, PointLight
+
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(path, "mesh", "file not found" if not path.exists() else "not a file")
+    camera = Camera.look_at(QUICK_LOOK_VIEW, (0, 0, 0), resolution=(width or 512, height or 512))
+    scene = SceneDescription(camera, {"global_ambient": QUICK_LOOK_AMBIENT, "two_sided": True},
+                             title=f"A quick look at {path.name}", folder=path.parent)
+    scene.add(Mesh.from_file(path.name)).frame()
+    position, target = (np.asarray(scene.camera.get(key), float) for key in ("position", "look_at"))
+    back = (position - target) / np.linalg.norm(position - target)
+    right = np.cross(scene.camera.get("up"), back)
+    right /= np.linalg.norm(right)
+    key_from = KEY_LIGHT_FROM[0] * right + KEY_LIGHT_FROM[1] * np.cross(back, right) + KEY_LIGHT_FROM[2] * back
+    scene.add(PointLight(position=tuple(position), diffuse=HEADLIGHT_COLOUR, specular=HEADLIGHT_COLOUR),
+              DirectionalLight(direction=tuple(-key_from), diffuse=KEY_LIGHT_COLOUR, specular=KEY_LIGHT_COLOUR))
+    return scene.build(path)
+
+
 def _plain(value):
     """NumPy scalars as Python numbers, so that strict validation judges the value, not its type."""
     if isinstance(value, np.bool_):

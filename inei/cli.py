@@ -327,7 +327,7 @@ def default_output(scene: Path) -> Path:
 @app.command()
 @guarded("rendering {scene}")
 def render(
-    scene: Path = typer.Argument(..., help="Scene file (TOML, or glTF)."),
+    scene: Path = typer.Argument(..., help="Scene file (TOML, or glTF), or a mesh file (OBJ, PLY) for a quick look."),
     output: Optional[Path] = typer.Option(
         None, "-o", "--output",
         help="Output image: .png or .jpg (8-bit, settings in the metadata), .exr (float, with AOVs) or .npy; "
@@ -366,7 +366,7 @@ def render(
         raise InputError(None, "--exposure", f"must be a finite number of stops, got {exposure}")
     width, height = parse_image_size(size)
     with memory_limit_from(max_memory):
-        loaded = api.load_scene(scene)
+        loaded = api.quick_look_scene(scene, width, height) if api.is_mesh_file(scene) else api.load_scene(scene)
         loaded = api.apply_overrides(loaded, width=width, height=height, spp=spp, specular=value_of(specular),
                                      convention=value_of(convention), shading=value_of(shading),
                                      integrator=value_of(integrator), seed=seed, max_depth=max_depth,

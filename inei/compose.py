@@ -214,9 +214,18 @@ class Scene:
         self.folder = Path(folder) if folder is not None else None
 
     def add(self, *parts) -> "Scene":
-        """Add shapes, lights and materials (a camera replaces the camera); returns the scene."""
+        """Add shapes, lights and materials (a camera replaces the camera); returns the scene.
+
+        A dict is a table of the scene file: a light's (it has a ``type``, e.g. ``{"type":
+        "envmap", "path": "sky.hdr"}``, a light whose file is read when the scene is built) or
+        an object's (it has a ``primitive`` or a ``mesh``).
+        """
         for part in parts:
-            if isinstance(part, Camera):
+            if isinstance(part, dict) and "type" in part:
+                self.lights.append(dict(part))
+            elif isinstance(part, dict) and ("primitive" in part or "mesh" in part):
+                self.objects.append(dict(part))
+            elif isinstance(part, Camera):
                 self.camera = part
             elif isinstance(part, Shape):
                 self.objects.append(part)
@@ -286,10 +295,13 @@ class Scene:
     def _folder(self) -> Path:
         return (self.folder if self.folder is not None else Path.cwd()).resolve()
 
-    def build(self) -> build.Scene:
-        """The built scene the renderer takes (``inei.render`` calls this for a ``Scene``)."""
+    def build(self, path: Union[str, os.PathLike, None] = None) -> build.Scene:
+        """The built scene the renderer takes (``inei.render`` calls this for a ``Scene``).
+
+        ``path``: the file the scene stands for, named in messages and in the image's settings.
+        """
         spec = schema.SceneSpec.model_validate(self.to_dict())
-        return build.build_scene(spec, SceneFolder(self._folder()))
+        return build.build_scene(spec, SceneFolder(self._folder()), Path(path) if path is not None else None)
 
     def frame(self, margin: float = FRAME_MARGIN) -> "Scene":
         """Place the camera so that the objects fill the view; returns the scene.

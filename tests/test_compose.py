@@ -82,7 +82,7 @@ def _sky_light():
     sky = ASSETS / "gltf-render-fidelity/public/env_maps/qwantani_afternoon_puresky_1k.hdr"
     scene = inei.Scene(inei.Camera.look_at((0, 1.6, 5.2), (0, 0.6, 0), fov=40, resolution=(480, 320)),
                        {"integrator": "path", "spp": 256, "max_depth": 6})
-    return scene.add(inei.EnvironmentMap(str(sky), intensity=0.35, rotation=60),
+    return scene.add({"type": "envmap", "path": str(sky), "intensity": 0.35, "rotation": 60},   # read when built
                      inei.Teapot(material=porcelain, scale=0.45, translate=(-0.3, 0, 0)),
                      inei.Sphere(material=blue, radius=0.4, translate=(1.3, 0.4, 0.4)),
                      inei.Sphere(material=blue, radius=0.25, translate=(-1.5, 0.25, 0.8)),
