@@ -327,7 +327,7 @@ def default_output(scene: Path) -> Path:
 @app.command()
 @guarded("rendering {scene}")
 def render(
-    scene: Path = typer.Argument(..., help="Scene file (TOML, or glTF), or a mesh file (OBJ, PLY) for a quick look."),
+    scene: Path = typer.Argument(..., help="Scene file (TOML, or glTF), or a mesh file (OBJ, PLY, STL) for a quick look."),
     output: Optional[Path] = typer.Option(
         None, "-o", "--output",
         help="Output image: .png or .jpg (8-bit, settings in the metadata), .exr (float, with AOVs) or .npy; "

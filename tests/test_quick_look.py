@@ -59,3 +59,13 @@ def test_a_missing_mesh_is_one_line_and_status_2(tmp_path):
     result = CliRunner().invoke(app, ["render", str(tmp_path / "gone.obj"), "-o", str(tmp_path / "x.png")])
     assert result.exit_code == 2
     assert "gone.obj: mesh: file not found" in result.output
+
+
+def test_a_quick_look_at_an_stl_file(tmp_path):
+    from tests.io.test_stl import write_binary
+
+    from inei.geometry.primitives import teapot as make_teapot
+
+    teapot = make_teapot()
+    write_binary(tmp_path / "teapot.stl", teapot.positions[teapot.faces].reshape(-1, 3))
+    assert_filled_and_whole(inei.render(quick_look_scene(tmp_path / "teapot.stl", 32, 24)).image)

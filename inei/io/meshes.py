@@ -14,10 +14,12 @@ from ..geometry.mesh import TriangleMesh
 from .gltf import load_gltf
 from .obj import load_obj
 from .ply import load_ply
+from .stl import load_stl
 
 MESH_LOADERS: dict[str, Callable[..., TriangleMesh]] = {
     ".obj": load_obj,
     ".ply": load_ply,
+    ".stl": load_stl,
     ".gltf": load_gltf,
     ".glb": load_gltf,
 }

@@ -16,8 +16,10 @@ TRIANGLE_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
 
 def test_registry_maps_suffixes_to_loaders():
     from inei.io.gltf import load_gltf
+    from inei.io.stl import load_stl
 
-    assert MESH_LOADERS == {".obj": load_obj, ".ply": load_ply, ".gltf": load_gltf, ".glb": load_gltf}
+    assert MESH_LOADERS == {".obj": load_obj, ".ply": load_ply, ".stl": load_stl, ".gltf": load_gltf,
+                            ".glb": load_gltf}
 
 
 @needs_assets
@@ -62,14 +64,14 @@ def test_a_folder_is_not_a_mesh(tmp_path):
         load_mesh(folder)
 
 
-@pytest.mark.parametrize("name", ["mesh.stl", "mesh"])
+@pytest.mark.parametrize("name", ["mesh.3ds", "mesh"])
 def test_unsupported_suffix(tmp_path, name):
     path = tmp_path / name
     path.write_text("x")
     with pytest.raises(InputError) as info:
         load_mesh(path)
     assert info.value.field == "mesh" and str(path) in str(info.value)
-    assert "unsupported mesh format" in str(info.value) and ".glb, .gltf, .obj, .ply" in str(info.value)
+    assert "unsupported mesh format" in str(info.value) and ".glb, .gltf, .obj, .ply, .stl" in str(info.value)
 
 
 @pytest.mark.parametrize("name", ["scene.gltf", "scene.glb"])
