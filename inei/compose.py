@@ -247,8 +247,9 @@ class Scene:
                 return material
             if id(material) not in names:
                 base = name = material.name or "material"
-                while name in materials or name in self.materials:
-                    name = f"{base}_{len(materials)}"
+                suffix = 1
+                while name in materials or name in self.materials:   # a name taken by another material
+                    name, suffix = f"{base}_{suffix}", suffix + 1
                 names[id(material)] = name
                 materials[name] = {}   # the name is taken before a back material picks one
                 materials[name] = material_description(material, name_of)

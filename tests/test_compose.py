@@ -124,10 +124,12 @@ def test_the_classes_check_their_keys_when_made():
 
 
 def test_shared_materials_get_one_table_and_names_do_not_clash():
-    a, b = inei.Material(diffuse=0.1, name="paint"), inei.Material(diffuse=0.9, name="paint")
-    description = inei.Scene().add(inei.Sphere(material=a), inei.Box(material=a), inei.Plane(material=b)).to_dict()
+    a, b, c = (inei.Material(diffuse=grey, name="paint") for grey in (0.1, 0.9, 0.5))
+    scene = inei.Scene().add(inei.Material(diffuse=0.3, name="paint_1"))
+    scene.add(inei.Sphere(material=a), inei.Box(material=a), inei.Plane(material=b), inei.Teapot(material=c))
+    description = scene.to_dict()
     names = [o["material"] for o in description["objects"]]
-    assert names[0] == names[1] != names[2]
+    assert names[0] == names[1] and len({names[0], names[2], names[3], "paint_1"}) == 4
     assert description["materials"][names[0]]["diffuse"] == (0.1,) * 3
     assert description["materials"][names[2]]["diffuse"] == (0.9,) * 3
 
