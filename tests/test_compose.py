@@ -175,3 +175,11 @@ def test_to_toml_rewrites_file_names_for_its_folder(tmp_path):
     assert "suzanne.obj" in text and str(tmp_path) not in text
     assert inei.load_scene(tmp_path / "deep" / "s.toml").objects[0].mesh.faces.shape == \
         scene.build().objects[0].mesh.faces.shape
+
+
+def test_the_module_example_runs():
+    import doctest
+
+    import inei.compose
+
+    assert doctest.testmod(inei.compose).failed == 0
