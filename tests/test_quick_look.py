@@ -62,9 +62,8 @@ def test_a_missing_mesh_is_one_line_and_status_2(tmp_path):
 
 
 def test_a_quick_look_at_an_stl_file(tmp_path):
-    from tests.io.test_stl import write_binary
-
     from inei.geometry.primitives import teapot as make_teapot
+    from tests.io.test_stl import write_binary
 
     teapot = make_teapot()
     write_binary(tmp_path / "teapot.stl", teapot.positions[teapot.faces].reshape(-1, 3))
