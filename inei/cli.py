@@ -359,7 +359,7 @@ def default_output(scene: Path) -> Path:
 @app.command()
 @guarded("rendering {scene}")
 def render(
-    scene: Path = typer.Argument(..., help="Scene file (TOML, or glTF)."),
+    scene: Path = typer.Argument(..., help="Scene file (TOML, or glTF), or a mesh file (OBJ, PLY, STL) for a quick look."),
     output: Optional[Path] = typer.Option(
         None, "-o", "--output",
         help="Output image: .png or .jpg (8-bit, settings in the metadata), .exr (float, with AOVs) or .npy; "
@@ -402,7 +402,7 @@ def render(
         raise InputError(None, "--denoise", "needs Open Image Denoise: pip install pyoidn")
     width, height = parse_image_size(size)
     with memory_limit_from(max_memory), DelayedProgress(f"rendering {scene.name}") as progress:
-        loaded = api.load_scene(scene)
+        loaded = api.quick_look_scene(scene, width, height) if api.is_mesh_file(scene) else api.load_scene(scene)
         loaded = api.apply_overrides(loaded, width=width, height=height, spp=spp, specular=value_of(specular),
                                      convention=value_of(convention), shading=value_of(shading),
                                      integrator=value_of(integrator), seed=seed, max_depth=max_depth,
@@ -489,6 +489,32 @@ def convert(
     check_output_file(output, "-o", inputs=[scene])
     loaded = api.load_scene(scene)
     saved(lambda: write_gltf(loaded, output), output, "-o")
+    say(f"wrote {output}")
+
+
+@app.command()
+@guarded("writing the scene schema")
+def schema(
+    output: Optional[Path] = typer.Option(None, "-o", "--output",
+                                          help="Write the schema to this file instead of printing it."),
+):
+    """Print the JSON Schema of the scene format, for editors that complete and check scene files."""
+    import json
+
+    from .io.files import atomic_write, check_output_file
+    from .scene.schema import scene_json_schema
+
+    text = json.dumps(scene_json_schema(), indent=2, ensure_ascii=False) + "\n"
+    if output is None:
+        sys.stdout.write(text)
+        return
+    check_output_file(output, "-o")
+
+    def write():
+        with atomic_write(output) as temporary:
+            temporary.write_text(text, encoding="utf-8")
+
+    saved(write, output, "-o")
     say(f"wrote {output}")
 
 

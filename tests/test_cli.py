@@ -11,7 +11,7 @@ from inei.io.images import read_image
 
 from tests.paths import EXAMPLES
 
-COMMANDS = ["render", "explain", "convert", "lobe", "compare", "gallery", "batch", "examples"]
+COMMANDS = ["render", "explain", "convert", "lobe", "compare", "gallery", "batch", "examples", "schema"]
 
 
 def run(*args):
