@@ -53,14 +53,14 @@ def _ascii_corners(data: bytes, path: Path) -> np.ndarray:
     return corners
 
 
-def load_stl(path: str | PathLike, strict_materials: bool = False, root=None) -> TriangleMesh:
+def load_stl(path: str | PathLike, strict_materials: bool = False, textures=None, root=None) -> TriangleMesh:
     """Read an STL mesh (binary or ASCII; see the module docstring).
 
     Parameters
     ----------
     path : path-like
         The ``.stl`` file.
-    strict_materials, root
+    strict_materials, textures, root
         Accepted so all mesh loaders share one signature: STL names no materials and no files.
 
     Raises
