@@ -47,6 +47,7 @@ class ItemTask:
     output: str
     formats: tuple
     buffers: tuple
+    root: Optional[str] = None      # the job's: the scene and what it names must lie inside
 
 
 def warm_kernels(scene, aovs: bool = False, local_buffers: bool = False) -> None:
@@ -130,7 +131,7 @@ def _plain(value):
 
 def render_item(task: ItemTask) -> dict:
     """Render one item, write its files and return its manifest row."""
-    scene, description = load_item_scene_and_description(task.scene, task.changes)
+    scene, description = load_item_scene_and_description(task.scene, task.changes, task.root)
     warm(task, scene)
     local = scene.settings.integrator == "local"
     started = time.perf_counter()

@@ -19,7 +19,6 @@ Example::
 """
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any, Literal, Optional, Union
 
@@ -134,6 +133,8 @@ class AnimationSpec(Strict):
 
 class JobSpec(Strict):
     scene: str
+    root: str = Field(".", description="the folder, relative to the job file, that its scenes and every file "
+                                       "they name must lie in (symlinks followed)")
     output: Optional[str] = None
     formats: list[Literal["png", "exr"]] = Field(["png"], min_length=1)
     buffers: list[Literal["normal", "depth", "mask"]] = []
@@ -152,6 +153,7 @@ class Job:
         self.spec = spec
         self.path = path
         self.folder = path.parent
+        self.root = (self.folder / spec.root).resolve()
         self.output = Path(output) if output is not None else self.folder / (spec.output or f"{path.stem}_out")
 
     def resolve(self, relative: str) -> Path:
@@ -166,17 +168,10 @@ def _field(loc: tuple) -> str:
 
 def read_job(path, output: Optional[Path] = None) -> Job:
     """Read and validate a job file; any problem is one :class:`InputError` naming the field."""
+    from ..io.scene_file import read_toml
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(path, "job", "file not found") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(path, "job", f"cannot read: {error}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(path, "toml", str(error)) from None
+    data = read_toml(path, "job")
     try:
         spec = JobSpec.model_validate(data)
     except ValidationError as error:

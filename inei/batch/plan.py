@@ -19,6 +19,7 @@ from typing import Optional
 import numpy as np
 
 from ..errors import InputError
+from ..io.inputs import resolve_inside
 from .job import MAX_ITEMS, SCENE_KEY, DirectionsSpec, Job, TrackSpec
 from .scenes import MissingKey, changed_description, load_item_scene, scene_description
 
@@ -231,6 +232,7 @@ def check_items(job: Job, items: list[Item]) -> None:
     for item in items:
         first_of_scene.setdefault(item.scene, item)
     for item in first_of_scene.values():
+        resolve_inside(job.root, item.scene, job.path, "scene", written=_relative(item.scene, job.folder))
         if not Path(item.scene).is_file():
             raise InputError(job.path, "scene", f"scene file not found: {_relative(item.scene, job.folder)}")
         for key in item.changes:
@@ -239,7 +241,7 @@ def check_items(job: Job, items: list[Item]) -> None:
             except MissingKey as error:
                 raise InputError(job.path, _field_of(job, key), str(error)) from None
         try:
-            load_item_scene(item.scene, item.changes)
+            load_item_scene(item.scene, item.changes, job.root)
         except InputError as error:
             field = re.sub(r"\[(\d+)\]", r".\1", error.field or "scene")
             known = [key for key in item.changes if field == key or field.startswith(key + ".")

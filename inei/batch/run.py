@@ -84,7 +84,7 @@ def _task(job: Job, item: Item, output: Path) -> ItemTask:
     fps = job.spec.animation.fps if job.spec.animation else None
     return ItemTask(item.index, item.name, item.key(job.folder), str(item.scene), _relative(item.scene, job.folder),
                     item.changes, item.parameters, item.frame, fps, str(output), tuple(job.spec.formats),
-                    tuple(job.spec.buffers))
+                    tuple(job.spec.buffers), str(job.root))
 
 
 def _error_line(error: BaseException) -> str:

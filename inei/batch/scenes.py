@@ -84,19 +84,26 @@ def changed_description(path, changes: Mapping[str, object]) -> dict:
     return description
 
 
-def load_item_scene(path, changes: Optional[Mapping[str, object]] = None) -> "Scene":
+def load_item_scene(path, changes: Optional[Mapping[str, object]] = None, root=None) -> "Scene":
     """The scene file at ``path`` with ``changes`` made: the one function batch jobs load scenes with.
 
     Problems are :class:`InputError` lines naming the scene file and the field.
     """
-    return load_item_scene_and_description(path, changes)[0]
+    return load_item_scene_and_description(path, changes, root)[0]
 
 
-def load_item_scene_and_description(path, changes: Optional[Mapping[str, object]] = None) -> tuple["Scene", dict]:
-    """:func:`load_item_scene`, and the changed description it was built from (for the item's metadata)."""
+def load_item_scene_and_description(path, changes: Optional[Mapping[str, object]] = None,
+                                    root=None) -> tuple["Scene", dict]:
+    """:func:`load_item_scene`, and the changed description it was built from (for the item's metadata).
+
+    With ``root`` (a job's), the scene file and every file it names must lie inside it.
+    """
+    from ..io.inputs import resolve_inside
+
     path = Path(path)
+    resolve_inside(root, path, path, "scene")
     try:
         description = changed_description(path, changes or {})
     except MissingKey as error:
         raise InputError(path, None, str(error)) from None
-    return api.scene_from_description(description, path), description
+    return api.scene_from_description(description, path, root), description

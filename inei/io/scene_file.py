@@ -86,28 +86,34 @@ def _toml_problem(error: tomllib.TOMLDecodeError) -> str:
     return message[:MAX_QUOTED].rstrip() + "… " + position.group()
 
 
-def read_scene_text(path) -> str:
-    """A scene file's text: bounded in size, UTF-8 with or without a byte-order mark."""
-    data = read_input_bytes(path, "scene", max_bytes=SCENE_FILE_MAX_BYTES)
+def read_scene_text(path, what: str = "scene") -> str:
+    """A scene (or job) file's text: bounded in size, UTF-8 with or without a byte-order mark."""
+    data = read_input_bytes(path, what, max_bytes=SCENE_FILE_MAX_BYTES)
     try:
         return data.removeprefix(codecs.BOM_UTF8).decode("utf-8")
     except UnicodeDecodeError as error:
-        raise InputError(path, "scene", f"not UTF-8 text (byte {error.start})") from None
+        raise InputError(path, what, f"not UTF-8 text (byte {error.start})") from None
+
+
+def read_toml(path, what: str = "scene") -> dict:
+    """A TOML file's tables, read within the scene files' limits (size, nesting, UTF-8)."""
+    path = Path(path)
+    text = read_scene_text(path, what)
+    deep = toml_nesting(text)
+    if deep is not None:
+        raise InputError(path, "toml", f"line {deep}: arrays and tables nest deeper than {MAX_TOML_NESTING} levels")
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(path, "toml", _toml_problem(error)) from None
+    except RecursionError:  # a guard: the nesting scan should have refused the file
+        raise InputError(path, "toml", "nested too deeply") from None
 
 
 def read_scene_spec(path) -> SceneSpec:
     """Parse and validate a TOML scene file."""
     path = Path(path)
-    text = read_scene_text(path)
-    deep = toml_nesting(text)
-    if deep is not None:
-        raise InputError(path, "toml", f"line {deep}: arrays and tables nest deeper than {MAX_TOML_NESTING} levels")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(path, "toml", _toml_problem(error)) from None
-    except RecursionError:  # a guard: the nesting scan should have refused the file
-        raise InputError(path, "toml", "nested too deeply") from None
+    data = read_toml(path)
     if not data:
         raise InputError(path, "scene", "the file is empty (a scene needs at least one [[objects]] table)")
     try:

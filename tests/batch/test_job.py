@@ -75,3 +75,45 @@ def test_a_missing_scene_file_is_one_line(tmp_path):
 def test_a_scene_error_from_several_keys_names_one_of_them(tmp_path):
     error = problem(tmp_path, '[sweep.product]\n"objects.0.mesh" = ["ball.obj"]\n')
     assert error.field == "sweep.product.objects.0.mesh" and "exactly one of" in error.problem
+
+
+# --- confinement: a job's scenes and what they name lie inside its root ----------------------
+
+def test_a_scene_outside_the_job_root_is_refused(tmp_path):
+    jobs = tmp_path / "jobs"
+    jobs.mkdir()
+    write_job(tmp_path, "")                                  # scene.toml beside the folder, not in it
+    path = jobs / "job.toml"
+    path.write_text('scene = "../scene.toml"\noutput = "out"\n')
+    with pytest.raises(InputError, match="resolves outside the allowed folder"):
+        job = read_job(path)
+        check_items(job, plan_items(job))
+    path.write_text('scene = "../scene.toml"\nroot = ".."\noutput = "out"\n')   # a root that holds it
+    job = read_job(path)
+    check_items(job, plan_items(job))
+
+
+def test_a_mesh_the_scene_names_outside_the_root_is_refused(tmp_path):
+    from inei.batch.scenes import load_item_scene
+
+    inside = tmp_path / "inside"
+    inside.mkdir()
+    (tmp_path / "secret.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    scene = inside / "scene.toml"
+    scene.write_text('[[lights]]\ntype = "point"\n\n[[objects]]\nmesh = "../secret.obj"\n')
+    assert load_item_scene(scene) is not None                         # the command line's own files
+    with pytest.raises(InputError, match="resolves outside the allowed folder"):
+        load_item_scene(scene, root=inside)
+
+
+def test_a_job_file_is_read_within_the_scene_files_limits(tmp_path):
+    import os
+
+    fifo = tmp_path / "job.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(InputError, match="not a regular file"):
+        read_job(fifo)
+    deep = tmp_path / "deep.toml"
+    deep.write_text('scene = "x.toml"\nset = ' + "[" * 5000 + "]" * 5000 + "\n")
+    with pytest.raises(InputError, match="nest deeper"):
+        read_job(deep)
