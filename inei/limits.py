@@ -57,8 +57,8 @@ MAX_PIXEL_VALUE = 1e30
 """Every pixel of a rendered image lies in [-MAX_PIXEL_VALUE, MAX_PIXEL_VALUE]; NaN becomes 0."""
 
 
-def bounded_rgb(value, name: str, maximum: float = MAX_COLOUR) -> tuple[float, float, float]:
-    """A finite RGB triple in [0, ``maximum``] from a scalar or a 3-sequence.
+def finite_rgb(value, name: str, minimum: float = -math.inf, maximum: float = math.inf) -> tuple[float, float, float]:
+    """A finite RGB triple in [``minimum``, ``maximum``] from a scalar or a 3-sequence.
 
     Raises
     ------
@@ -71,11 +71,16 @@ def bounded_rgb(value, name: str, maximum: float = MAX_COLOUR) -> tuple[float, f
         raise InputError(None, name, f"must be a number or 3 numbers, got {value!r}") from None
     if not np.all(np.isfinite(array)):
         raise InputError(None, name, f"must be finite, got {value!r}")
-    if np.any(array < 0):
-        raise InputError(None, name, f"must be >= 0, got {value!r}")
+    if np.any(array < minimum):
+        raise InputError(None, name, f"must be >= {minimum:g}, got {value!r}")
     if np.any(array > maximum):
         raise InputError(None, name, f"must be <= {maximum:g}, got {value!r}")
     return (float(array[0]), float(array[1]), float(array[2]))
+
+
+def bounded_rgb(value, name: str, maximum: float = MAX_COLOUR) -> tuple[float, float, float]:
+    """A finite RGB triple in [0, ``maximum``] from a scalar or a 3-sequence (see :func:`finite_rgb`)."""
+    return finite_rgb(value, name, 0.0, maximum)
 
 
 def bounded_number(value, name: str, low: float, high: float, *, open_low: bool = False) -> float:

@@ -16,6 +16,7 @@ from numba import njit
 
 from . import _numba_cache  # noqa: F401  (cache stamps cover the whole package: import before any @njit)
 from .errors import InputError
+from .limits import finite_rgb
 
 # LLVM fast-math flags of every kernel: no signed zeros, reciprocals, contraction into FMA,
 # approximate functions and reassociation; never "nnan"/"ninf": the BVH's slab test relies on
@@ -35,15 +36,7 @@ RGB = tuple[float, float, float]
 
 def as_rgb(value, name: str = "colour", *, non_negative: bool = False) -> RGB:
     """Turn a scalar or a 3-sequence into a finite float RGB triple (>= 0 when ``non_negative``)."""
-    try:
-        array = np.broadcast_to(np.asarray(value, dtype=float), (3,))
-    except (TypeError, ValueError):
-        raise InputError(None, name, f"must be a number or 3 numbers, got {value!r}") from None
-    if not np.all(np.isfinite(array)):
-        raise InputError(None, name, f"must be finite, got {value!r}")
-    if non_negative and np.any(array < 0):
-        raise InputError(None, name, f"must be >= 0, got {value!r}")
-    return (float(array[0]), float(array[1]), float(array[2]))
+    return finite_rgb(value, name, minimum=0.0 if non_negative else -math.inf)
 
 
 def as_vector(value, name: str, *, unit: bool = False) -> tuple[float, float, float]:
