@@ -37,6 +37,31 @@ and Mitsuba (radiance, not importance, is transported).
 
 A subsurface material is a dielectric boundary (K_trans = 1) around its medium; its
 diffuse, glossy and mirror colours are not used.
+
+Metallic-roughness. A material that carries glTF's metallic-roughness description
+(``MaterialTable.microfacet``) is not the classic sum above but the glTF BRDF (glTF 2.0,
+appendix B), with c the base colour, m the metalness, α = ρ² the GGX roughness and
+h = (ω_o+ω_i)/|ω_o+ω_i|:
+
+    f_r = F(ω_o·h) D(h) G(ω_o, ω_i) / (4 cos θ_o cos θ_i)  +  (1 − m)(1 − F_d(ω_o·h)) c / π
+    F   = F0 + (1 − F0)(1 − ω_o·h)^5,   F0 = (1 − m) 0.04 + m c          (Schlick)
+    F_d = 0.04 + 0.96 (1 − ω_o·h)^5                                       (the dielectric base's F)
+    D   = α² / (π ((n·h)² (α² − 1) + 1)²)                                 (GGX, Trowbridge-Reitz)
+    G   = G_1(ω_o) G_1(ω_i),   G_1(ω) = 2 / (1 + √(1 + α² tan² θ))        (Smith, separable)
+
+The masking-shadowing term is the *separable* Smith form (Walter et al. 2007, eq. 23), as
+in Mitsuba 3's microfacet plugins, not the height-correlated one (Heitz 2014, eq. 99): it
+is a little darker at grazing angles, and it lets the Mitsuba comparison be exact. Single
+scattering only: a rough white metal loses the energy of multiple bounces between
+microfacets (a few per cent at α = 0.5, tests/materials/test_white_furnace.py).
+
+The GGX lobe is sampled by its distribution of visible normals (Heitz 2018, "Sampling the
+GGX Distribution of Visible Normals", listing 1): h ∼ G_1(ω_o) max(ω_o·h, 0) D(h) / cos θ_o,
+ω_i = reflect(ω_o, h), so pdf(ω_i) = G_1(ω_o) D(h) / (4 cos θ_o). The diffuse base is
+cosine sampled; the lobe is chosen with probability ∝ luminance of F0 (``p_glossy``, at
+least ``MIN_GGX_PROBABILITY`` in :mod:`.table`: Fresnel makes even a black base reflect at
+grazing angles), the base with the rest (``p_diffuse``, 0 for a metal), and the pdf is the
+combined density again.
 """
 from __future__ import annotations
 
@@ -45,7 +70,8 @@ import math
 from numba import njit
 
 from ..sampling import cosine_hemisphere_pdf, power_cosine_pdf, square_to_cosine_hemisphere, square_to_power_cosine
-from ..vecmath import FASTMATH, INV_PI, add, dot, neg, normalize, reflect, scale, to_world
+from .metallic_roughness import DIELECTRIC_F0
+from ..vecmath import FASTMATH, INV_PI, add, cross, dot, neg, normalize, orthonormal_basis, reflect, scale, to_world
 
 # Sampled component kinds
 ABSORBED = 0
@@ -126,6 +152,128 @@ def facing(n, ng, wo):
     return n, ng
 
 
+# --- GGX microfacets (glTF metallic-roughness) ------------------------------------------------
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def to_local(w, n):
+    """``w`` in the frame (s, t, n) of :func:`~inei.vecmath.orthonormal_basis` (the inverse of ``to_world``)."""
+    s, t = orthonormal_basis(n)
+    return dot(w, s), dot(w, t), dot(w, n)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def ggx_distribution(N_dot_H, alpha):
+    """D(h) = α² / (π ((n·h)² (α² − 1) + 1)²), the GGX density of microfacet normals (1/sr, projected)."""
+    if N_dot_H <= 0.0:
+        return 0.0
+    a2 = alpha * alpha
+    denominator = N_dot_H * N_dot_H * (a2 - 1.0) + 1.0
+    return a2 / (math.pi * denominator * denominator)
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def smith_masking(cos_theta, alpha):
+    """G_1(ω) = 2 / (1 + √(1 + α² tan² θ)): the GGX microfacets seen from a direction at cos θ."""
+    if cos_theta <= 0.0:
+        return 0.0
+    cos2 = cos_theta * cos_theta
+    tan2 = max(1.0 - cos2, 0.0) / cos2
+    return 2.0 / (1.0 + math.sqrt(1.0 + alpha * alpha * tan2))
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def schlick_weight(cos_theta):
+    """(1 − cos θ)^5, Schlick's weight of the white grazing reflection: F = F0 + (1 − F0)(1 − cos θ)^5."""
+    x = min(max(1.0 - cos_theta, 0.0), 1.0)
+    x2 = x * x
+    return x2 * x2 * x
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def sample_visible_normal(wo_local, alpha, u1, u2):
+    """A GGX normal h (local frame) with density G_1(ω_o) max(ω_o·h, 0) D(h) / cos θ_o (Heitz 2018, listing 1)."""
+    # Stretch ω_o to the hemisphere configuration (α = 1)
+    Vh = normalize((alpha * wo_local[0], alpha * wo_local[1], wo_local[2]))
+    lensq = Vh[0] * Vh[0] + Vh[1] * Vh[1]
+    if lensq > 0.0:
+        k = 1.0 / math.sqrt(lensq)
+        T1 = (-Vh[1] * k, Vh[0] * k, 0.0)
+    else:
+        T1 = (1.0, 0.0, 0.0)
+    T2 = cross(Vh, T1)
+    # A point on the disk, squeezed onto the part of it that the visible half-sphere projects to
+    r = math.sqrt(u1)
+    phi = 2.0 * math.pi * u2
+    t1 = r * math.cos(phi)
+    t2 = r * math.sin(phi)
+    s = 0.5 * (1.0 + Vh[2])
+    t2 = (1.0 - s) * math.sqrt(max(1.0 - t1 * t1, 0.0)) + s * t2
+    # Lift it onto the hemisphere, then unstretch
+    t3 = math.sqrt(max(1.0 - t1 * t1 - t2 * t2, 0.0))
+    Nh = add(add(scale(T1, t1), scale(T2, t2)), scale(Vh, t3))
+    return normalize((alpha * Nh[0], alpha * Nh[1], max(Nh[2], 0.0)))
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def eval_metallic_roughness(mats, m, n, ng, wo, wi):
+    """f_r, its diffuse base's share and the sampling density of the glTF BRDF (module docstring).
+
+    Arguments and results as in :func:`eval_bsdf`; the row's ``microfacet`` flag is set.
+    """
+    zero = (0.0, 0.0, 0.0)
+    n, ng = facing(n, ng, wo)
+    cos_i, cos_o = dot(n, wi), dot(n, wo)
+    if cos_i <= MIN_COSINE or cos_o <= MIN_COSINE or dot(wi, ng) <= 0.0:
+        return zero, zero, 0.0
+    h = normalize(add(wo, wi))
+    N_dot_H, wo_dot_h = dot(n, h), dot(wo, h)
+    alpha, metallic = mats.alpha[m], mats.metallic[m]
+    w = schlick_weight(wo_dot_h)
+    # The diffuse base: (1 − m)(1 − F_d) c / π
+    k = (1.0 - metallic) * (1.0 - (DIELECTRIC_F0 + (1.0 - DIELECTRIC_F0) * w)) * INV_PI
+    f_diffuse = (mats.base_color[m, 0] * k, mats.base_color[m, 1] * k, mats.base_color[m, 2] * k)
+    # The GGX lobe: F D G / (4 cos θ_o cos θ_i)
+    D = ggx_distribution(N_dot_H, alpha)
+    G1_o = smith_masking(cos_o, alpha)
+    lobe = D * G1_o * smith_masking(cos_i, alpha) / (4.0 * cos_o * cos_i)
+    F0 = _metallic_F0(mats, m)
+    F = (F0[0] + (1.0 - F0[0]) * w, F0[1] + (1.0 - F0[1]) * w, F0[2] + (1.0 - F0[2]) * w)
+    f = add(f_diffuse, scale(F, lobe))
+    pdf = mats.p_diffuse[m] * cosine_hemisphere_pdf(cos_i) + mats.p_glossy[m] * G1_o * D / (4.0 * cos_o)
+    return f, f_diffuse, pdf
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def _metallic_F0(mats, m):
+    """F0 = (1 − m) 0.04 + m c: the reflectance at normal incidence of a metallic-roughness row."""
+    metallic = mats.metallic[m]
+    k = (1.0 - metallic) * DIELECTRIC_F0
+    return (k + metallic * mats.base_color[m, 0], k + metallic * mats.base_color[m, 1],
+            k + metallic * mats.base_color[m, 2])
+
+
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def sample_metallic_roughness(mats, m, n, ng, wo, u_component, u1, u2):
+    """ω_i for ω_o from the glTF BRDF: the GGX lobe by its visible normals, or the cosine-sampled base.
+
+    Returns ``(wi, weight, weight_diffuse, pdf, kind)`` as :func:`sample_bsdf` does.
+    """
+    zero = (0.0, 0.0, 0.0)
+    nf, ngf = facing(n, ng, wo)
+    if u_component < mats.p_glossy[m]:
+        h = to_world(sample_visible_normal(to_local(wo, nf), mats.alpha[m], u1, u2), nf)
+        wi = reflect(wo, h)
+        kind = GLOSSY_REFLECTION
+    else:
+        wi = to_world(square_to_cosine_hemisphere(u1, u2), nf)
+        kind = DIFFUSE_REFLECTION
+    f, f_diffuse, pdf = eval_metallic_roughness(mats, m, n, ng, wo, wi)
+    if pdf <= 0.0:
+        return wi, zero, zero, 0.0, ABSORBED
+    k = dot(nf, wi) / pdf
+    return wi, scale(f, k), scale(f_diffuse, k), pdf, kind
+
+
 @njit(fastmath=FASTMATH, cache=True, inline="always")
 def eval_bsdf(mats, m, n, ng, wo, wi):
     """The non-delta part of f_r(ω_o, ω_i) and the density with which :func:`sample_bsdf` picks ω_i.
@@ -149,6 +297,8 @@ def eval_bsdf(mats, m, n, ng, wo, wi):
     pdf : float
         Solid-angle density of sampling ω_i (p_diff pdf_diff + p_glossy pdf_glossy).
     """
+    if mats.microfacet[m]:
+        return eval_metallic_roughness(mats, m, n, ng, wo, wi)
     p_diffuse, p_glossy = mats.p_diffuse[m], mats.p_glossy[m]
     zero = (0.0, 0.0, 0.0)
     if p_diffuse + p_glossy <= 0.0:
@@ -198,6 +348,9 @@ def sample_bsdf(mats, m, n, ng, wo, u_component, u1, u2):
         η_t/η_i of a refraction, else 1.
     """
     zero = (0.0, 0.0, 0.0)
+    if mats.microfacet[m]:
+        wi, weight, weight_diffuse, pdf, kind = sample_metallic_roughness(mats, m, n, ng, wo, u_component, u1, u2)
+        return wi, weight, weight_diffuse, pdf, False, kind, 1.0
     p_diffuse, p_glossy = mats.p_diffuse[m], mats.p_glossy[m]
     p_mirror, p_dielectric = mats.p_mirror[m], mats.p_dielectric[m]
     if p_diffuse == 1.0:

@@ -11,8 +11,9 @@ The rule (``docs/gltf.md``), with c the base colour, m the metalness and ρ the 
     L_emi  = emissiveFactor · emissive_strength
 
 The last line but one is the classic equivalence of the Blinn-Phong and Beckmann
-distributions (Walter et al. 2007, eq. 30). The path tracer uses the same classic material
-for now (an interim mapping until a GGX BRDF lands).
+distributions (Walter et al. 2007, eq. 30). The local model and Whitted use this classic
+material; the path tracer renders the description itself as a GGX microfacet BRDF
+(:mod:`.bsdf`), with α = max(ρ², ``MIN_GGX_ALPHA``).
 """
 from __future__ import annotations
 
@@ -32,6 +33,9 @@ DIELECTRIC_F0 = 0.04
 # Smallest microfacet α = ρ²: keeps K_shi = 2/α² − 2 within the largest exponent a material
 # may have (inei.limits.MAX_EXPONENT) for a perfectly smooth surface (α_min ≈ 0.0141).
 MIN_ALPHA = math.sqrt(2.0 / (MAX_EXPONENT + 2.0))
+# Smallest GGX α of the path tracer (Mitsuba 3's principled BSDF clamps at the same value):
+# below it the lobe is too narrow for double precision to sample and evaluate consistently.
+MIN_GGX_ALPHA = 1e-3
 ALPHA_MODES = ("OPAQUE", "MASK", "BLEND")
 
 

@@ -15,6 +15,11 @@ from ..limits import MAX_IOR, MIN_IOR
 from ..vecmath import LUMINANCE_WEIGHTS
 from .bsdf import blinn_phong_normalisation, phong_normalisation
 from .material import Material, resolve_specular_model
+from .metallic_roughness import DIELECTRIC_F0, MIN_GGX_ALPHA
+
+# The GGX lobe of a metallic-roughness material is chosen at least this often: Schlick's
+# Fresnel reflects at grazing angles even where F0 is black.
+MIN_GGX_PROBABILITY = 0.1
 
 # Codes of MaterialTable.specular_model: the material's own highlight model, if it names one.
 BLINN, PHONG = 0, 1
@@ -55,7 +60,17 @@ class MaterialTable(NamedTuple):
     anisotropy : (2M,)
         The medium's Henyey-Greenstein g.
     p_diffuse, p_glossy, p_mirror, p_dielectric : (2M,)
-        The path tracer's probabilities of choosing each component (∝ luminance of its colour).
+        The path tracer's probabilities of choosing each component (∝ luminance of its colour;
+        for a metallic-roughness row: the diffuse base and the GGX lobe).
+    microfacet : (2M,) bool
+        The row is a glTF metallic-roughness material: the path tracer uses the GGX BRDF of
+        :mod:`.bsdf` with the three columns below instead of the classic components.
+    base_color : (2M, 3)
+        c, glTF's base colour (linear).
+    metallic : (2M,)
+        m, the metalness.
+    alpha : (2M,)
+        The GGX roughness α = max(ρ², ``MIN_GGX_ALPHA``).
     """
 
     ambient: np.ndarray
@@ -78,6 +93,10 @@ class MaterialTable(NamedTuple):
     p_glossy: np.ndarray
     p_mirror: np.ndarray
     p_dielectric: np.ndarray
+    microfacet: np.ndarray
+    base_color: np.ndarray
+    metallic: np.ndarray
+    alpha: np.ndarray
 
     @property
     def material_count(self) -> int:
@@ -94,9 +113,10 @@ class MaterialTable(NamedTuple):
         return self._replace(phong=np.ascontiguousarray(codes == PHONG))
 
 
-VECTOR_FIELDS = ("ambient", "diffuse", "specular", "emission", "mirror", "transmission", "sigma_s", "sigma_t")
+VECTOR_FIELDS = ("ambient", "diffuse", "specular", "emission", "mirror", "transmission", "sigma_s", "sigma_t",
+                 "base_color")
 SCALAR_FIELDS = ("shininess", "lobe_normalisation", "ior", "anisotropy", "p_diffuse", "p_glossy", "p_mirror",
-                 "p_dielectric")
+                 "p_dielectric", "metallic", "alpha")
 
 
 def _luminance(rgb) -> float:
@@ -104,7 +124,17 @@ def _luminance(rgb) -> float:
 
 
 def component_probabilities(material: Material) -> np.ndarray:
-    """(p_diffuse, p_glossy, p_mirror, p_dielectric) ∝ the luminance of each component's colour."""
+    """(p_diffuse, p_glossy, p_mirror, p_dielectric) ∝ the luminance of each component's colour.
+
+    A metallic-roughness material has two: its diffuse base (1 − m) c and its GGX lobe, chosen
+    ∝ the luminance of F0 and at least with probability ``MIN_GGX_PROBABILITY``.
+    """
+    description = material.metallic_roughness
+    if description is not None:
+        c, m = np.asarray(description.base_color), description.metallic
+        base, lobe = _luminance((1.0 - m) * c), _luminance((1.0 - m) * DIELECTRIC_F0 + m * c)
+        p_glossy = 1.0 if base <= 0.0 else max(lobe / (base + lobe), MIN_GGX_PROBABILITY)
+        return np.array([1.0 - p_glossy, p_glossy, 0.0, 0.0])
     if material.subsurface is not None:
         weights = np.array([0.0, 0.0, 0.0, 1.0])
     else:
@@ -125,6 +155,7 @@ def pack_materials(materials: Sequence[Material], specular: Optional[str] = None
     fields.update({name: np.zeros(2 * count, dtype) for name in SCALAR_FIELDS})
     fields["phong"] = np.zeros(2 * count, np.bool_)
     fields["has_medium"] = np.zeros(2 * count, np.bool_)
+    fields["microfacet"] = np.zeros(2 * count, np.bool_)
     codes = [SPECULAR_CODES.get(m.specular_model, NO_SPECULAR_MODEL) for m in materials]
     fields["specular_model"] = np.array(codes + codes, np.int32)
     fields["back"] = np.concatenate([np.arange(count, 2 * count), np.arange(count, 2 * count)]).astype(np.int32)
@@ -145,6 +176,12 @@ def pack_materials(materials: Sequence[Material], specular: Optional[str] = None
             fields["sigma_t"][row] = material.subsurface.sigma_t
             fields["anisotropy"][row] = material.subsurface.anisotropy
             fields["transmission"][row] = 1.0
+        if material.metallic_roughness is not None:
+            description = material.metallic_roughness
+            fields["microfacet"][row] = True
+            fields["base_color"][row] = description.base_color
+            fields["metallic"][row] = description.metallic
+            fields["alpha"][row] = max(description.roughness ** 2, MIN_GGX_ALPHA)
         p = component_probabilities(material)
         fields["p_diffuse"][row], fields["p_glossy"][row], fields["p_mirror"][row], fields["p_dielectric"][row] = p
     return MaterialTable(**{name: np.ascontiguousarray(fields[name]) for name in MaterialTable._fields})

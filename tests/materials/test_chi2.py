@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from inei.materials import pack_materials
-from inei.materials import Material
+from inei.materials import Material, MetallicRoughness, material_from_metallic_roughness
 
 from tests.sampling.sampling_harness import chi_square, eval_bsdf_batch, sample_bsdf_batch
 
@@ -24,6 +24,11 @@ UP = (0.0, 0.0, 1.0)
 def _unit(v):
     v = np.asarray(v, float)
     return tuple(float(c) for c in v / np.linalg.norm(v))
+
+
+def gltf(**factors):
+    """A glTF metallic-roughness material (the path tracer's GGX BRDF)."""
+    return material_from_metallic_roughness(MetallicRoughness(**factors))
 
 
 BSDF_CASES = {
@@ -37,6 +42,11 @@ BSDF_CASES = {
     "diffuse + phong": (Material(diffuse=0.5, specular=0.3, shininess=15, specular_model="phong"), _unit((0.2, 0.6, 0.7))),
     "diffuse + blinn": (Material(diffuse=0.4, specular=0.5, shininess=40, specular_model="blinn"), _unit((0.6, -0.2, 0.7))),
     "back side": (Material(diffuse=0.6, specular=0.4, shininess=10, specular_model="blinn"), _unit((0.2, 0.3, -0.9))),
+    "ggx metal rho=0.5": (gltf(base_color=(0.9, 0.6, 0.3), metallic=1.0, roughness=0.5), _unit((0.3, 0.2, 0.9))),
+    "ggx metal rho=0.3 grazing": (gltf(base_color=0.8, metallic=1.0, roughness=0.3), _unit((0.9, 0.2, 0.12))),
+    "ggx metal rho=1": (gltf(base_color=0.8, metallic=1.0, roughness=1.0), _unit((-0.5, 0.4, 0.7))),
+    "ggx dielectric rho=0.6": (gltf(base_color=(0.2, 0.5, 0.8), metallic=0.0, roughness=0.6), _unit((0.4, -0.3, 0.8))),
+    "ggx half metal back side": (gltf(base_color=0.7, metallic=0.5, roughness=0.4), _unit((0.2, 0.5, -0.8))),
 }
 
 
