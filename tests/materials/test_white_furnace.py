@@ -132,3 +132,32 @@ def test_diffuse_plus_lobe_albedos_add():
     combined = Material(diffuse=0.4, specular=0.5, shininess=30, specular_model="phong")
     value, error = albedo(combined, 1.0)
     assert value == pytest.approx(0.9, abs=4 * error + 2e-3)
+
+
+# --- glTF metallic-roughness (GGX) -----------------------------------------------------------
+
+def with_gltf_material(scene, **factors):
+    """``scene`` with every object's material replaced by a glTF metallic-roughness one."""
+    from dataclasses import replace
+
+    from inei.materials import MetallicRoughness, material_from_metallic_roughness
+
+    material = material_from_metallic_roughness(MetallicRoughness(**factors), name="gltf")
+    scene.objects = [replace(o, mesh=replace(o.mesh, materials=[material] * len(o.mesh.materials)))
+                     for o in scene.objects]
+    return scene
+
+
+def test_smooth_white_metal_sphere_vanishes(tmp_path):
+    # F = 1 and G ≈ 1 at ρ = 0.1: the path tracer's GGX path reflects the sky it sees
+    scene = with_gltf_material(furnace(tmp_path, "diffuse = 1.0"), base_color=1.0, metallic=1.0, roughness=0.1)
+    image = render_path(scene, spp=32).image
+    assert image.mean() == pytest.approx(SKY, rel=0.01)
+
+
+def test_rough_white_metal_sphere_keeps_its_single_scattering_albedo(tmp_path):
+    # α = 1 seen head-on: D = 1/π and G_1(ω_i) = 2 cos θ_i / (1 + cos θ_i), so the albedo
+    # is (1/4π) ∫ G_1 dω = 1 − ln 2 ≈ 0.307; the rest is light that single-scattering GGX loses
+    scene = with_gltf_material(furnace(tmp_path, "diffuse = 1.0"), base_color=1.0, metallic=1.0, roughness=1.0)
+    centre = render_path(scene, spp=64).image[10:14, 10:14].mean()
+    assert centre == pytest.approx((1.0 - math.log(2.0)) * SKY, rel=0.05)

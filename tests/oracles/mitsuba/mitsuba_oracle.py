@@ -17,6 +17,11 @@ emission on a mesh            ``area`` emitter, ``radiance = emission`` (front s
                               Mitsuba; see :data:`EMISSION_TWO_SIDED`)
 mirror material               ``conductor`` with ``material = "none"``, scaled by ``mirror``
 dielectric (transmission)     ``dielectric``, ``int_ior = ior``, ``ext_ior = 1``
+glTF metal (metallic = 1)     ``principled`` with ``base_color``, ``metallic = 1``, ``roughness``
+                              (GGX with visible-normal sampling, separable Smith, Schlick
+                              Fresnel with F0 = base colour, α = max(ρ², 0.001)), in
+                              ``twosided``; a dielectric base (metallic < 1) is Unsupported:
+                              Mitsuba's base is Disney's diffuse with the exact Fresnel
 subsurface material           ``dielectric`` boundary (``null`` when ior = 1) around an interior
                               ``homogeneous`` medium: ``albedo``, ``sigma_t = 1/mean_free_path``,
                               ``hg`` phase with ``g = anisotropy``; ``volpath`` integrator
@@ -122,9 +127,11 @@ def material_parts(material) -> dict:
     """``bsdf`` (and ``interior`` medium, ``emitter``) of a shape with an inei material."""
     parts: dict = {}
     diffuse, mirror, transmission = (np.asarray(getattr(material, k)) for k in ("diffuse", "mirror", "transmission"))
-    if np.any(np.asarray(material.specular) > 0) and material.shininess > 0:
+    if np.any(np.asarray(material.specular) > 0) and material.shininess > 0 and material.metallic_roughness is None:
         raise Unsupported(f"material {material.name!r}: Mitsuba 3 has no (normalised) Phong lobe")
-    if material.subsurface is not None:
+    if material.metallic_roughness is not None:
+        parts["bsdf"] = {"type": "twosided", "bsdf": metal_bsdf(material)}
+    elif material.subsurface is not None:
         s = material.subsurface
         boundary = ({"type": "null"} if material.ior == 1.0 else
                     {"type": "dielectric", "int_ior": float(material.ior), "ext_ior": 1.0})
@@ -150,6 +157,17 @@ def material_parts(material) -> dict:
             raise Unsupported("Mitsuba's area emitter is one-sided")
         parts["emitter"] = {"type": "area", "radiance": rgb(material.emission)}
     return parts
+
+
+def metal_bsdf(material) -> dict:
+    """Mitsuba's ``principled`` BSDF for a glTF metal (inei's GGX BRDF with metallic = 1)."""
+    description = material.metallic_roughness
+    if description.metallic != 1.0:
+        raise Unsupported(f"material {material.name!r}: Mitsuba's principled base is Disney's diffuse, not glTF's")
+    if description.textures:
+        raise Unsupported(f"material {material.name!r}: textures are not converted")
+    return {"type": "principled", "base_color": rgb(description.base_color), "metallic": 1.0,
+            "roughness": float(description.roughness)}
 
 
 def mesh_shapes(mesh, folder: Path, stem: str) -> dict:

@@ -4,7 +4,7 @@ import pytest
 
 from inei.camera import Camera
 from inei.geometry.mesh import TriangleMesh
-from inei.materials import Material, Subsurface
+from inei.materials import Material, MetallicRoughness, Subsurface, material_from_metallic_roughness
 
 from tests.oracles.mitsuba import mitsuba_oracle as oracle
 
@@ -71,3 +71,13 @@ def test_materials_convert_or_refuse():
         oracle.material_parts(Material(specular=0.5, shininess=20))
     with pytest.raises(oracle.Unsupported):
         oracle.material_parts(Material(diffuse=0.5, mirror=0.5))
+
+
+def test_gltf_metals_convert_and_dielectric_bases_refuse():
+    gold = material_from_metallic_roughness(MetallicRoughness(base_color=(1.0, 0.78, 0.34), metallic=1.0,
+                                                              roughness=0.4))
+    principled = oracle.material_parts(gold)["bsdf"]["bsdf"]
+    assert (principled["type"], principled["metallic"], principled["roughness"]) == ("principled", 1.0, 0.4)
+    assert principled["base_color"]["value"] == pytest.approx([1.0, 0.78, 0.34])
+    with pytest.raises(oracle.Unsupported):
+        oracle.material_parts(material_from_metallic_roughness(MetallicRoughness(metallic=0.5)))
