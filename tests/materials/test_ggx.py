@@ -126,7 +126,7 @@ def albedo(material, cos_theta_o, samples=200_000, seed=3):
 @pytest.mark.parametrize("cos_theta_o", [1.0, 0.5])
 def test_smooth_white_metal_reflects_everything(cos_theta_o):
     # ρ = 0.1: F = 1 (c = 1) and G ≈ 1 for a narrow lobe; the sampling weight is F G_1(ω_i) ≈ 1
-    value, error = albedo(gltf(base_color=1.0, metallic=1.0, roughness=0.1), cos_theta_o)
+    value, _ = albedo(gltf(base_color=1.0, metallic=1.0, roughness=0.1), cos_theta_o)
     assert value[0] == pytest.approx(1.0, abs=5e-3)
 
 
@@ -138,8 +138,10 @@ def test_white_metals_never_create_energy(roughness, cos_theta_o):
 
 
 def test_rough_white_metal_loses_its_multiple_scattering():
+    # α = 1 seen head-on: D = 1/π and G_1(ω_i) = 2 cos θ_i / (1 + cos θ_i), so the albedo is
+    # (1/4π) ∫ G_1 dω = 1 − ln 2; the rest would need bounces between microfacets
     value, error = albedo(gltf(base_color=1.0, metallic=1.0, roughness=1.0), 1.0)
-    assert value[0] < 0.9
+    assert value[0] == pytest.approx(1.0 - math.log(2.0), abs=4 * error[0] + 1e-3)
 
 
 @pytest.mark.parametrize("metallic, roughness, cos_theta_o", [
