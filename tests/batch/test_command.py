@@ -74,8 +74,8 @@ def test_ctrl_c_stops_a_local_pool_cleanly_and_a_rerun_resumes(tmp_path):
 
     from tests.paths import ROOT
 
-    count = 60
-    job = write_job(tmp_path, f'[set]\n"camera.resolution" = [32, 32]\n[sweep.product]\n'
+    count = 400     # enough that a quiet machine cannot finish them all before the Ctrl-C lands
+    job = write_job(tmp_path, f'[set]\n"camera.resolution" = [64, 64]\n[sweep.product]\n'
                               f'"materials.red.shininess" = {list(range(1, count + 1))}\n')
     environment = dict(os.environ, PYTHONPATH=str(ROOT))
     command = [sys.executable, "-m", "inei", "batch", str(job), "--workers", "2"]
