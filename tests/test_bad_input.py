@@ -203,12 +203,11 @@ def start_render(tmp_path, *args):
 
 @pytest.mark.slow
 def test_ctrl_c_during_start_up_is_one_line_and_exit_130(tmp_path):
-    process = start_render(tmp_path, "-o", tmp_path / "out.png")
+    process = start_render(tmp_path, "-o", tmp_path / "out.png", "--size", "512x512", "--spp", "16")
     time.sleep(STARTUP_SECONDS)
     process.send_signal(signal.SIGINT)
     stderr = process.communicate(timeout=120)[1]
-    if "wrote" in stderr:
-        pytest.skip("the render finished before the signal")
+    assert "wrote" not in stderr, "the render finished before the signal: start-up was not interrupted"
     assert process.returncode in (130, -signal.SIGINT)  # Python may leave by SIGINT itself: a shell shows 130
     assert stderr == "inei: interrupted\n"
     assert not (tmp_path / "out.png").exists()

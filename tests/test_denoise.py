@@ -11,8 +11,6 @@ from inei.cli import app
 from inei.io.images import read_image
 from tests.paths import ROOT
 
-pytestmark = pytest.mark.skipif(not denoise_module.available(), reason="pyoidn (Open Image Denoise) not installed")
-
 CORNELL = ROOT / "tests" / "oracles" / "mitsuba" / "scenes" / "cornell.toml"   # 64×64, McGuire's box
 PREVIEW_SPP = 16
 REFERENCE_SPP = 4096

@@ -52,7 +52,8 @@ def test_batch_reports_a_failed_item_and_exits_1(tmp_path):
 
 
 def test_render_with_a_scheduler_splits_the_samples(tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed
+
     scene = write_scene(tmp_path, PATH_SCENE)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0") as cluster:
         result = run("render", scene, "-o", tmp_path / "split.exr", "--spp", "6", "--scheduler",

@@ -41,7 +41,8 @@ def test_a_contact_sheet_from_a_job(tmp_path):
 
 
 def test_an_animation_becomes_a_readable_video_of_its_frames(tmp_path):
-    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
+    import imageio_ffmpeg
+
     job = write_job(tmp_path, '[animation]\nframes = 6\nfps = 3\n[[animation.tracks]]\nkey = "lights.0.position"\n'
                               'keyframes = [[0, [-4, 0, 4]], [5, [4, 0, 4]]]\n')
     report = run_job(job, workers=1, video=True)
@@ -55,7 +56,8 @@ def test_an_animation_becomes_a_readable_video_of_its_frames(tmp_path):
 
 
 def test_writing_frames_of_an_odd_size(tmp_path):
-    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
+    import imageio_ffmpeg
+
     frames = [np.full((10, 14, 3), 30 * k, np.uint8) for k in range(4)]
     path = write_frames(tmp_path / "odd.mp4", frames, fps=2)
     reader = imageio_ffmpeg.read_frames(str(path))

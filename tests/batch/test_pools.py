@@ -4,9 +4,8 @@ from __future__ import annotations
 import os
 import signal
 
+import distributed
 import pytest
-
-distributed = pytest.importorskip("distributed")
 
 from inei.batch import run_job  # noqa: E402
 from inei.batch.manifest import file_sha256  # noqa: E402

@@ -1,10 +1,9 @@
 """A path trace split into sample ranges on a Dask cluster equals the single-process render to float rounding."""
 from __future__ import annotations
 
+import distributed
 import numpy as np
 import pytest
-
-distributed = pytest.importorskip("distributed")
 
 from inei import api  # noqa: E402
 from inei.batch.split import render_split, sample_ranges  # noqa: E402

@@ -285,7 +285,6 @@ def test_a_16_bit_png_past_the_budget_is_refused_before_inflating(tmp_path):
     path = tmp_path / "deep.png"
     Image.fromarray(np.zeros((32, 32), np.uint16)).save(path)
     header = path.read_bytes()
-    if header[24] != 16:
-        pytest.skip("Pillow did not write a 16-bit PNG")
+    assert header[24] == 16, "the test needs a 16-bit PNG"
     with memory_limit(1000), pytest.raises(InputError, match="would take"):
         read_image(path)

@@ -1,12 +1,11 @@
 """The scene format's JSON Schema (inei.scene.schema.scene_json_schema) agrees with the pydantic checks."""
 import tomllib
 
+import jsonschema
 import pytest
 
 from inei.scene.schema import scene_json_schema
 from tests.paths import EXAMPLES
-
-jsonschema = pytest.importorskip("jsonschema")
 
 
 @pytest.fixture(scope="module")
