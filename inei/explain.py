@@ -111,6 +111,11 @@ def _format(e: PixelExplanation):
             yield f"  texture coordinates (s, t) = {_v(ev.uv)}"
             for slot, texel in ev.texels.items():
                 yield f"    {slot} texel (linear RGBA) = {_v(texel)}"
+            description = ev.material.metallic_roughness if ev.material is not None else None
+            if description is not None and "metallic_roughness" in ev.texels:
+                texel = ev.texels["metallic_roughness"]
+                yield (f"    per texel: m = m_factor · B = {description.metallic * texel[2]:.6g}   "
+                       f"ρ = ρ_factor · G = {description.roughness * texel[1]:.6g}   (the rule above with these)")
             yield (f"    K_amb = {_v(ev.textured['ambient'])}   K_diff = "
                    f"{_v(ev.textured['diffuse'])}   K_spec = {_v(ev.textured['specular'])}"
                    f"   K_shi = {ev.textured['shininess']:.6g}   L_emi = "
@@ -295,7 +300,8 @@ def sample_pixel(scene, x: int, y: int) -> SampledPixel:
     terms = np.zeros((settings.spp, len(names), 3))
     for s in range(settings.spp):
         render_tiles(tile, (s, 1, int(settings.seed)), arrays.tracer, arrays.triangles, arrays.surfaces,
-                     arrays.materials, arrays.lights, view, integrator_settings, (accumulator, buffers, True))
+                     arrays.materials, arrays.textures, arrays.lights, view, integrator_settings,
+                     (accumulator, buffers, True))
         values[s], terms[s] = accumulator[y, x], buffers[y, x].reshape(-1, 3)
         accumulator[y, x], buffers[y, x] = 0.0, 0.0
     return SampledPixel(settings.integrator, x, y, int(settings.seed), values,

@@ -26,11 +26,12 @@ from ..geometry.merge import merge_objects
 from ..geometry.topology import subsurface_problem
 from ..lights import LightTable, MeshEmitter, pack_lights
 from ..materials import MaterialTable, pack_materials
+from .hit_textures import EMISSION, NORMAL, HitTextures, pack_hit_textures, triangle_tangents, triangle_uvs
 
 RAY_OFFSET_SCALE = 1e-5     # ray origins leave surfaces by this × (1 + max |coordinate|)
 RAY_BACKENDS = ("embree", "numba")
 
-SurfaceArrays = namedtuple("SurfaceArrays", ["material", "light", "normals", "geometric_normals"])
+SurfaceArrays = namedtuple("SurfaceArrays", ["material", "light", "normals", "geometric_normals", "uvs", "tangents"])
 SurfaceArrays.__doc__ = """Per triangle, in the tracer's triangle order.
 
 material : (T,) int32
@@ -41,6 +42,10 @@ normals : (T, 3, 3) float32
     Unit shading normals at the three corners.
 geometric_normals : (T, 3) float32
     Unit normals e1 × e2 / |e1 × e2| (the winding's front side).
+uvs : (T, 3, 2) float64
+    Texture coordinates at the three corners (no rows when no material has a texture).
+tangents : (T, 3, 4) float64
+    Tangents with handedness at the three corners (no rows when no material has a normal map).
 """
 
 
@@ -105,6 +110,7 @@ class PackedScene:
     triangles: np.ndarray
     surfaces: SurfaceArrays
     materials: MaterialTable
+    textures: HitTextures
     lights: LightTable
     camera: np.ndarray
     scene_scale: float
@@ -153,10 +159,13 @@ def pack_scene(scene, backend: Optional[str] = None) -> PackedScene:
     geometry, bvh = _packed_geometry(scene, backend or default_backend())
     order = bvh.order
     materials = pack_materials(geometry.materials, scene.settings.specular)
+    textures = pack_hit_textures(geometry.materials)
     face_material = bvh.face_material
 
-    # Emissive (object, material) pairs become mesh lights
-    emissive_rows = np.flatnonzero(np.any(materials.emission[:len(geometry.materials)] > 0, axis=1))
+    # Emissive (object, material) pairs become mesh lights; textured emission is found by BSDF sampling only
+    front_rows = len(geometry.materials)
+    emissive_rows = np.flatnonzero(np.any(materials.emission[:front_rows] > 0, axis=1)
+                                   & (textures.slot_texture[:front_rows, EMISSION] < 0))
     first_mesh_light = len(scene.emitters) + len(scene.lights)
     triangle_light = np.full(len(order), -1, np.int32)
     mesh_lights = []
@@ -173,9 +182,13 @@ def pack_scene(scene, backend: Optional[str] = None) -> PackedScene:
     lights = pack_lights([*scene.emitters, *scene.lights, *mesh_lights])
 
     extent = max(bvh.extent, float(np.abs(scene.camera.position).max()))
-    surfaces = SurfaceArrays(face_material, triangle_light, bvh.corner_normals, bvh.geometric_normals)
+    textured = textures.textured.any()
+    uvs = triangle_uvs(geometry, order) if textured else np.zeros((0, 3, 2))
+    tangents = triangle_tangents(geometry, order) if (textures.slot_texture[:, NORMAL] >= 0).any() else \
+        np.zeros((0, 3, 4))
+    surfaces = SurfaceArrays(face_material, triangle_light, bvh.corner_normals, bvh.geometric_normals, uvs, tangents)
     return PackedScene(tracer=bvh.kernel_tracer(), triangles=bvh.arrays.triangles, surfaces=surfaces,
-                       materials=materials, lights=lights, camera=camera_array(scene.camera),
+                       materials=materials, textures=textures, lights=lights, camera=camera_array(scene.camera),
                        scene_scale=RAY_OFFSET_SCALE * (1.0 + extent), triangle_count=len(order))
 
 

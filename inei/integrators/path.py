@@ -18,6 +18,12 @@ Each camera sample follows one path inside a single compiled loop (a "megakernel
    q = min(max(throughput) η², 0.95) and is divided by q (Mitsuba 3's rule; η is the
    product of the relative indices of refraction crossed).
 
+Textures (:mod:`inei.integrators.hit_textures`). At a hit on a textured material the BSDF
+reads the material's row with its texels at the hit's UVs applied, and the shading normal
+is normal-mapped; where the alpha texel is below the cutoff the surface is a cut-out, and
+the path goes on along the same ray (so do shadow rays). A textured emitter is found by
+BSDF sampling only (it is no mesh light).
+
 Rays that escape add the lights at infinity (skies, sun, environment map) with MIS; when
 the scene has none, camera rays (and rays after only delta bounces) see
 ``settings.background``, which does not light the scene.
@@ -61,6 +67,8 @@ from ..lights.dispatch import (SHADOW_RAY_SHRINK, infinite_at, infinite_count, i
                                sample_light, shape_emission, shape_pdf)
 from ..sampling import next_float, power_heuristic, qmc_1d, qmc_2d, sample_henyey_greenstein
 from ..vecmath import FASTMATH, add, dot, length, max3, mul, neg, row3, scale, sub, to_world, vec3
+from .hit_textures import (MAX_CUT_OUTS, hit_uv, is_cut_out, new_material_row, normal_mapped, occluded_through_cut_outs,
+                           textured_material)
 from .kernels import flip_to, intersect_scene, occluded, offset_origin, surface_at
 from .result import IntegratorResult
 from .tiles import register_integrator, render_progressive
@@ -79,7 +87,8 @@ array, seen by camera rays (and rays after only delta bounces) that escape a sce
 (Fields are scalars or arrays: a tuple inside a NamedTuple cannot cross into a parallel region.)"""
 ShadingPoint = namedtuple("ShadingPoint", ["p", "ng", "ns", "nf", "wo", "m"])
 ShadingPoint.__doc__ = """The surface point a path scatters at: position, geometric normal, shading normal, shading
-normal turned toward ω_o, ω_o (toward where the path came from) and the material row."""
+normal turned toward ω_o, ω_o (toward where the path came from) and the material row (of the table the BSDF reads
+there: the scene's, or the textured row)."""
 PathVertex = namedtuple("PathVertex", ["p", "n", "pdf", "delta"])
 PathVertex.__doc__ = """The previous scattering vertex, for the MIS weight of emission found by BSDF sampling:
 its point, normal, the density with which it sampled the ray, and whether that was a delta lobe."""
@@ -209,11 +218,12 @@ def _found_emission(Le, pdf_light, throughput, previous, depth, share, sums):
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
-def _next_event(scene, here, throughput, share, depth, selection, state, rays):
-    """Next-event estimation at ``here`` (a :data:`ShadingPoint`): one light chosen uniformly, one
-    point on it, one shadow ray. Returns the MIS-weighted contribution and the diffuse lobe's share of it.
+def _next_event(scene, mats, here, throughput, share, depth, selection, state, rays):
+    """Next-event estimation at ``here`` (a :data:`ShadingPoint` of material table ``mats``): one light
+    chosen uniformly, one point on it, one shadow ray. Returns the MIS-weighted contribution and the
+    diffuse lobe's share of it.
     """
-    lights, mats = scene.lights, scene.materials
+    lights = scene.lights
     light_total = light_count(lights)
     zero = (0.0, 0.0, 0.0)
     e = min(int(_uniform_1d(state, depth, 0) * light_total), light_total - 1)
@@ -234,7 +244,11 @@ def _next_event(scene, here, throughput, share, depth, selection, state, rays):
         span = length(to_light_point)
         shadow_direction = scale(to_light_point, 1.0 / span)
         t_max = span * (1.0 - SHADOW_RAY_SHRINK)
-    if occluded(scene.tracer, lights, origin, shadow_direction, t_max, rays[0], rays[1], rays[2]):
+    if scene.textures.cut_outs:
+        blocked = occluded_through_cut_outs(scene, origin, shadow_direction, t_max, rays[0], rays[1], rays[2])
+    else:
+        blocked = occluded(scene.tracer, lights, origin, shadow_direction, t_max, rays[0], rays[1], rays[2])
+    if blocked:
         return zero, share
     pdf_choice = selection * pdf_light
     w = 1.0 if delta_light else power_heuristic(pdf_choice, pdf_bsdf)
@@ -243,10 +257,12 @@ def _next_event(scene, here, throughput, share, depth, selection, state, rays):
 
 
 @njit(fastmath=FASTMATH, cache=True, _nrt=False)
-def trace_path(scene, settings, o, d, state, rays):
+def trace_path(scene, settings, o, d, state, rays, textured_row):
     """Radiance arriving at ``o`` from −``d`` along one sampled path (``scene``: SceneArrays, ``state``:
-    the random stream, ``rays``: ray-query scratch): ``(L, emitted, direct, diffuse, albedo, normal)``."""
+    the random stream, ``rays``: ray-query scratch, ``textured_row``: the thread's one-row MaterialTable
+    for textured hits): ``(L, emitted, direct, diffuse, albedo, normal)``."""
     zero, one = (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)
+    textures, cut_outs = scene.textures, 0   # cut_outs: surfaces passed through on this segment
     sums, albedo, normal = (zero, zero, zero, zero), zero, zero     # sums: L, emitted, direct, diffuse
     mats, lights, surfaces, max_depth = scene.materials, scene.lights, scene.surfaces, settings.max_depth
     throughput, share, eta_product = one, one, 1.0   # share: the diffuse lobe's part after the first vertex
@@ -284,27 +300,43 @@ def trace_path(scene, settings, o, d, state, rays):
 
         p, ng, ns = surface_at(scene.triangles, surfaces.geometric_normals, surfaces.normals, tri, u, v)
         m, wo = surfaces.material[tri], neg(d)
+
+        # Textures: a cut-out lets the ray through; otherwise the BSDF reads the textured row
+        shading, row = mats, m
+        if textures.textured[m]:
+            s, t_uv = hit_uv(surfaces, tri, u, v)
+            if is_cut_out(textures, m, s, t_uv):
+                cut_outs += 1
+                if cut_outs > MAX_CUT_OUTS:
+                    break
+                o = offset_origin(p, ng, d, scene.epsilon)
+                continue
+            textured_material(mats, m, textures, s, t_uv, textured_row)
+            shading, row = textured_row, 0
+            ns = normal_mapped(textures, surfaces, m, tri, u, v, s, t_uv, ns)
+        cut_outs = 0
         nf = flip_to(ns, wo)
         if depth == 0:
-            albedo, normal = _first_hit_albedo(mats, m), nf
+            albedo, normal = _first_hit_albedo(shading, row), nf
 
-        # Emission of a front-facing emissive triangle
+        # Emission of a front-facing emissive triangle (a textured one is no mesh light: found here only)
         e_tri = surfaces.light[tri]
-        if e_tri >= 0 and dot(d, ng) < 0.0:
-            sums = _found_emission(row3(mats.emission, m), selection * mesh_pdf(lights, e_tri, previous.p, p, d, ng),
-                                   throughput, previous, depth, share, sums)
+        Le = row3(shading.emission, row)
+        if dot(d, ng) < 0.0 and (e_tri >= 0 or max3(Le) > 0.0):
+            pdf_light = selection * mesh_pdf(lights, e_tri, previous.p, p, d, ng) if e_tri >= 0 else 0.0
+            sums = _found_emission(Le, pdf_light, throughput, previous, depth, share, sums)
         if depth + 1 >= max_depth:
             break
 
         # Next-event estimation: one light, one shadow ray
-        if selection > 0.0 and has_smooth_component(mats, m):
-            here = ShadingPoint(p, ng, ns, nf, wo, m)
-            c, nee_share = _next_event(scene, here, throughput, share, depth, selection, state, rays)
+        if selection > 0.0 and has_smooth_component(shading, row):
+            here = ShadingPoint(p, ng, ns, nf, wo, row)
+            c, nee_share = _next_event(scene, shading, here, throughput, share, depth, selection, state, rays)
             sums = _add(sums, c, depth + 1, nee_share)
 
         # BSDF sampling: the next direction
         uc, (u1, u2) = _uniform_1d(state, depth, 2), _uniform_2d(state, depth, 3)
-        wi, weight, weight_diffuse, pdf, delta, kind, eta = sample_bsdf(mats, m, ns, ng, wo, uc, u1, u2)
+        wi, weight, weight_diffuse, pdf, delta, kind, eta = sample_bsdf(shading, row, ns, ng, wo, uc, u1, u2)
         if kind == ABSORBED or max3(weight) <= 0.0:
             break
         share = _ratio(weight_diffuse, weight) if depth == 0 else share
@@ -326,13 +358,13 @@ def trace_path(scene, settings, o, d, state, rays):
 
 
 def _path_sample(settings, scene, o, d, state, rays, scratch):
-    L, emitted, direct, diffuse, albedo, normal = trace_path(scene, settings, o, d, state, rays)
+    L, emitted, direct, diffuse, albedo, normal = trace_path(scene, settings, o, d, state, rays, scratch[0])
     indirect = sub(sub(L, emitted), direct)
     specular = sub(sub(L, emitted), diffuse)
     return L, (emitted, direct, indirect, diffuse, specular, albedo, normal)
 
 
-register_integrator(PathSettings, _path_sample, lambda settings: (np.empty(0),))
+register_integrator(PathSettings, _path_sample, lambda settings: (new_material_row(),))
 
 
 def path_settings(settings) -> PathSettings:

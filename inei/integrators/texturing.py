@@ -8,7 +8,9 @@ material m and texels τ,
 
 and the normal is the normal map's N' = normalize(x T + y B + z N) with (x, y, z) = 2τ − 1
 (x and y times the map's scale), or the bump map's N' = normalize(N − bm (∂h/∂u T + ∂h/∂v B))
-with h in texel units. The equation is then the untextured one on these values: each
+with h in texel units. A glTF material's metallicRoughness texture gives m = m_factor · τ_B
+and ρ = ρ_factor · τ_G, and the metallic-roughness rule runs per point on them
+(:func:`_metallic_roughness_texels`). The equation is then the untextured one on these values: each
 textured point gets its own rows in the material table the kernels read
 (:func:`textured_shading`), and its perturbed normal in the G-buffer.
 
@@ -36,6 +38,7 @@ from ..budget import require
 from ..geometry import visibility
 from ..geometry.raster import RayBasis, SampleOffsets, moller_trumbore, readonly
 from ..materials import MaterialTable
+from ..materials.metallic_roughness import DIELECTRIC_F0, MIN_ALPHA
 from ..materials.textures import TEXTURE_SLOTS
 from ..textures import TextureTable, pack_textures
 from ..textures.sampling import level_of_detail, sample
@@ -45,6 +48,7 @@ ALPHA_RAY_OFFSET = 1e-5   # a continued ray starts this far past the surface, ti
 COLOUR_SLOTS = {"ambient": "ambient", "diffuse": "diffuse", "specular": "specular", "emission": "emission"}
 SCALAR_DEFAULT_CHANNEL = 0   # R, for K_shi and bump heights
 ALPHA_CHANNEL = 3
+ROUGHNESS_CHANNEL, METALLIC_CHANNEL = 1, 2   # glTF's metallicRoughness texture: G the roughness, B the metalness
 TEXTURED_ROW_BYTES = 2 * (4 * 3 * 4 + 4 + 1 + 4 + 4)  # front and back rows of the columns the local kernels read
 
 
@@ -78,6 +82,9 @@ class MaterialTextureTable:
     scale : (T,) float64
         Each texture's ``scale``.
     alpha_cutoff : (2M,) float64
+    metallic_factor, roughness_factor : (2M,) float64
+        glTF's metallicFactor m and roughnessFactor ρ of each row (1 for a classic material),
+        which the ``metallic_roughness`` texture's B and G multiply.
     """
 
     textures: TextureTable
@@ -85,6 +92,8 @@ class MaterialTextureTable:
     channel: np.ndarray
     scale: np.ndarray
     alpha_cutoff: np.ndarray
+    metallic_factor: np.ndarray
+    roughness_factor: np.ndarray
 
     def rows_with(self, slot: str) -> np.ndarray:
         """(2M,) bool: the rows that have a texture in ``slot``."""
@@ -108,6 +117,13 @@ def _default_channel(slot: str, ref) -> int:
     return SCALAR_DEFAULT_CHANNEL
 
 
+def metallic_roughness_factors(rows: Sequence) -> tuple[np.ndarray, np.ndarray]:
+    """(m, ρ) of each material row: its glTF factors, 1 for a classic material."""
+    metallic = [row.metallic_roughness.metallic if row.metallic_roughness is not None else 1.0 for row in rows]
+    roughness = [row.metallic_roughness.roughness if row.metallic_roughness is not None else 1.0 for row in rows]
+    return np.array(metallic, np.float64), np.array(roughness, np.float64)
+
+
 def pack_material_textures(materials: Sequence) -> Optional[MaterialTextureTable]:
     """The textures of ``materials`` and their back materials (rows as ``pack_materials``'),
     or ``None`` when none has any."""
@@ -128,10 +144,11 @@ def pack_material_textures(materials: Sequence) -> Optional[MaterialTextureTable
             slot_texture[row, TEXTURE_SLOTS.index(slot)] = index[key]
     return MaterialTextureTable(pack_textures(refs), slot_texture, np.array(channel, np.int32),
                                 np.array(scale, np.float64),
-                                np.array([material.textures.alpha_cutoff for material in rows], np.float64))
+                                np.array([material.textures.alpha_cutoff for material in rows], np.float64),
+                                *metallic_roughness_factors(rows))
 
 
-INTEGRATORS_WITH_TEXTURES = ("local",)
+INTEGRATORS_WITH_TEXTURES = ("local", "path")
 
 
 def warn_unread_textures(objects, integrator: str, file: Optional[str] = None) -> bool:
@@ -395,6 +412,33 @@ def _perturbed_normals(textures, rows, surface, normals, tangent_frames):
     return np.divide(normals, length, out=N.copy(), where=length > 0), found
 
 
+def _metallic_roughness_texels(table, textures, rows, uv: SurfaceUVs, mapped, columns, side) -> np.ndarray:
+    """Apply the metallic-roughness rule per texel to the points ``mapped`` (their rows have a
+    metallicRoughness texture) in ``columns``' ``side`` entries; return the texels (1 elsewhere).
+
+    With c = c_factor ⊗ τ_base, m = m_factor · τ_B and ρ = ρ_factor · τ_G (glTF's channels),
+    the rule of :mod:`inei.materials.metallic_roughness` gives K_diff = K_amb = (1 − m) c,
+    K_spec = F0 = (1 − m) 0.04 + m c and K_shi = 2/α² − 2, α = max(ρ², α_min).
+    """
+    points = np.flatnonzero(mapped)
+    where = SurfaceUVs(uv.uv[points], uv.derivatives[points])
+    point_rows = rows[points]
+    texel = texels(textures, "metallic_roughness", point_rows, where).astype(np.float64)
+    c = table.base_color[point_rows].astype(np.float64) * texels(textures, "diffuse", point_rows, where)[:, :3]
+    m = (textures.metallic_factor[point_rows] * texel[:, METALLIC_CHANNEL])[:, None]
+    rho = textures.roughness_factor[point_rows] * texel[:, ROUGHNESS_CHANNEL]
+    alpha = np.maximum(rho ** 2, MIN_ALPHA)
+    values = {"diffuse": (1.0 - m) * c, "ambient": (1.0 - m) * c, "specular": (1.0 - m) * DIELECTRIC_F0 + m * c,
+              "shininess": 2.0 / alpha ** 2 - 2.0}
+    for name, value in values.items():
+        column = np.array(columns[name][side], copy=True)
+        column[points] = value
+        columns[name][side] = column
+    found = np.ones((len(rows), 4), np.float32)
+    found[points] = texel
+    return found
+
+
 def textured_shading(table: MaterialTable, textures: MaterialTextureTable, material_ids, normals, surface: SurfaceUVs,
                      tangent_frames=None) -> TexturedShading:
     """The material rows and normals of textured evaluation points (module docstring).
@@ -443,6 +487,11 @@ def textured_shading(table: MaterialTable, textures: MaterialTextureTable, mater
             columns["shininess"][side] = columns["shininess"][side] * value   # K_shi · τ
             if side == 1:
                 found["shininess"] = np.repeat(value[:, None], 4, axis=1)
+        mapped = textures.rows_with("metallic_roughness")[rows] & table.microfacet[rows].astype(bool)
+        if mapped.any():
+            texel = _metallic_roughness_texels(table, textures, rows, uv, mapped, columns, side)
+            if side == 1:
+                found["metallic_roughness"] = texel
     new = {name: np.ascontiguousarray(np.concatenate(parts).astype(getattr(table, name).dtype))
            for name, parts in columns.items()}
     rows_total = count + len(points)

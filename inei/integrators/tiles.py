@@ -30,7 +30,7 @@ from .progressive import Progressive, resolve_budget
 from .result import IntegratorResult
 
 SceneArrays = namedtuple("SceneArrays", ["tracer", "triangles", "surfaces", "materials", "lights", "camera",
-                                         "epsilon"])
+                                         "epsilon", "textures"], defaults=(None,))
 SceneArrays.__doc__ = """A packed scene as the compiled integrators read it.
 
 tracer : EmbreeTracer or BVHTracer
@@ -45,6 +45,8 @@ camera : (12,) float64
     :func:`inei.integrators.packed.camera_array`.
 epsilon : float
     How far ray origins leave surfaces.
+textures : HitTextures
+    The materials' textures (:mod:`inei.integrators.hit_textures`).
 """
 
 
@@ -124,7 +126,7 @@ def _render_tile(tile, samples, scene, settings, size, out):
 
 
 @njit(fastmath=FASTMATH, cache=True, parallel=True)
-def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, lights, view, settings, out):
+def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, textures, lights, view, settings, out):
     """Add samples ``start`` … ``start + count − 1`` of every pixel of ``tiles`` into ``out``, tiles in parallel.
 
     ``samples`` is (start, count, seed), ``view`` (camera, width, height, epsilon) and ``out``
@@ -141,14 +143,15 @@ def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, lights,
     for k in prange(tiles.shape[0]):
         # Views without reference counts for the hot loop (see inei.unowned)
         scene = SceneArrays(unowned_fields(tracer), unowned(triangles), unowned_fields(surfaces),
-                            unowned_fields(materials), unowned_fields(lights), unowned(camera), epsilon)
+                            unowned_fields(materials), unowned_fields(lights), unowned(camera), epsilon,
+                            unowned_fields(textures))
         _render_tile(tiles[k], samples, scene, settings, (width, height), out)
 
 
 def scene_arrays(packed) -> SceneArrays:
     """The :class:`SceneArrays` of a :class:`~inei.integrators.packed.PackedScene`."""
     return SceneArrays(packed.tracer, packed.triangles, packed.surfaces, packed.materials, packed.lights,
-                       packed.camera, packed.scene_scale)
+                       packed.camera, packed.scene_scale, packed.textures)
 
 
 def render_progressive(scene, settings, aov_names, *, spp: Optional[int] = None,
@@ -168,7 +171,7 @@ def render_progressive(scene, settings, aov_names, *, spp: Optional[int] = None,
 
     def kernel(tiles, start, count, accumulator, terms):
         render_tiles(tiles, (start, count, seed), arrays.tracer, arrays.triangles, arrays.surfaces, arrays.materials,
-                     arrays.lights, view, settings, (accumulator, terms, aovs))
+                     arrays.textures, arrays.lights, view, settings, (accumulator, terms, aovs))
 
     renderer = Progressive(kernel, width, height, 3 * len(aov_names) if aovs else 0)
     interrupted = renderer.run(spp, time_budget, progress, first_sample)

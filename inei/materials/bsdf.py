@@ -84,15 +84,17 @@ DIELECTRIC_TRANSMISSION = 5
 MIN_COSINE = 1e-9      # cosines below this count as grazing (no scattering)
 
 
-def phong_normalisation(shininess: float) -> float:
+@njit(cache=True)
+def phong_normalisation(shininess):
     """(n+2)/(2π): the modified Phong lobe reflects K_spec at normal incidence."""
     return (shininess + 2.0) / (2.0 * math.pi)
 
 
-def blinn_phong_normalisation(shininess: float) -> float:
+@njit(cache=True)
+def blinn_phong_normalisation(shininess):
     """c_B(n) = (n+2)(n+4) / (8π (2^(−n/2) + n)): Blinn-Phong reflects K_spec at normal incidence."""
     n = shininess
-    return (n + 2.0) * (n + 4.0) / (8.0 * math.pi * (2.0 ** (-n / 2.0) + n))
+    return (n + 2.0) * (n + 4.0) / (8.0 * math.pi * (2.0 ** (-0.5 * n) + n))
 
 
 # --- Fresnel ---------------------------------------------------------------------------------

@@ -19,9 +19,10 @@ Textures (:func:`classic_textures`) modulate the classic terms where the rule is
 the base colour texture multiplies c in K_diff and K_amb (and in K_spec = F0 for a pure
 metal, m = 1, where F0 = c), the emissive texture L_emi; the normal texture perturbs N
 (its scale kept); alphaMode MASK tests the base colour's alpha, factor × texel, against
-alphaCutoff. The metallic-roughness texture is not read per texel: m and ρ are the
-factors (the texture's G and B would enter F0 and K_shi non-linearly). The path tracer
-does not read textures yet.
+alphaCutoff. The metallic-roughness texture (linear; G the roughness, B the metalness) is
+the ``metallic_roughness`` slot: m = m_factor · τ_B and ρ = ρ_factor · τ_G, and the rule
+then runs per texel (:mod:`inei.integrators.texturing` in the local model; the path tracer
+feeds them to its GGX BRDF, :mod:`inei.integrators.hit_textures`).
 """
 from __future__ import annotations
 
@@ -123,7 +124,7 @@ def classic_textures(material: MetallicRoughness) -> MaterialTextures:
     """The classic material's textures for a metallic-roughness one (the module's rule)."""
     base = material.base_color_texture
     slots = {"ambient": base, "diffuse": base, "emission": material.emissive_texture,
-             "normal": material.normal_texture}
+             "normal": material.normal_texture, "metallic_roughness": material.metallic_roughness_texture}
     if material.metallic == 1.0:
         slots["specular"] = base
     cutoff = ALPHA_CUTOFF

@@ -12,6 +12,8 @@ from typing import NamedTuple, Optional, Sequence
 import numpy as np
 
 from ..limits import MAX_IOR, MIN_IOR
+from numba import njit
+
 from ..vecmath import LUMINANCE_WEIGHTS
 from .bsdf import blinn_phong_normalisation, phong_normalisation
 from .material import Material, resolve_specular_model
@@ -123,6 +125,15 @@ def _luminance(rgb) -> float:
     return float(np.dot(LUMINANCE_WEIGHTS, rgb))
 
 
+@njit(cache=True)
+def ggx_probability(base_luminance, lobe_luminance):
+    """p_glossy of a metallic-roughness row: the luminance of F0 (the lobe) over that of the
+    diffuse base (1 − m) c plus F0's, at least ``MIN_GGX_PROBABILITY``; 1 without a base."""
+    if base_luminance <= 0.0:
+        return 1.0
+    return max(lobe_luminance / (base_luminance + lobe_luminance), MIN_GGX_PROBABILITY)
+
+
 def component_probabilities(material: Material) -> np.ndarray:
     """(p_diffuse, p_glossy, p_mirror, p_dielectric) ∝ the luminance of each component's colour.
 
@@ -133,7 +144,7 @@ def component_probabilities(material: Material) -> np.ndarray:
     if description is not None:
         c, m = np.asarray(description.base_color), description.metallic
         base, lobe = _luminance((1.0 - m) * c), _luminance((1.0 - m) * DIELECTRIC_F0 + m * c)
-        p_glossy = 1.0 if base <= 0.0 else max(lobe / (base + lobe), MIN_GGX_PROBABILITY)
+        p_glossy = ggx_probability(base, lobe)
         return np.array([1.0 - p_glossy, p_glossy, 0.0, 0.0])
     if material.subsurface is not None:
         weights = np.array([0.0, 0.0, 0.0, 1.0])

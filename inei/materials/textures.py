@@ -117,6 +117,9 @@ class MaterialTextures:
         A tangent-space normal map (MTL ``norm``, glTF ``normalTexture``).
     bump : TextureRef or None
         A height map, its heights times ``bump.scale`` (MTL ``bump``, ``map_bump``).
+    metallic_roughness : TextureRef or None
+        glTF's ``metallicRoughnessTexture`` (linear): the metalness m × B and the roughness
+        ρ × G of a metallic-roughness material.
     alpha_cutoff : float
         Samples whose alpha is below this are not part of the surface.
     """
@@ -129,6 +132,7 @@ class MaterialTextures:
     alpha: Optional[TextureRef] = None
     normal: Optional[TextureRef] = None
     bump: Optional[TextureRef] = None
+    metallic_roughness: Optional[TextureRef] = None
     alpha_cutoff: float = ALPHA_CUTOFF
 
     def __post_init__(self):
@@ -147,5 +151,6 @@ class MaterialTextures:
         return any(getattr(self, name) is not None for name in TEXTURE_SLOTS)
 
 
-TEXTURE_SLOTS = ("ambient", "diffuse", "specular", "shininess", "emission", "alpha", "normal", "bump")
+TEXTURE_SLOTS = ("ambient", "diffuse", "specular", "shininess", "emission", "alpha", "normal", "bump",
+                 "metallic_roughness")
 """The parameters a texture can modulate, in :class:`MaterialTextures`' order."""
