@@ -17,7 +17,7 @@ from inei.scene.build import RenderSettings, Scene, SceneObject
 from inei.textures import srgb_to_linear, texture_image
 
 from tests.paths import ASSETS
-from tests.integrators.textured import GOLDEN, render_spot, write_spot_scene
+from tests.integrators.textured import GLTF_GOLDEN, GOLDEN, render_box_gltf, render_spot, write_spot_scene
 from tests.textures import reference
 
 GOLDEN_TOLERANCE = 1e-4
@@ -200,6 +200,10 @@ def test_textured_obj_renders_to_its_golden_image(tmp_path):
     np.testing.assert_allclose(actual, expected, atol=GOLDEN_TOLERANCE)
 
 
+def test_textured_gltf_renders_to_its_golden_image():
+    np.testing.assert_allclose(render_box_gltf(), read_image(GLTF_GOLDEN), atol=GOLDEN_TOLERANCE)
+
+
 def test_a_missing_texture_is_one_line_naming_the_mtl_file_and_line(tmp_path):
     scene = write_spot_scene(tmp_path, "no such texture.png")
     with pytest.raises(InputError) as caught:
@@ -221,9 +225,10 @@ def test_integrators_that_do_not_read_textures_yet_say_so(tmp_path):
     scene = inei.load_scene(write_spot_scene(tmp_path))
     from inei.integrators.texturing import warn_unread_textures
 
-    with pytest.warns(UserWarning, match="textures are not used by the path integrator yet"):
-        assert warn_unread_textures(scene.objects, "path", "spot.toml")
+    with pytest.warns(UserWarning, match="textures are not used by the whitted integrator yet"):
+        assert warn_unread_textures(scene.objects, "whitted", "spot.toml")
     assert not warn_unread_textures(scene.objects, "local")
+    assert not warn_unread_textures(scene.objects, "path")
 
 
 @pytest.mark.parametrize("mode", ["flat", "gouraud"])
@@ -284,3 +289,28 @@ def test_a_textured_gltf_model_renders_with_its_base_colour_texture():
     nearest = np.min(np.linalg.norm(ratio[:, None, :] - texels[None, ::7, :], axis=2), axis=1)
     assert np.quantile(nearest, 0.9) < 0.05
     assert ratio.std(axis=0).max() > 0.1     # not one flat colour
+
+
+def test_a_metallic_roughness_texture_maps_per_texel_by_the_rule():
+    """glTF's metallicRoughness texture (linear, G = ρ, B = m, times the factors): each half of the
+    quad renders as the untextured material whose factors are that half's texel, and explain
+    prints the texel's m and ρ."""
+    from inei.materials import MetallicRoughness, material_from_metallic_roughness
+
+    pixels = np.array([[[0, 255, 0], [0, 51, 255]]], np.uint8)      # left: ρ = 1, m = 0; right: ρ = 0.2, m = 1
+    ref = TextureRef("mr", colour_space="linear", mag_filter="nearest", image=texture_image(pixels, "linear"))
+    colour = (0.8, 0.5, 0.2)
+    textured_material = material_from_metallic_roughness(MetallicRoughness(
+        base_color=colour, metallic=1.0, roughness=1.0, metallic_roughness_texture=ref))
+    camera = Camera(position=(0, 0, 5), look_at=(0, 0, 0), fov=30, width=8, height=6)
+    light = inei.DirectionalLight(direction=(-0.3, 0.2, -1), diffuse=(1, 1, 1), specular=(1, 1, 1))
+    rendered = lambda material: inei.render(scene_of([quad(material)], camera, [light])).image  # noqa: E731
+    image = rendered(textured_material)
+    for columns, (metallic, roughness) in ((slice(0, 4), (0.0, 1.0)), (slice(4, 8), (1.0, 51 / 255))):
+        plain = rendered(material_from_metallic_roughness(MetallicRoughness(
+            base_color=colour, metallic=metallic, roughness=float(np.float32(roughness)))))
+        np.testing.assert_allclose(image[:, columns], plain[:, columns], rtol=1e-4, atol=1e-6)
+    assert not np.allclose(image[:, :4].mean(axis=(0, 1)), image[:, 4:].mean(axis=(0, 1)), rtol=0.05)
+    text = explain_pixel(scene_of([quad(textured_material)], camera, [light]), 6, 3).text()
+    assert "metallic_roughness texel (linear RGBA)" in text
+    assert "m = m_factor · B = 1" in text and "ρ = ρ_factor · G = 0.2" in text
