@@ -103,15 +103,22 @@ def sensor_dict(camera, spp: int, sampler: str = "independent") -> dict:
     }
 
 
-def write_ply(path: Path, positions: np.ndarray, faces: np.ndarray, normals: np.ndarray | None) -> Path:
-    """A binary little-endian PLY with float32 positions (and normals) and int32 triangles."""
+def write_ply(path: Path, positions: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
+              uvs: np.ndarray | None = None) -> Path:
+    """A binary little-endian PLY with float32 positions (normals, texture coordinates) and int32
+    triangles. ``uvs`` are inei's (v up); Mitsuba's bitmaps have v down, so the file holds 1 − v."""
     positions = np.asarray(positions, np.float32)
     columns = [positions] if normals is None else [positions, np.asarray(normals, np.float32)]
+    if uvs is not None:
+        uvs = np.asarray(uvs, np.float32)
+        columns.append(np.stack([uvs[:, 0], 1.0 - uvs[:, 1]], axis=1))
     vertices = np.ascontiguousarray(np.concatenate(columns, axis=1))
     header = ["ply", "format binary_little_endian 1.0", f"element vertex {len(positions)}",
               "property float x", "property float y", "property float z"]
     if normals is not None:
         header += ["property float nx", "property float ny", "property float nz"]
+    if uvs is not None:
+        header += ["property float u", "property float v"]
     header += [f"element face {len(faces)}", "property list uchar int vertex_indices", "end_header"]
     face_records = np.zeros(len(faces), dtype=[("n", "u1"), ("v", "<i4", 3)])
     face_records["n"] = 3
@@ -150,13 +157,35 @@ def material_parts(material) -> dict:
             raise Unsupported(f"material {material.name!r}: mirror mixed with diffuse")
         parts["bsdf"] = {"type": "conductor", "material": "none", "specular_reflectance": rgb(mirror)}
     else:
-        lambert = {"type": "diffuse", "reflectance": rgb(diffuse)}
+        lambert = {"type": "diffuse", "reflectance": diffuse_reflectance(material)}
         parts["bsdf"] = {"type": "twosided", "bsdf": lambert} if DIFFUSE_TWO_SIDED else lambert
     if np.any(np.asarray(material.emission) > 0):
         if EMISSION_TWO_SIDED:
             raise Unsupported("Mitsuba's area emitter is one-sided")
         parts["emitter"] = {"type": "area", "radiance": rgb(material.emission)}
     return parts
+
+
+MITSUBA_WRAP = {"repeat": "repeat", "mirrored_repeat": "mirror", "clamp_to_edge": "clamp"}
+MITSUBA_FILTER = {"linear": "bilinear", "nearest": "nearest"}
+
+
+def diffuse_reflectance(material) -> dict:
+    """K_diff, or Mitsuba's ``bitmap`` for a diffuse texture over K_diff = 1 (the path tracer reads
+    level 0 through the magnification filter, as Mitsuba's bitmap does)."""
+    textures = material.textures
+    if not textures:
+        return rgb(material.diffuse)
+    others = [slot for slot, _ in textures.items() if slot != "diffuse"]
+    ref = textures.diffuse
+    if others or ref is None:
+        raise Unsupported(f"material {material.name!r}: only a diffuse texture is converted, not {others}")
+    if not np.allclose(material.diffuse, 1.0) or ref.wrap_s != ref.wrap_t or not os.path.isfile(ref.path):
+        raise Unsupported(f"material {material.name!r}: a bitmap needs K_diff = 1, one wrap mode and an image file")
+    if ref.colour_space != "srgb":
+        raise Unsupported(f"material {material.name!r}: a linear diffuse texture")
+    return {"type": "bitmap", "filename": str(ref.path), "raw": False, "filter_type": MITSUBA_FILTER[ref.mag_filter],
+            "wrap_mode": MITSUBA_WRAP[ref.wrap_s]}
 
 
 def metal_bsdf(material) -> dict:
@@ -179,8 +208,9 @@ def mesh_shapes(mesh, folder: Path, stem: str) -> dict:
         if len(faces) == 0:
             continue
         used, remapped = np.unique(faces, return_inverse=True)
+        uvs = mesh.uvs[used] if mesh.uvs is not None and material.textures else None
         path = write_ply(folder / f"{stem}_{index}.ply", mesh.positions[used], remapped.reshape(-1, 3),
-                         normals[used])
+                         normals[used], uvs)
         shapes[f"{stem}_{index}"] = {"type": "ply", "filename": str(path), "face_normals": False,
                                      **material_parts(material)}
     return shapes
