@@ -177,3 +177,17 @@ def test_textured_model_matches_its_path_traced_reference(name, tmp_path):
     untextured = pass_statistics(textured.path_passes(name, tmp_path, textured.TEST_PASSES, textured.TEST_SPP,
                                                       strip_textures=True))
     assert not compare(untextured, reference).passed
+
+
+def test_materials_sharing_an_image_share_its_texels_in_the_path_tracers_table():
+    from inei.integrators.hit_textures import DIFFUSE, EMISSION, pack_hit_textures
+
+    ref = texture(QUADRANTS)
+    first = Material(diffuse=(1, 1, 1), textures=MaterialTextures(diffuse=ref))
+    second = Material(emission=(1, 1, 1), textures=MaterialTextures(emission=ref.with_image(ref.image)))
+    plain = Material()
+    packed = pack_hit_textures([first, second, plain])
+    assert len(packed.texels) == sum(level.shape[0] * level.shape[1] for level in ref.image.levels)
+    assert packed.slot_texture[0, DIFFUSE] >= 0 and packed.slot_texture[1, EMISSION] >= 0
+    assert list(packed.textured) == [True, True, False] * 2
+    assert not packed.cut_outs
