@@ -662,6 +662,34 @@ def batch(
     raise typer.Exit(status)
 
 
+@app.command()
+@guarded("serving {target}")
+def serve(
+    target: Optional[Path] = typer.Argument(None, metavar="[SCENE|FOLDER]",
+                                            help="A scene file (opened first) or a folder; default: the examples."),
+    host: str = typer.Option("127.0.0.1", help="Address to listen on; another than loopback needs --allow-remote."),
+    port: int = typer.Option(8765, help="Port to listen on (0: any free port)."),
+    allow_remote: bool = typer.Option(False, "--allow-remote",
+                                      help="Listen on an address other machines can reach (prints a warning)."),
+):
+    """The lighting explorer in the browser: change every parameter of the equation and watch the render follow."""
+    from .io.examples import EXAMPLES_DIR
+    from .web.server import check_address, make_server, served
+
+    what = served(target, EXAMPLES_DIR)
+    warning = check_address(host, port, allow_remote)
+    if warning:
+        say(f"inei: warning: {warning.format(host=host, port=port, folder=what.folder)}")
+    server = make_server(what, host, port)
+    say(f"inei: serving {what.folder} at http://{host if ':' not in host else f'[{host}]'}:{port}/ (Ctrl-C stops)")
+    try:
+        server.run()
+    except KeyboardInterrupt:
+        pass
+    interrupts.clear()
+    say("inei: explorer stopped")
+
+
 examples_app = typer.Typer(help="The example scenes shipped with inei: list them, or copy them out.",
                             invoke_without_command=True, no_args_is_help=False)
 app.add_typer(examples_app, name="examples")

@@ -26,6 +26,7 @@ before the kernels run, and alpha-tested samples see through to the surface behi
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Callable, Optional
@@ -312,6 +313,19 @@ class LocalRenderer:
             result[f"light{k}.attenuation"] = term(buffers.attenuation[k])
         result.update(self.geometry_aovs())
         return IntegratorResult(image=image, aovs=result, spp=settings.spp, interrupted=False)
+
+    def for_scene(self, scene, materials) -> "LocalRenderer":
+        """This renderer's visibility and caches for ``scene``, which differs from its own only in lights,
+        materials and render settings (the same camera, spp and objects); ``materials`` replace
+        ``self.geometry.materials`` one for one. For editors that re-shade one scene many times."""
+        if scene.camera != self.scene.camera or scene.settings.spp != self.scene.settings.spp:
+            raise ValueError("the camera and spp change visibility: build a new LocalRenderer")
+        if len(materials) != len(self.geometry.materials):
+            raise ValueError(f"{len(materials)} materials for {len(self.geometry.materials)} slots")
+        view = copy.copy(self)
+        view.scene, view.geometry = scene, copy.copy(self.geometry)
+        view.geometry.materials = list(materials)
+        return view
 
     def geometry_aovs(self) -> dict:
         """normal, depth and position buffers (pixel averages over covered samples)."""

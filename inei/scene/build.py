@@ -289,29 +289,30 @@ def build_object(index: int, spec: schema.ObjectSpec, materials: dict, resources
     return SceneObject(mesh=mesh, smooth=smooth, name=name)
 
 
-def build_scene(spec: schema.SceneSpec, resources: Resources, path: Optional[Path] = None) -> Scene:
-    """Build a :class:`Scene` from a validated description.
-
-    ``resources`` provides the files the scene names; ``path`` is the scene file, for messages.
-    """
-    file = str(path) if path is not None else "<scene>"
-    materials = {name: build_material(name, m, spec.materials, file) for name, m in spec.materials.items()}
-    render = spec.render
-    settings = RenderSettings(
+def build_settings(render: schema.RenderSpec) -> RenderSettings:
+    """The render settings of a ``[render]`` table."""
+    return RenderSettings(
         integrator=render.integrator, specular=render.specular, convention=render.convention,
         shading=render.shading, spp=render.spp, global_ambient=_rgb(render.global_ambient),
         background=_rgb(render.background), local_viewer=render.local_viewer, two_sided=render.two_sided,
         clamp=render.clamp, separate_specular=render.separate_specular, encoding=render.encoding,
         max_depth=render.max_depth, seed=render.seed, ao_distance=render.ao_distance,
         blinn_match=render.blinn_match)
-    c = spec.camera
+
+
+def build_camera(c: schema.CameraSpec, file) -> Camera:
+    """The camera of a ``[camera]`` table."""
     try:
-        camera = Camera(c.position, c.look_at, c.up, c.fov, c.resolution[0], c.resolution[1], c.projection,
-                        c.view_height)
+        return Camera(c.position, c.look_at, c.up, c.fov, c.resolution[0], c.resolution[1], c.projection,
+                      c.view_height)
     except ValueError as error:
         raise InputError(file, "camera", str(error)) from None
+
+
+def build_lights(specs, resources: Resources, file) -> tuple[list, list]:
+    """(local lights, path-tracer emitters) of the ``[[lights]]`` tables, in their order."""
     lights, emitters = [], []
-    for index, light in enumerate(spec.lights):
+    for index, light in enumerate(specs):
         if light.type in ("directional", "point", "spot"):
             try:
                 lights.append(build_local_light(light))
@@ -319,6 +320,19 @@ def build_scene(spec: schema.SceneSpec, resources: Resources, path: Optional[Pat
                 raise InputError(file, f"lights[{index}].{error.field}", error.problem) from None
         else:
             emitters.append(build_emitter(light, resources, file, f"lights[{index}]"))
+    return lights, emitters
+
+
+def build_scene(spec: schema.SceneSpec, resources: Resources, path: Optional[Path] = None) -> Scene:
+    """Build a :class:`Scene` from a validated description.
+
+    ``resources`` provides the files the scene names; ``path`` is the scene file, for messages.
+    """
+    file = str(path) if path is not None else "<scene>"
+    materials = {name: build_material(name, m, spec.materials, file) for name, m in spec.materials.items()}
+    settings = build_settings(spec.render)
+    camera = build_camera(spec.camera, file)
+    lights, emitters = build_lights(spec.lights, resources, file)
     objects = [build_object(i, o, materials, resources, file) for i, o in enumerate(spec.objects)]
     from ..geometry.topology import subsurface_problem
 
