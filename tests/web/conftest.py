@@ -36,7 +36,8 @@ diffuse = 0.6
 [[lights]]
 type = "point"
 position = [2, 3, 4]
-attenuation = "constant"
+ambient = 0.1
+attenuation = [1.0, 0.1, 0.0]
 
 [[lights]]
 type = "spot"

@@ -28,6 +28,7 @@ function send(message, inputTime) {
   return seq;
 }
 explorer.send = send;
+explorer.lastSeq = () => seq;
 
 async function start() {
   const listed = await (await fetch("/api/scenes")).json();
