@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set up everything inei and its tests need on a fresh Debian machine (run as root, or with sudo).
 #   Debian packages: Mesa (OSMesa + EGL, the OpenGL oracle and benchmark peer), LLVM 19 (Mitsuba 3's
-#   llvm_ad_rgb variant), Chromium (the gallery's browser test).
+#   llvm_ad_rgb variant), Chromium (the browser tests of the gallery and the explorer).
 #   Python packages: inei itself (editable) with its test extras.
 #   Then it compiles the kernels that the README's renders use (numba keeps them next to the sources),
 #   so that the first render starts at once.

@@ -11,7 +11,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..image import encode_8bit
+from ..image import EIGHT_BIT_MAX, encode_8bit
 
 OPAQUE = 255
 HEAT_MAP = "viridis"
@@ -36,8 +36,19 @@ def rgba(pixels: np.ndarray) -> np.ndarray:
 
 
 def colour_view(image: np.ndarray, encoding: str) -> np.ndarray:
-    """A linear (H, W, 3) image as the (H, W, 3) uint8 its PNG holds."""
-    return encode_8bit(image, encoding)
+    """A linear (H, W, 3) image as the (H, W, 3) uint8 its PNG holds.
+
+    ``clamp`` (every local-model frame) is :func:`inei.image.encode_8bit`'s floor(clip(x, 0, 1) 255 + 0.5)
+    in fewer passes and no temporary arrays but one: x 255 is exact in float64 for a float32 x,
+    so clipping after scaling gives the same numbers, and ``fmax`` sends NaN to 0 as it does.
+    """
+    if encoding != "clamp":
+        return encode_8bit(image, encoding)
+    scaled = np.multiply(image, float(EIGHT_BIT_MAX), dtype=np.float64)
+    np.fmax(scaled, 0.0, out=scaled)
+    np.fmin(scaled, float(EIGHT_BIT_MAX), out=scaled)
+    scaled += 0.5
+    return scaled.astype(np.uint8)     # truncation of non-negative numbers: the floor
 
 
 def heat_view(values: np.ndarray) -> tuple[np.ndarray, dict]:

@@ -79,6 +79,7 @@ def make_server(target: Served, host: str = DEFAULT_HOST, port: int = DEFAULT_PO
     app = create_app(target.folder, bounds, target.scene, allowed_hosts=hosts)
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", ws="websockets-sansio",
                             ws_max_size=MAX_SOCKET_MESSAGE_FACTOR * bounds.max_message_bytes,
+                            ws_per_message_deflate=False,   # compressing every frame costs more than sending it
                             timeout_graceful_shutdown=2, lifespan="on")
     logging.getLogger("inei.web").setLevel(logging.WARNING)
     return uvicorn.Server(config)

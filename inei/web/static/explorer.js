@@ -56,6 +56,7 @@ function onBinary(buffer) {
   const length = new DataView(buffer).getUint32(0, true);
   const header = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, 4, length)));
   const payload = new Uint8Array(buffer, 4 + length);
+  header.arrived = performance.now();
   if (header.type === "frame") paint(header, payload);
   else if (header.type === "file") save(header, payload);
 }
@@ -77,7 +78,8 @@ function paint(header, payload) {
     image.height = header.height;
     fitImage();
   }
-  image.getContext("2d").putImageData(new ImageData(new Uint8ClampedArray(payload.slice().buffer), header.width, header.height), 0, 0);
+  const rgba = new Uint8ClampedArray(payload.buffer, payload.byteOffset, 4 * header.width * header.height);
+  image.getContext("2d").putImageData(new ImageData(rgba, header.width, header.height), 0, 0);
   explorer.header = header;
   drawOverlay();
   showSides(header);
@@ -87,7 +89,10 @@ function paint(header, payload) {
     channel.port1.onmessage = () => {
       const now = performance.now();
       for (const [s, time] of sentAt) {
-        if (s <= header.seq) { explorer.latencies.push({seq: s, ms: now - time, render_ms: header.render_ms}); sentAt.delete(s); }
+        if (s <= header.seq) {
+          explorer.latencies.push({seq: s, ms: now - time, arrived_ms: header.arrived - time, render_ms: header.render_ms});
+          sentAt.delete(s);
+        }
       }
       explorer.frames += 1;
     };
@@ -117,10 +122,12 @@ function showSides(header) {
 
 // The image is shown as large as the window allows; the overlay is drawn at the shown size.
 let shownScale = 1;
+const ENLARGED_BELOW = 384;   // pixels along the longer side
 function fitImage() {
   const room = [Math.max(200, window.innerWidth - 740), Math.max(200, window.innerHeight - 120)];
+  // Only small images are enlarged (by whole multiples): larger frames are painted 1:1, which is cheapest.
   shownScale = Math.min(room[0] / image.width, room[1] / image.height);
-  if (shownScale > 1) shownScale = Math.max(1, Math.floor(shownScale * 4) / 4);
+  if (shownScale > 1) shownScale = Math.max(image.width, image.height) >= ENLARGED_BELOW ? 1 : Math.floor(shownScale);
   image.style.width = `${Math.round(image.width * shownScale)}px`;
   image.style.height = `${Math.round(image.height * shownScale)}px`;
   overlay.width = Math.round(image.width * shownScale);
