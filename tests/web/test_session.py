@@ -183,3 +183,33 @@ def test_gallery_entries_open_with_their_overrides():
     session = ExplorerSession(EXAMPLES_DIR)
     (state, *_) = step(session, {"type": "open", **fit})
     assert state["values"]["render"]["blinn_match"] == "fit"
+
+
+def test_the_exr_download_holds_the_linear_image_and_the_term_buffers(session, tmp_path):
+    from inei.io.images import read_image
+
+    (header, data), = step(session, {"type": "download", "format": "exr"})
+    path = tmp_path / header["name"]
+    path.write_bytes(data)
+    assert np.allclose(read_image(path), session.renderer(session.scene()).render().image)
+    import OpenEXR
+
+    with OpenEXR.File(str(path)) as exr:
+        names = set(exr.channels())
+    assert any(name.startswith("light1.diffuse") for name in names), sorted(names)[:10]
+
+
+def test_the_denoised_path_view_and_a_path_pixel_explained(session):
+    step(session, {"type": "set", "path": ["camera", "resolution"], "value": [32, 24]},
+         {"type": "set", "path": ["render", "spp"], "value": 2}, {"type": "set", "path": ["render", "integrator"],
+                                                                     "value": "path"})
+    while session.refining:
+        step(session)
+    _, noisy = frame_of(step(session, {"type": "view", "denoise": False}))
+    header, denoised = frame_of(step(session, {"type": "view", "denoise": True}))
+    while session.refining:
+        header, denoised = frame_of(step(session))
+    assert header["sides"][0]["samples"] == 2
+    assert np.any(denoised != noisy)
+    (explained,) = step(session, {"type": "explain", "x": 10, "y": 12})
+    assert explained["text"].startswith("pixel (10, 12): path integrator") and "± " in explained["text"]
