@@ -15,9 +15,10 @@ timestamp to the moment the frame that shows it is committed for painting (a
 Then the load test: 8 WebSocket clients (no browser) each drag a slider at 60 messages per
 second for 30 s, each on its own scene state; printed are the median and 99th-percentile
 latency from a message to the frame that shows it, the errors (target 0), and the server's
-resident memory at the start and the end.
+resident memory before the first round and after each (the clients gone: no growth from round to round).
 
-Run: ``python bench/bench_explorer.py [--repeats 30] [--load-seconds 30] [--clients 8] [--skip-load]``.
+Run: ``python bench/bench_explorer.py [--repeats 30] [--load-seconds 30] [--clients 8] [--load-rounds 2]
+[--skip-load]``.
 """
 from __future__ import annotations
 
@@ -214,14 +215,14 @@ def browser_figures(url: str, scene: str, repeats: int, warmup: int = 3) -> dict
 async def load_client(url: str, scene: str, seconds: float, index: int) -> dict:
     import websockets
 
-    latencies, errors, sent = [], 0, {}
+    latencies, errors, sent, frames = [], 0, {}, 0
     async with websockets.connect(url.replace("http", "ws") + "/ws", max_size=2**26) as socket:
         await socket.send(json.dumps({"type": "open", "scene": scene, "seq": 1}))
         seq = 1
         stop = time.perf_counter() + seconds
 
         async def receive():
-            nonlocal errors
+            nonlocal errors, frames
             async for message in socket:
                 if isinstance(message, str):
                     errors += json.loads(message).get("type") == "error"
@@ -229,6 +230,7 @@ async def load_client(url: str, scene: str, seconds: float, index: int) -> dict:
                 length = int.from_bytes(message[:4], "little")
                 header = json.loads(message[4:4 + length])
                 if header["type"] == "frame":
+                    frames += 1
                     now = time.perf_counter()
                     for s in [s for s in sent if s <= header["seq"]]:
                         latencies.append((now - sent.pop(s)) * 1e3)
@@ -244,7 +246,7 @@ async def load_client(url: str, scene: str, seconds: float, index: int) -> dict:
             await asyncio.sleep(1.0 / MESSAGES_PER_SECOND)
         await asyncio.sleep(2.0)       # the last frames
         reader.cancel()
-    return {"latencies": latencies, "errors": errors, "messages": seq - 1}
+    return {"latencies": latencies, "errors": errors, "messages": seq - 1, "frames": frames}
 
 
 async def load_test(url: str, scene: str, clients: int, seconds: float) -> list:
@@ -257,6 +259,7 @@ def main():
     parser.add_argument("--repeats", type=int, default=30)
     parser.add_argument("--load-seconds", type=float, default=30.0)
     parser.add_argument("--clients", type=int, default=8)
+    parser.add_argument("--load-rounds", type=int, default=2)
     parser.add_argument("--skip-load", action="store_true")
     arguments = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="inei-bench-explorer-") as folder:
@@ -286,19 +289,25 @@ def main():
                 print(f"  slider dragged by the mouse, {size}²: {results[size]['drag fps']:.1f} frames/s painted "
                       f"({results[size]['drag moves per second']:.0f} pointer moves/s)")
             if not arguments.skip_load:
-                memory_start = resident_mib(server.process.pid)
-                outcomes = asyncio.run(load_test(server.url, "bench_512.toml", arguments.clients, arguments.load_seconds))
-                memory_end = resident_mib(server.process.pid)
-                failed = [o for o in outcomes if isinstance(o, BaseException)]
-                done = [o for o in outcomes if not isinstance(o, BaseException)]
-                latencies = [ms for o in done for ms in o["latencies"]]
-                errors = sum(o["errors"] for o in done) + len(failed)
-                print(f"load test: {arguments.clients} clients, each dragging a slider at {MESSAGES_PER_SECOND} messages/s "
-                      f"for {arguments.load_seconds:.0f} s (512², {LIGHT_COUNT} lights)")
-                print(f"  messages {sum(o['messages'] for o in done)}, frames-latencies {len(latencies)}, "
-                      f"median {statistics.median(latencies):.0f} ms, p99 {percentile(latencies, 0.99):.0f} ms, "
-                      f"errors {errors}")
-                print(f"  server memory: {memory_start:.0f} MiB at the start, {memory_end:.0f} MiB at the end")
+                memory = [resident_mib(server.process.pid)]
+                print(f"load test: {arguments.clients} clients, each dragging a slider at {MESSAGES_PER_SECOND} "
+                      f"messages/s for {arguments.load_seconds:.0f} s (512², {LIGHT_COUNT} lights), "
+                      f"{arguments.load_rounds} rounds")
+                for round_ in range(arguments.load_rounds):
+                    outcomes = asyncio.run(load_test(server.url, "bench_512.toml", arguments.clients,
+                                                     arguments.load_seconds))
+                    memory.append(resident_mib(server.process.pid))
+                    failed = [o for o in outcomes if isinstance(o, BaseException)]
+                    done = [o for o in outcomes if not isinstance(o, BaseException)]
+                    latencies = [ms for o in done for ms in o["latencies"]]
+                    errors = sum(o["errors"] for o in done) + len(failed)
+                    frames = sum(o["frames"] for o in done)
+                    print(f"  round {round_ + 1}: {sum(o['messages'] for o in done)} messages, {frames} frames "
+                          f"({frames / arguments.clients / arguments.load_seconds:.1f} per client per second), "
+                          f"latency median {statistics.median(latencies):.0f} ms, p99 {percentile(latencies, 0.99):.0f} ms, "
+                          f"errors {errors}")
+                print("  server memory (MiB): " + ", ".join(f"{m:.0f}" for m in memory)
+                      + " (before, and after each round's clients left)")
         finally:
             server.stop()
 

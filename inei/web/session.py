@@ -176,9 +176,14 @@ class ExplorerSession:
         the page sends them, only the newest state is rendered: stale frames are never made.
         """
         replies: list[Reply] = []
+        messages = []
         for data in batch:
             try:
-                message = parse_message(data, self.bounds)
+                messages.append(parse_message(data, self.bounds))
+            except InputError as error:
+                replies.append(_error(error, self.folder))
+        for message in _superseded_dropped(messages):
+            try:
                 self.last_seq = max(self.last_seq, message.seq)
                 replies.extend(self.apply(message))
             except InputError as error:
@@ -265,9 +270,9 @@ class ExplorerSession:
         self.notices = [str(w.message).replace(str(self.folder) + "/", "") for w in caught]
         self._names = {id(material): name for name, material in base.materials.items()}
         self._resources = CachedFolder(path.parent, self.folder)
-        self._spec, self._scene, self._renderer, self._renderer_key = spec, None, None, None
+        self._renderer, self._renderer_key = None, None
         self.view = View(type="view")
-        self._changed()
+        self._changed(spec)
 
     def rendered_description(self, description: Optional[dict] = None) -> dict:
         """The description as rendered: the lights switched off left out."""
@@ -302,12 +307,13 @@ class ExplorerSession:
         change(candidate)
         self._checked(candidate)
         spec = self._checked(self.rendered_description(candidate))
-        self.description, self._spec = candidate, spec
-        self._changed()
+        self.description = candidate
+        self._changed(spec)
 
-    def _changed(self, keep_results: bool = False) -> None:
+    def _changed(self, spec: Optional[schema.SceneSpec] = None, keep_results: bool = False) -> None:
+        """Mark the view for a new frame; unless ``keep_results``, the description changed (``spec``: as rendered)."""
         if not keep_results:
-            self._spec = self._checked(self.rendered_description())
+            self._spec = spec if spec is not None else self._checked(self.rendered_description())
             self._scene, self._local, self._progressive = None, {}, {}
         self.dirty = True
 
@@ -538,6 +544,16 @@ class ExplorerSession:
             data = path.read_bytes()
         mime = "image/png" if kind == "png" else "image/x-exr"
         return {"type": "file", "name": path.name, "mime": mime}, data
+
+
+def _superseded_dropped(messages: list) -> list:
+    """The messages less each ``set`` that the next message sets again (a slider's stale positions)."""
+    kept = []
+    for message, following in zip(messages, messages[1:] + [None]):
+        if isinstance(message, Set) and isinstance(following, Set) and following.path == message.path:
+            continue
+        kept.append(message)
+    return kept
 
 
 def _assign(table: dict, key: str, value) -> None:
