@@ -106,10 +106,13 @@ async def _serve_page(websocket: WebSocket, session: ExplorerSession, render_thr
     """Read the page's messages as they come; step the session whenever there are some (or it refines)."""
     loop = asyncio.get_running_loop()
     inbox: list = []
-    arrived = asyncio.Event()
+    arrived, drained = asyncio.Event(), asyncio.Event()
 
     async def read():
         while True:
+            while len(inbox) >= session.bounds.max_pending_messages:   # a flood waits: the socket pushes back
+                drained.clear()
+                await drained.wait()
             message = await websocket.receive()
             if message["type"] == "websocket.disconnect":
                 return
@@ -128,6 +131,7 @@ async def _serve_page(websocket: WebSocket, session: ExplorerSession, render_thr
             arrived.clear()
             batch = inbox[:]
             del inbox[:]
+            drained.set()
             replies = await loop.run_in_executor(render_thread, session.step, batch)
             for reply in replies:
                 if isinstance(reply, tuple):

@@ -35,6 +35,8 @@ class Bounds:
     max_message_bytes: int = 64 * 1024
     max_sessions: int = 32
     """Pages served at once."""
+    max_pending_messages: int = 256
+    """Messages of one page held while a frame renders; beyond them its socket is not read until the next step."""
 
 
 MAX_KEY_CHARS = 64

@@ -49,6 +49,7 @@ EDITABLE_TABLES = ("render", "camera", "lights", "materials")
 """The description's tables a page may change; ``objects`` (which name files) stay as the file has them."""
 LOCKED_KEYS = ("path", "mesh")
 """Keys that name files: never set from a page."""
+PER_LIGHT_VIEWS = ("light", "spot", "attenuation")
 LOCAL_LIGHT_SPECS = {"directional": schema.DirectionalLightSpec, "point": schema.PointLightSpec,
                      "spot": schema.SpotLightSpec}
 NEW_LIGHT_COLOUR = 0.5
@@ -228,8 +229,8 @@ class ExplorerSession:
             self.off = (self.off | {message.index}) if not message.on else (self.off - {message.index})
             self._changed()
         elif isinstance(message, View):
-            if message.mode in ("light", "spot", "attenuation") and message.light >= len(self.scene().lights):
-                raise InputError(None, "view.light", f"there are {len(self.scene().lights)} lights switched on")
+            if message.mode in PER_LIGHT_VIEWS and message.light >= len(self.scene().lights):
+                raise InputError(None, "view.light", f"lights switched on: {len(self.scene().lights)}")
             self.view = message
             self._changed(keep_results=True)
             return []
@@ -315,6 +316,9 @@ class ExplorerSession:
         if not keep_results:
             self._spec = spec if spec is not None else self._checked(self.rendered_description())
             self._scene, self._local, self._progressive = None, {}, {}
+            local_lights = sum(light.type in LOCAL_LIGHT_SPECS for light in self._spec.lights)
+            if self.view.mode in PER_LIGHT_VIEWS and self.view.light >= local_lights:   # its light went
+                self.view = self.view.model_copy(update={"mode": "beauty", "light": 0})
         self.dirty = True
 
     def _light_index(self, index: int) -> dict:

@@ -143,6 +143,26 @@ def test_reshading_equals_a_fresh_render():
     np.testing.assert_array_equal(reshaded, inei.render(fresh_scene).image)
 
 
+def test_a_renderer_for_an_edited_scene_renders_that_scene_and_explains_it():
+    scene = sphere_scene()
+    renderer = LocalRenderer(scene)
+    edited = replace(scene, lights=[replace(light, specular=(0.2, 0.9, 0.2)) for light in scene.lights],
+                     settings=replace(scene.settings, convention="opengl"))
+    material = replace(renderer.geometry.materials[0], shininess=7)
+    view = renderer.for_scene(edited, [material])
+    fresh_scene = replace(edited, objects=[replace(edited.objects[0], mesh=replace(edited.objects[0].mesh,
+                                                                                   materials=[material]))])
+    np.testing.assert_array_equal(view.render().image, inei.render(fresh_scene).image)
+    assert view.visibility is renderer.visibility and renderer.geometry.materials[0] is not material
+    explained = explain_pixel(edited, 20, 15, view)
+    np.testing.assert_allclose(explained.total, explained.rendered, atol=1e-5)
+    assert "K_shi" in explained.text() and explained.convention == "opengl"
+    with pytest.raises(ValueError, match="camera"):
+        renderer.for_scene(replace(edited, camera=replace(scene.camera, fov=30)), [material])
+    with pytest.raises(ValueError, match="materials"):
+        renderer.for_scene(edited, [])
+
+
 def test_raster_and_embree_visibility_give_the_same_image():
     from inei.geometry import visibility
 

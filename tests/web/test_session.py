@@ -213,3 +213,12 @@ def test_the_denoised_path_view_and_a_path_pixel_explained(session):
     assert np.any(denoised != noisy)
     (explained,) = step(session, {"type": "explain", "x": 10, "y": 12})
     assert explained["text"].startswith("pixel (10, 12): path integrator") and "± " in explained["text"]
+
+
+def test_a_per_light_view_whose_light_goes_off_returns_to_the_image(session):
+    step(session, {"type": "view", "mode": "spot", "light": 1})
+    replies = step(session, {"type": "switch_light", "index": 1, "on": False})
+    assert errors_of(replies) == [] and session.view.mode == "beauty"
+    frame_of(replies)
+    assert errors_of(step(session, {"type": "view", "mode": "light", "light": 1})) == [
+        "view.light: lights switched on: 1"]
