@@ -138,8 +138,10 @@ async def _serve_page(websocket: WebSocket, session: ExplorerSession, render_thr
                     await websocket.send_bytes(binary(*reply))
                 else:
                     await websocket.send_text(dumps(reply))
-    except (WebSocketDisconnect, RuntimeError, asyncio.CancelledError):
+    except WebSocketDisconnect:
         pass
+    except Exception:   # the page went away mid-send, or its socket broke: only this page ends
+        log.debug("inei serve: a page's socket ended", exc_info=True)
     finally:
         reader.cancel()
         with contextlib.suppress(BaseException):

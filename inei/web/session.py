@@ -224,6 +224,7 @@ class ExplorerSession:
             self._light_index(message.index)
             self._edit(lambda d: d["lights"].pop(message.index))
             self.off = {i if i < message.index else i - 1 for i in self.off if i != message.index}
+            self._changed()   # the lights as rendered, with the switched-off ones renumbered
         elif isinstance(message, SwitchLight):
             self._light_index(message.index)
             self.off = (self.off | {message.index}) if not message.on else (self.off - {message.index})

@@ -138,6 +138,7 @@ def test_adding_moving_and_removing_lights(session):
     assert errors == ["index: there are 3 lights"]
     step(session, {"type": "switch_light", "index": 2, "on": False}, {"type": "remove_light", "index": 0})
     assert len(session.description["lights"]) == 2 and session.off == {1}
+    assert [light.position for light in session.scene().lights] == [(-2.0, 3.0, 2.0)]   # the spot, still on
 
 
 def test_changing_a_lights_type_keeps_the_keys_the_new_type_has(session):
