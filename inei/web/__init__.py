@@ -7,7 +7,7 @@ The data flow, one module per step:
   renders: the local model re-shaded on cached visibility, the progressive integrators
   refined pass by pass, term views, split views, explained pixels and downloads;
 - :mod:`.navigation`: camera orbit, pan and zoom, and lights dragged in the image;
-- :mod:`.frames`: images as the bytes a page paints (8-bit RGBA, heat maps, split views);
+- :mod:`.frames`: images as the bytes a page paints (8-bit RGB, heat maps, split views);
 - :mod:`.app`: the Starlette application (pages, the WebSocket, the one render thread);
 - :mod:`.server`: the address rules and uvicorn.
 

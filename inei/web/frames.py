@@ -1,4 +1,4 @@
-"""Images as a page paints them: 8-bit RGBA, term views, heat maps with their colour bar, split views.
+"""Images as a page paints them: 8-bit RGB, term views, heat maps with their colour bar, split views.
 
 Colours are encoded as the render's PNG would be (:func:`inei.image.encode_8bit`: ``clamp``
 for the local model, ``srgb`` for the others), so the page shows the very values a
@@ -13,7 +13,6 @@ import numpy as np
 
 from ..image import EIGHT_BIT_MAX, encode_8bit
 
-OPAQUE = 255
 HEAT_MAP = "viridis"
 HEAT_LEVELS = 256
 COLOUR_BAR_STOPS = 9
@@ -25,14 +24,6 @@ def heat_colours() -> np.ndarray:
     from matplotlib import colormaps
 
     return (colormaps[HEAT_MAP](np.linspace(0.0, 1.0, HEAT_LEVELS))[:, :3] * 255.0 + 0.5).astype(np.uint8)
-
-
-def rgba(pixels: np.ndarray) -> np.ndarray:
-    """(H, W, 3) uint8 -> (H, W, 4) uint8, opaque."""
-    out = np.empty(pixels.shape[:2] + (4,), np.uint8)
-    out[..., :3] = pixels
-    out[..., 3] = OPAQUE
-    return out
 
 
 def colour_view(image: np.ndarray, encoding: str) -> np.ndarray:

@@ -4,7 +4,7 @@ A page sends JSON text messages, each an object with a ``type`` (below) and an o
 ``seq``, a number the page chooses: every frame names the last ``seq`` it shows, so the page
 can tell how long an input took to reach the screen. The server answers with JSON text
 (``state``, ``explain``, ``error``, ``scenes``) and with binary messages: a 4-byte
-little-endian header length, the JSON header, then the payload (a frame's RGBA pixels, a
+little-endian header length, the JSON header, then the payload (a frame's RGB pixels, row by row, which the page paints opaque; a
 downloaded file's bytes).
 
 Every bound is in :class:`Bounds`; a message over a bound, malformed, or of an unknown type

@@ -458,7 +458,7 @@ class ExplorerSession:
         return term_view(result.aovs, mode, self.view.light, len(scene.lights), settings.png_encoding)
 
     def frame(self) -> tuple:
-        """The view as a binary reply: its header and its RGBA pixels."""
+        """The view as a binary reply: its header and its RGB pixels (3 bytes a pixel, row by row)."""
         started = time.perf_counter()
         sides = [(label, *self._side(label, scene)) for label, scene in self.variants()]
         pixels = sides[0][1] if len(sides) == 1 else frames.split(sides[0][1], sides[1][1])
@@ -467,7 +467,7 @@ class ExplorerSession:
         header = {"type": "frame", "seq": self.last_seq, "width": int(pixels.shape[1]), "height": int(pixels.shape[0]),
                   "sides": [{"label": label, **info} for label, _, info in sides],
                   "lights": self.light_handles(scene), "render_ms": round(1000 * (time.perf_counter() - started), 2)}
-        return header, frames.rgba(pixels).tobytes()
+        return header, np.ascontiguousarray(pixels).tobytes()
 
     def light_handles(self, scene: Scene) -> list:
         """Where the point and spot lights are in the image, for dragging them."""

@@ -45,7 +45,7 @@ def frame(socket) -> np.ndarray:
         answer = reply(socket)
         if isinstance(answer, tuple) and answer[0]["type"] == "frame":
             header, payload = answer
-            return np.frombuffer(payload, np.uint8).reshape(header["height"], header["width"], 4)
+            return np.frombuffer(payload, np.uint8).reshape(header["height"], header["width"], 3)
         assert not (isinstance(answer, dict) and answer["type"] == "error"), answer
 
 

@@ -2,7 +2,7 @@
 import numpy as np
 
 from inei.image import encode_8bit
-from inei.web.frames import colour_view, heat_view, rgba, split
+from inei.web.frames import colour_view, heat_view, split
 
 
 def test_the_clamp_view_is_the_pngs_encoding_value_for_value():
@@ -24,8 +24,7 @@ def test_a_heat_map_spans_zero_to_the_largest_value_or_one():
     assert heat_view(np.full((2, 2), 0.25))[1]["high"] == 1.0
 
 
-def test_a_split_view_and_its_rgba():
+def test_a_split_view():
     left, right = np.zeros((2, 4, 3), np.uint8), np.full((2, 4, 3), 9, np.uint8)
     joined = split(left, right)
     assert joined[:, :2].max() == 0 and joined[:, 2:].min() == 9
-    assert rgba(joined).shape == (2, 4, 4) and rgba(joined)[..., 3].min() == 255

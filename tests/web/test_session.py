@@ -35,7 +35,7 @@ def step(session, *messages):
 
 def frame_of(replies) -> tuple[dict, np.ndarray]:
     (header, payload), = [r for r in replies if isinstance(r, tuple) and r[0]["type"] == "frame"]
-    return header, np.frombuffer(payload, np.uint8).reshape(header["height"], header["width"], 4)
+    return header, np.frombuffer(payload, np.uint8).reshape(header["height"], header["width"], 3)
 
 
 def errors_of(replies) -> list[str]:
@@ -45,7 +45,7 @@ def errors_of(replies) -> list[str]:
 def test_an_opened_scene_renders_a_frame_of_its_size(session):
     header, pixels = frame_of(step(session, {"type": "set", "path": ["render", "spp"], "value": 1, "seq": 7}))
     assert (header["width"], header["height"], header["seq"]) == (160, 120, 7)
-    assert pixels[..., 3].min() == 255 and pixels[..., :3].max() > 0
+    assert pixels.max() > 0
 
 
 def test_messages_that_arrive_together_give_one_frame_of_the_newest_state(session):

@@ -78,8 +78,12 @@ function paint(header, payload) {
     image.height = header.height;
     fitImage();
   }
-  const rgba = new Uint8ClampedArray(payload.buffer, payload.byteOffset, 4 * header.width * header.height);
-  image.getContext("2d").putImageData(new ImageData(rgba, header.width, header.height), 0, 0);
+  // RGB as sent, RGBA as painted (a quarter less to send than RGBA)
+  const count = header.width * header.height, pixels = new ImageData(header.width, header.height), rgba = pixels.data;
+  for (let p = 0, q = 0; p < count; p += 1, q += 3) {
+    rgba[4 * p] = payload[q]; rgba[4 * p + 1] = payload[q + 1]; rgba[4 * p + 2] = payload[q + 2]; rgba[4 * p + 3] = 255;
+  }
+  image.getContext("2d").putImageData(pixels, 0, 0);
   explorer.header = header;
   drawOverlay();
   showSides(header);
