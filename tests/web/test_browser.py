@@ -5,6 +5,7 @@ what the page shows: the canvas's pixels, the breakdown's text, the error line.
 """
 from __future__ import annotations
 
+import os
 import re
 import subprocess
 import sys
@@ -13,6 +14,8 @@ import numpy as np
 import pytest
 
 from inei.io.images import read_image
+
+from tests.paths import ROOT
 
 PAGE_TIMEOUT_MS = 120_000      # the first frame may compile kernels
 CLI_TIMEOUT_SECONDS = 600
@@ -134,7 +137,8 @@ def test_the_downloaded_scene_renders_from_the_cli_as_the_page_shows_it(page, sc
     assert 'specular = "phong"' in text and text.count("[[lights]]") == 1
     rendered = tmp_path / "cli.png"
     finished = subprocess.run([sys.executable, "-m", "inei", "render", str(toml), "-o", str(rendered)],
-                              capture_output=True, text=True, timeout=CLI_TIMEOUT_SECONDS)
+                              capture_output=True, text=True, timeout=CLI_TIMEOUT_SECONDS,
+                              env={**os.environ, "PYTHONPATH": str(ROOT)})
     assert finished.returncode == 0, finished.stderr
     assert np.array_equal(read_image(rendered), read_image(shown))
     canvas = pixels(page)[..., :3]
@@ -147,3 +151,11 @@ def test_a_scene_naming_a_missing_file_is_a_clear_message_in_the_page(page):
     assert page.locator("#error").inner_text() == "bad_mesh.toml: objects[0].mesh: file not found: meshes/missing.obj"
     # the page keeps working on the scene it had
     frame_after(page, lambda: page.locator("#render-controls select").nth(3).select_option(label="OpenGL"))
+
+
+def test_the_path_view_refines_and_shows_its_sample_count(page):
+    spp = page.locator("#render-controls input[type=number]").first
+    frame_after(page, lambda: (spp.fill("6"), spp.press("Enter")))
+    frame_after(page, lambda: page.locator("#render-controls select").first.select_option(label="path"))
+    page.wait_for_function("explorer.header.sides[0].samples === 6")
+    assert "6/6 spp" in page.locator("#status").inner_text()
