@@ -17,6 +17,8 @@ from inei.io.images import read_image
 
 from tests.paths import ROOT
 
+pytestmark = pytest.mark.slow   # a browser, a server, and one render from the command line
+
 PAGE_TIMEOUT_MS = 120_000      # the first frame may compile kernels
 CLI_TIMEOUT_SECONDS = 600
 
