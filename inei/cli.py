@@ -674,10 +674,11 @@ def serve(
 ):
     """The lighting explorer in the browser: change every parameter of the equation and watch the render follow."""
     from .io.examples import EXAMPLES_DIR
-    from .web.server import check_address, make_server, served
+    from .web.server import check_address, check_port, make_server, served
 
     what = served(target, EXAMPLES_DIR)
     warning = check_address(host, port, allow_remote)
+    check_port(host, port)
     if warning:
         say(f"inei: warning: {warning.format(host=host, port=port, folder=what.folder)}")
     server = make_server(what, host, port)

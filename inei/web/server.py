@@ -71,6 +71,19 @@ def check_address(host: str, port: int, allow_remote: bool) -> Optional[str]:
     return REMOTE_WARNING
 
 
+def check_port(host: str, port: int) -> None:
+    """Refuse, before uvicorn starts, an address that cannot be listened on (a port in use, an unknown host)."""
+    import socket
+
+    try:
+        family = socket.AF_INET6 if ":" in host else socket.AF_INET
+        with socket.socket(family, socket.SOCK_STREAM) as probe:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            probe.bind((host.strip("[]"), port))
+    except OSError as error:
+        raise InputError(None, "--port", f"cannot listen on {host}:{port}: {error.strerror or error}") from None
+
+
 def make_server(target: Served, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, bounds: Bounds = Bounds()):
     """A uvicorn server for the explorer (``server.run()`` serves until Ctrl-C)."""
     import uvicorn

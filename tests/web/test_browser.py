@@ -161,3 +161,25 @@ def test_the_path_view_refines_and_shows_its_sample_count(page):
     frame_after(page, lambda: page.locator("#render-controls select").first.select_option(label="path"))
     page.wait_for_function("explorer.header.sides[0].samples === 6")
     assert "6/6 spp" in page.locator("#status").inner_text()
+
+
+def test_a_light_is_added_and_dragged_by_its_ring(page):
+    frame_after(page, lambda: page.locator(".add-light button[data-kind=point]").click())
+    assert page.locator("#light-controls .group").count() == 3
+    frame_after(page, lambda: page.evaluate("explorer.send({type: 'set', path: ['lights', 2, 'position'], "
+                                            "value: [0.2, 1.4, 1.5]})"))
+    handle = next(h for h in page.evaluate("explorer.header.lights") if h["index"] == 2)
+    target = (handle["x"] + 25, handle["y"] + 10)
+
+    def drag():
+        page.mouse.move(*image_point(page, handle["x"] - 0.5, handle["y"] - 0.5))
+        page.mouse.down()
+        for step in range(1, 6):
+            page.mouse.move(*image_point(page, handle["x"] - 0.5 + 5 * step, handle["y"] - 0.5 + 2 * step))
+        page.mouse.up()
+
+    frame_after(page, drag)
+    page.wait_for_function("explorer.header.lights.find(h => h.index === 2).x > " + str(handle["x"] + 20))
+    moved = next(h for h in page.evaluate("explorer.header.lights") if h["index"] == 2)
+    assert (moved["x"], moved["y"]) == pytest.approx(target, abs=1.5)
+    assert page.evaluate("explorer.state.values.camera.position") == [0.0, 1.5, 6.0]   # the camera stayed

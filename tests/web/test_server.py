@@ -45,6 +45,18 @@ def test_a_port_out_of_range_is_refused():
         check_address("127.0.0.1", 70000, allow_remote=False)
 
 
+def test_a_port_in_use_is_one_line():
+    import socket
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        result = CliRunner().invoke(app, ["serve", "--port", str(port)])
+    assert result.exit_code == 2
+    assert result.output.startswith(f"inei: --port: cannot listen on 127.0.0.1:{port}: ")
+
+
 def test_what_is_served(tmp_path):
     write_scenes(tmp_path)
     assert served(tmp_path, tmp_path / "x").folder == tmp_path.resolve()
