@@ -107,7 +107,7 @@ class View(Message):
     denoise: bool = False
 
 
-class Camera(Message):
+class CameraMove(Message):
     """Orbit about the look-at point, pan, or zoom, by a pointer movement in pixels."""
 
     type: Literal["camera"]
@@ -142,7 +142,7 @@ class Reset(Message):
     type: Literal["reset"]
 
 
-ClientMessage = Annotated[Union[Open, Set, AddLight, RemoveLight, SwitchLight, View, Camera, MoveLight, Explain,
+ClientMessage = Annotated[Union[Open, Set, AddLight, RemoveLight, SwitchLight, View, CameraMove, MoveLight, Explain,
                                 Download, Reset], Field(discriminator="type")]
 _MESSAGE = TypeAdapter(ClientMessage)
 

@@ -40,7 +40,7 @@ from ..scene import schema
 from ..scene.build import Scene, build_camera, build_lights, build_material, build_settings
 from ..shading.matching import match_material
 from . import frames, navigation
-from .protocol import (AddLight, Bounds, Camera, Download, Explain, Message, MoveLight, Open, RemoveLight, Reset,
+from .protocol import (AddLight, Bounds, CameraMove, Download, Explain, Message, MoveLight, Open, RemoveLight, Reset,
                        Set, SwitchLight, View, parse_message)
 
 log = logging.getLogger("inei.web")
@@ -235,7 +235,7 @@ class ExplorerSession:
             self.view = message
             self._changed(keep_results=True)
             return []
-        elif isinstance(message, Camera):
+        elif isinstance(message, CameraMove):
             keys = navigation.CAMERA_MOVES[message.op](self.scene().camera, message.dx, message.dy)
             self._edit(lambda d: d.setdefault("camera", {}).update(keys))
         elif isinstance(message, MoveLight):
