@@ -642,9 +642,26 @@ def list_scenes(folder) -> list[str]:
             inside = path.resolve().is_relative_to(folder) and path.is_file()
         except OSError:
             continue
-        if inside:
+        if inside and not _other_toml(path):
             found.append(relative.as_posix())
     return found
+
+
+LISTED_PARSE_MAX_BYTES = 2**20
+"""Files up to this size are parsed when listed, to leave out TOML files that are not scenes (batch jobs)."""
+
+
+def _other_toml(path: Path) -> bool:
+    """True for a TOML file whose top-level keys are not a scene's (one that does not parse is listed: opening it says why)."""
+    import tomllib
+
+    try:
+        if path.stat().st_size > LISTED_PARSE_MAX_BYTES:
+            return False
+        keys = set(tomllib.loads(path.read_text(encoding="utf-8")))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, RecursionError):
+        return False
+    return not keys <= set(schema.SceneSpec.model_fields)
 
 
 def gallery_overrides(folder) -> dict:

@@ -223,3 +223,18 @@ def test_a_per_light_view_whose_light_goes_off_returns_to_the_image(session):
     frame_of(replies)
     assert errors_of(step(session, {"type": "view", "mode": "light", "light": 1})) == [
         "view.light: lights switched on: 1"]
+
+
+@pytest.mark.slow
+def test_every_example_opens_renders_and_explains_a_pixel():
+    from inei.io.examples import EXAMPLES_DIR
+
+    listed = list_scenes(EXAMPLES_DIR)
+    assert not any(name.startswith("jobs/") for name in listed)      # batch jobs are not scenes
+    for name in listed:
+        session = ExplorerSession(EXAMPLES_DIR)
+        opened = step(session, {"type": "open", "scene": name})
+        explained = step(session, {"type": "explain", "x": 5, "y": 5})    # a progressive view also refines
+        assert errors_of(opened + explained) == [], name
+        frame_of(opened)
+        assert explained[0]["type"] == "explain" and explained[0]["text"].startswith("pixel (5, 5)"), name
