@@ -202,7 +202,9 @@ class ExplorerSession:
                 log.exception("inei serve: a frame failed")
                 replies.append({"type": "error", "message": f"internal error: {type(error).__name__}: {error}"})
                 self._stop()
-        return replies
+        # The newest state only, after the frame: the page paints first and updates its controls after.
+        states = [r for r in replies if isinstance(r, dict) and r["type"] == "state"]
+        return [r for r in replies if not (isinstance(r, dict) and r["type"] == "state")] + states[-1:]
 
     def _stop(self) -> None:
         self.dirty = False

@@ -51,8 +51,9 @@ def frame(socket) -> np.ndarray:
 
 def opened(socket):
     socket.send_text(json.dumps({"type": "open", "scene": "spheres.toml"}))
-    assert reply(socket)["type"] == "state"
-    return frame(socket)
+    shown = frame(socket)
+    assert reply(socket)["type"] == "state"     # after the frame: the page paints first
+    return shown
 
 
 def test_the_page_and_its_files_are_served(client):

@@ -25,7 +25,7 @@ def folder(tmp_path_factory):
 def session(folder):
     session = ExplorerSession(folder)
     replies = step(session, {"type": "open", "scene": "spheres.toml"})
-    assert replies[0]["type"] == "state"
+    assert [r[0]["type"] if isinstance(r, tuple) else r["type"] for r in replies] == ["frame", "state"]
     return session
 
 
@@ -46,6 +46,11 @@ def test_an_opened_scene_renders_a_frame_of_its_size(session):
     header, pixels = frame_of(step(session, {"type": "set", "path": ["render", "spp"], "value": 1, "seq": 7}))
     assert (header["width"], header["height"], header["seq"]) == (160, 120, 7)
     assert pixels.max() > 0
+
+
+def test_camera_moves_together_give_one_frame_then_one_state(session):
+    replies = step(session, *({"type": "camera", "op": "orbit", "dx": 4, "dy": 0} for _ in range(5)))
+    assert [r[0]["type"] if isinstance(r, tuple) else r["type"] for r in replies] == ["frame", "state"]
 
 
 def test_messages_that_arrive_together_give_one_frame_of_the_newest_state(session):
@@ -143,7 +148,7 @@ def test_adding_moving_and_removing_lights(session):
 
 def test_changing_a_lights_type_keeps_the_keys_the_new_type_has(session):
     replies = step(session, {"type": "set", "path": ["lights", 1, "type"], "value": "point"})
-    assert replies[0]["type"] == "state"
+    assert replies[-1]["type"] == "state"
     light = session.description["lights"][1]
     assert light["type"] == "point" and "direction" not in light and light["position"] == (-2.0, 3.0, 2.0)
 
@@ -182,7 +187,7 @@ def test_gallery_entries_open_with_their_overrides():
     entries = scene_list(EXAMPLES_DIR)["gallery"]
     fit = next(e for e in entries if e["entry"].endswith("blinn_match = fit: Phong | Blinn fitted"))
     session = ExplorerSession(EXAMPLES_DIR)
-    (state, *_) = step(session, {"type": "open", **fit})
+    (*_, state) = step(session, {"type": "open", **fit})
     assert state["values"]["render"]["blinn_match"] == "fit"
 
 
