@@ -78,10 +78,12 @@ function paint(header, payload) {
     image.height = header.height;
     fitImage();
   }
-  // RGB as sent, RGBA as painted (a quarter less to send than RGBA)
-  const count = header.width * header.height, pixels = new ImageData(header.width, header.height), rgba = pixels.data;
+  // RGB as sent (a quarter less to send than RGBA), RGBA as painted: one 32-bit write a pixel,
+  // alpha in the high byte (every browser's typed arrays are little-endian on the machines it runs on)
+  const count = header.width * header.height, pixels = new ImageData(header.width, header.height);
+  const rgba = new Uint32Array(pixels.data.buffer);
   for (let p = 0, q = 0; p < count; p += 1, q += 3) {
-    rgba[4 * p] = payload[q]; rgba[4 * p + 1] = payload[q + 1]; rgba[4 * p + 2] = payload[q + 2]; rgba[4 * p + 3] = 255;
+    rgba[p] = 0xff000000 | (payload[q + 2] << 16) | (payload[q + 1] << 8) | payload[q];
   }
   image.getContext("2d").putImageData(pixels, 0, 0);
   explorer.header = header;
