@@ -255,6 +255,18 @@ def flat_normals(mesh: TriangleMesh) -> TriangleMesh:
                         tangents)
 
 
+def replaced_materials(own: list, replacements: dict, materials: dict, file, field_name: str) -> list:
+    """A mesh's own materials, those named in ``replacements`` (mesh material → scene material) replaced."""
+    names = [material.name for material in own]
+    for mesh_name, scene_name in replacements.items():
+        if mesh_name not in names:
+            raise InputError(file, f"{field_name}.{mesh_name[:40]}",
+                             f"the mesh has no material of that name (it has {len(names)}: {', '.join(names)[:200]})")
+        if scene_name not in materials:
+            raise InputError(file, f"{field_name}.{mesh_name[:40]}", f"unknown material {scene_name[:40]!r}")
+    return [materials[replacements[m.name]] if m.name in replacements else m for m in own]
+
+
 def build_object(index: int, spec: schema.ObjectSpec, materials: dict, resources: Resources, file) -> SceneObject:
     field_name = f"objects[{index}]"
     if spec.mesh is not None:
@@ -271,6 +283,9 @@ def build_object(index: int, spec: schema.ObjectSpec, materials: dict, resources
         except InputError as error:   # a primitive's own check names its parameter
             raise InputError(file, f"{field_name}.{error.field}", error.problem) from None
         name = spec.name or spec.primitive
+    if spec.materials:
+        mesh = replace(mesh, materials=replaced_materials(mesh.materials, spec.materials, materials, file,
+                                                          f"{field_name}.materials"))
     if spec.material is not None:
         if spec.material not in materials:
             raise InputError(file, f"{field_name}.material", f"unknown material {spec.material!r}")

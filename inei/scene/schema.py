@@ -328,6 +328,8 @@ class ObjectSpec(Strict):
     mesh: Optional[str] = None
     primitive: Optional[Literal["sphere", "plane", "box", "teapot"]] = None
     material: Optional[str] = None
+    materials: dict[str, str] = Field({}, description="a mesh file's own materials replaced by scene materials: "
+                                                       "{MESH_MATERIAL = SCENE_MATERIAL}")
     translate: Vector3 = (0.0, 0.0, 0.0)
     rotate: Vector3 = Field((0.0, 0.0, 0.0), description="degrees about x, then y, then z")
     scale: Union[Real, Vector3] = 1.0
@@ -368,6 +370,8 @@ class ObjectSpec(Strict):
     def _one_source(self):
         if (self.mesh is None) == (self.primitive is None):
             raise ValueError("give exactly one of 'mesh' (a file) or 'primitive'")
+        if self.materials and (self.mesh is None or self.material is not None):
+            raise ValueError("'materials' replaces a mesh file's own materials: not with 'primitive' or 'material'")
         return self
 
 
