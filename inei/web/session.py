@@ -37,7 +37,7 @@ from ..integrators.local import LocalRenderer
 from ..io.scene_file import SceneFolder, validation_error_line
 from ..result import RenderResult
 from ..scene import schema
-from ..scene.build import Scene, build_camera, build_lights, build_material, build_settings
+from ..scene.build import Scene, build_camera, build_lights, build_material, build_scene, build_settings
 from ..shading.matching import match_material
 from . import frames, navigation
 from .protocol import (AddLight, Bounds, CameraMove, Download, Explain, Message, MoveLight, Open, RemoveLight, Reset,
@@ -56,7 +56,8 @@ NEW_LIGHT_COLOUR = 0.5
 NEW_SPOT_CUTOFF = 30.0
 SPLIT_PATH_SPP = 256
 """Samples per pixel the path half of a local | path split refines to (the local spp is antialiasing)."""
-SCENE_SUFFIXES = (".toml",)
+GLTF_SUFFIXES = (".gltf", ".glb")
+SCENE_SUFFIXES = (".toml",) + GLTF_SUFFIXES
 MAX_LISTED_SCENES = 500
 MAX_LISTED_DEPTH = 4
 ARROW_FRACTION = 0.15
@@ -74,6 +75,9 @@ Reply = Union[dict, tuple]
 """A JSON reply (dict), or a binary one: (header dict, payload bytes)."""
 
 
+MAX_NOTICE_CHARS = 400
+
+
 class CachedFolder(SceneFolder):
     """The scene's folder, with environment maps read once (lights are rebuilt on every change)."""
 
@@ -85,6 +89,94 @@ class CachedFolder(SceneFolder):
         if path not in self._maps:
             self._maps[path] = super().environment_map(path)
         return self._maps[path]
+
+
+class OpeningFolder(CachedFolder):
+    """The scene's folder while a scene opens: meshes read once though the scene is built twice."""
+
+    def __init__(self, folder, root):
+        super().__init__(folder, root)
+        self._meshes: dict = {}
+
+    def mesh(self, path: str):
+        if path not in self._meshes:
+            self._meshes[path] = super().mesh(path)
+        return self._meshes[path]
+
+
+def gltf_description(path: Path, root: Path) -> dict:
+    """A glTF file as a scene description that the page edits like a scene file's.
+
+    The file is the one object (its ``mesh``, with its own materials); the lights and the
+    camera that :func:`inei.load_scene` gives it (its own, else a framing camera and a
+    headlight) become ``[[lights]]`` and ``[camera]`` tables, and two-sided lighting is
+    kept as it chooses.
+    """
+    from ..compose import light_description
+
+    scene = api.load_scene(path, root=root)
+    camera = scene.camera
+    keys = {"position": _plain(camera.position), "look_at": _plain(camera.look_at), "up": _plain(camera.up),
+            "fov": float(camera.fov), "resolution": [int(camera.width), int(camera.height)]}
+    if camera.projection == "orthographic":
+        keys.update(projection="orthographic", view_height=float(camera.view_height))
+    description = {"title": scene.title, "camera": keys, "lights": [light_description(light) for light in scene.lights],
+                   "objects": [{"mesh": path.name}]}
+    if scene.settings.two_sided:
+        description["render"] = {"two_sided": True}
+    return description
+
+
+def with_mesh_materials_as_tables(description: dict, base: Scene) -> tuple[dict, list[str]]:
+    """The description with the mesh files' classic materials as ``[materials.NAME]`` tables, and those left as they are.
+
+    Each object that keeps its mesh file's materials names them in its ``materials``
+    (mesh material → scene material), so the page edits them like the scene's own and the
+    downloaded scene renders the edits. A material with textures or a glTF metallic-roughness
+    description has no scene-file table: it stays the mesh's own ("FILE: NAME" in the list).
+    """
+    from ..compose import material_description
+
+    tables = dict(description.get("materials", {}))
+    scene_materials = {id(material) for material in base.materials.values()}
+    objects, kept = [], []
+    for table, built in zip(description.get("objects", []), base.objects):
+        table = dict(table)
+        objects.append(table)
+        if "mesh" not in table or "material" in table:
+            continue
+        replacements = dict(table.get("materials", {}))
+        own = [m for m in built.mesh.materials if id(m) not in scene_materials]
+        names = [m.name for m in own]
+        for material in own:
+            if not material.name or names.count(material.name) > 1 or not _has_table(material):
+                kept.append(f"{table['mesh']}: {material.name or '(unnamed)'}")
+                continue
+            name, suffix = material.name, 1
+            while name in tables:
+                name, suffix = f"{material.name}_{suffix}", suffix + 1
+            tables[name] = material_description(material, name_of=None)
+            replacements[material.name] = name
+        if replacements:
+            table["materials"] = replacements
+    if not objects or tables == description.get("materials", {}):
+        return description, kept
+    return {**description, "materials": tables, "objects": objects}, kept
+
+
+def _has_table(material) -> bool:
+    """True for a material that a ``[materials.NAME]`` table says whole (no textures, no metallic-roughness, no back)."""
+    from dataclasses import fields
+
+    from ..materials.textures import TextureRef
+
+    untextured = not any(isinstance(getattr(material.textures, item.name), TextureRef)
+                         for item in fields(material.textures))
+    return untextured and material.metallic_roughness is None and material.back is None
+
+
+def _plain(vector) -> list:
+    return [float(c) for c in vector]
 
 
 @dataclass
@@ -256,8 +348,11 @@ class ExplorerSession:
         """Open a scene file of the served folder (``relative`` to it), or a gallery entry's image of it."""
         path = self.folder / relative
         if path.suffix.lower() not in SCENE_SUFFIXES:
-            raise InputError(relative, "scene", "the explorer opens TOML scene files")
-        description = api.scene_description(path, root=self.folder)
+            raise InputError(relative, "scene", "the explorer opens TOML scene files and glTF files")
+        if path.suffix.lower() in GLTF_SUFFIXES:
+            description = gltf_description(path, self.folder)
+        else:
+            description = api.scene_description(path, root=self.folder)
         if entry is not None:
             overrides = gallery_overrides(self.folder).get((relative, entry))
             if overrides is None:
@@ -266,12 +361,20 @@ class ExplorerSession:
         spec = self._checked(description, path)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            base = api.scene_from_description(description, path, root=self.folder)
+            resources = OpeningFolder(path.parent, self.folder)
+            base = build_scene(spec, resources, path)
+            editable, kept = with_mesh_materials_as_tables(description, base)
+            if editable != description:   # built again with the mesh materials as scene materials (meshes read once)
+                description, spec = editable, self._checked(editable, path)
+                base = build_scene(spec, resources, path)
             from ..integrators.checks import warn_scene_problems
 
             warn_scene_problems(base)
         self.scene_path, self.description, self.base, self.off = path.resolve(), description, base, set()
-        self.notices = [str(w.message).replace(str(self.folder) + "/", "") for w in caught]
+        self.notices = list(dict.fromkeys(str(w.message).replace(str(self.folder) + "/", "") for w in caught))
+        if kept:
+            self.notices.append(f"not editable here (textured or glTF metallic-roughness materials have no scene-file "
+                                f"table; they render as their files have them): {', '.join(kept)}"[:MAX_NOTICE_CHARS])
         self._names = {id(material): name for name, material in base.materials.items()}
         self._resources = CachedFolder(path.parent, self.folder)
         self._renderer, self._renderer_key = None, None
@@ -631,7 +734,7 @@ def pixel_vectors(scene: Scene, explanation) -> dict:
 
 
 def list_scenes(folder) -> list[str]:
-    """The scene files of the served folder and its subfolders (relative paths, sorted; bounded)."""
+    """The scene files (TOML, glTF) of the served folder and its subfolders (relative paths, sorted; bounded)."""
     folder = Path(folder).resolve()
     found = []
     for path in sorted(folder.rglob("*")):
@@ -644,7 +747,7 @@ def list_scenes(folder) -> list[str]:
             inside = path.resolve().is_relative_to(folder) and path.is_file()
         except OSError:
             continue
-        if inside and not _other_toml(path):
+        if inside and not (path.suffix.lower() == ".toml" and _other_toml(path)):
             found.append(relative.as_posix())
     return found
 

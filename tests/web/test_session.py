@@ -243,3 +243,53 @@ def test_every_example_opens_renders_and_explains_a_pixel():
         assert errors_of(opened + explained) == [], name
         frame_of(opened)
         assert explained[0]["type"] == "explain" and explained[0]["text"].startswith("pixel (5, 5)"), name
+
+
+def test_a_gltf_file_of_the_served_folder_opens_and_its_download_renders_to_the_frame(tmp_path):
+    import shutil
+
+    from tests.paths import ASSETS
+
+    shutil.copy(ASSETS / "gltf-blender-io" / "tests" / "gltf" / "Box.glb", tmp_path / "Box.glb")
+    assert list_scenes(tmp_path) == ["Box.glb"]
+    session = ExplorerSession(tmp_path)
+    opened = step(session, {"type": "open", "scene": "Box.glb"})
+    assert errors_of(opened) == []
+    assert session.description["objects"] == [{"mesh": "Box.glb"}] and session.description["lights"]
+    assert any("Box.glb" in notice and "not editable here" in notice for notice in session.notices)  # metallic-roughness
+    step(session, {"type": "set", "path": ["camera", "resolution"], "value": [48, 40]},
+         {"type": "camera", "op": "orbit", "dx": 6, "dy": 3})
+    _, shown = frame_of(step(session, {"type": "set", "path": ["lights", 0, "diffuse"], "value": [0.9, 0.6, 0.3]}))
+    (header, payload), = step(session, {"type": "download", "format": "toml"})
+    assert header["name"] == "Box-explored.toml"
+    path = tmp_path / header["name"]
+    path.write_bytes(payload)
+    assert np.array_equal(inei.render(path).to_8bit(), shown)
+
+
+TWO_MATERIAL_OBJ = "mtllib two.mtl\nv -1 -1 0\nv 1 -1 0\nv -1 1 0\nv 1 1 0\nusemtl red\nf 1 2 3\nusemtl blue\nf 2 4 3\n"
+TWO_MATERIAL_MTL = "newmtl red\nKd 0.8 0.1 0.1\nnewmtl blue\nKd 0.1 0.1 0.8\nKs 0.5 0.5 0.5\nNs 20\n"
+
+
+def test_a_mesh_files_materials_are_edited_and_the_download_renders_the_edit(tmp_path):
+    (tmp_path / "two.obj").write_text(TWO_MATERIAL_OBJ)
+    (tmp_path / "two.mtl").write_text(TWO_MATERIAL_MTL)
+    (tmp_path / "quad.toml").write_text('[camera]\nresolution = [40, 32]\n\n[[lights]]\ntype = "point"\n'
+                                        'position = [0, 0, 3]\n\n[[objects]]\nmesh = "two.obj"\n')
+    session = ExplorerSession(tmp_path)
+    _, before = frame_of(step(session, {"type": "open", "scene": "quad.toml"}))
+    assert session.description["objects"][0]["materials"] == {"red": "red", "blue": "blue"}
+    assert session.description["materials"]["blue"]["shininess"] == 20
+    edited = step(session, {"type": "set", "path": ["materials", "blue", "diffuse"], "value": [0.9, 0.9, 0.1]})
+    _, shown = frame_of(edited)
+    assert not np.array_equal(shown, before)
+    (header, payload), = step(session, {"type": "download", "format": "toml"})
+    path = tmp_path / header["name"]
+    path.write_bytes(payload)
+    assert np.array_equal(inei.render(path).to_8bit(), shown)
+    import tomli_w
+
+    unedited = tomllib.loads(payload.decode("utf-8"))
+    unedited["materials"]["blue"]["diffuse"] = [0.1, 0.1, 0.8]
+    (tmp_path / "unedited.toml").write_text(tomli_w.dumps(unedited))
+    assert np.array_equal(inei.render(tmp_path / "unedited.toml").to_8bit(), before)   # as the MTL had it
