@@ -183,3 +183,20 @@ def test_a_light_is_added_and_dragged_by_its_ring(page):
     moved = next(h for h in page.evaluate("explorer.header.lights") if h["index"] == 2)
     assert (moved["x"], moved["y"]) == pytest.approx(target, abs=1.5)
     assert page.evaluate("explorer.state.values.camera.position") == [0.0, 1.5, 6.0]   # the camera stayed
+
+
+def test_a_gltf_file_opens_from_the_scene_menu_and_its_light_is_edited(page, scene_folder):
+    import shutil
+
+    from tests.paths import ASSETS
+
+    shutil.copy(ASSETS / "gltf-blender-io" / "tests" / "gltf" / "Box.glb", scene_folder / "Box.glb")
+    page.reload()   # the scene menu is read when the page loads
+    page.wait_for_function("window.explorer && explorer.frames > 0 && explorer.state !== null")
+    frame_after(page, lambda: page.locator("#scene").select_option(label="Box.glb"))
+    assert page.evaluate("explorer.state.scene") == "Box.glb"
+    assert "Box.glb" in page.locator("#notices").inner_text()     # its metallic-roughness material: not editable
+    before = pixels(page)
+    slider = page.locator("#light-controls .group").first.locator("input[type=range][title=R]").nth(1)   # L_diff, red
+    frame_after(page, lambda: slider.press("Home"))
+    assert np.any(pixels(page)[..., 0] < before[..., 0]), "the glTF's light has less red, yet no pixel is less red"
