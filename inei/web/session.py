@@ -133,7 +133,8 @@ def with_mesh_materials_as_tables(description: dict, base: Scene) -> tuple[dict,
     Each object that keeps its mesh file's materials names them in its ``materials``
     (mesh material → scene material), so the page edits them like the scene's own and the
     downloaded scene renders the edits. A material with textures or a glTF metallic-roughness
-    description has no scene-file table: it stays the mesh's own ("FILE: NAME" in the list).
+    description has no scene-file table, nor has one of two that share a name: it stays the
+    mesh's own ("FILE: NAME" in the list).
     """
     from ..compose import material_description
 
@@ -149,8 +150,10 @@ def with_mesh_materials_as_tables(description: dict, base: Scene) -> tuple[dict,
         own = [m for m in built.mesh.materials if id(m) not in scene_materials]
         names = [m.name for m in own]
         for material in own:
-            if not material.name or names.count(material.name) > 1 or not _has_table(material):
-                kept.append(f"{table['mesh']}: {material.name or '(unnamed)'}")
+            if not material.name:   # a mesh without materials (PLY, STL): the default material, no name to replace
+                continue
+            if names.count(material.name) > 1 or not _has_table(material):
+                kept.append(f"{table['mesh']}: {material.name}")
                 continue
             name, suffix = material.name, 1
             while name in tables:

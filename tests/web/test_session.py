@@ -274,11 +274,12 @@ TWO_MATERIAL_MTL = "newmtl red\nKd 0.8 0.1 0.1\nnewmtl blue\nKd 0.1 0.1 0.8\nKs 
 def test_a_mesh_files_materials_are_edited_and_the_download_renders_the_edit(tmp_path):
     (tmp_path / "two.obj").write_text(TWO_MATERIAL_OBJ)
     (tmp_path / "two.mtl").write_text(TWO_MATERIAL_MTL)
-    (tmp_path / "quad.toml").write_text('[camera]\nresolution = [40, 32]\n\n[[lights]]\ntype = "point"\n'
-                                        'position = [0, 0, 3]\n\n[[objects]]\nmesh = "two.obj"\n')
+    (tmp_path / "quad.toml").write_text('[camera]\nresolution = [40, 32]\n\n[materials.red]\ndiffuse = 0.5\n\n'
+                                        '[[lights]]\ntype = "point"\nposition = [0, 0, 3]\n\n'
+                                        '[[objects]]\nmesh = "two.obj"\n')
     session = ExplorerSession(tmp_path)
     _, before = frame_of(step(session, {"type": "open", "scene": "quad.toml"}))
-    assert session.description["objects"][0]["materials"] == {"red": "red", "blue": "blue"}
+    assert session.description["objects"][0]["materials"] == {"red": "red_1", "blue": "blue"}   # "red" was taken
     assert session.description["materials"]["blue"]["shininess"] == 20
     edited = step(session, {"type": "set", "path": ["materials", "blue", "diffuse"], "value": [0.9, 0.9, 0.1]})
     _, shown = frame_of(edited)
