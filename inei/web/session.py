@@ -6,8 +6,13 @@ edit is validated by the scene file's own schema before it is kept, so the state
 a scene file: the downloaded TOML is the description itself (less the lights switched
 off), and ``inei render`` of it gives the very image the page shows.
 
+A glTF file opens as a description that names it as its one object, with its lights and
+camera as tables (:func:`gltf_description`); the classic materials of mesh files become
+``[materials.NAME]`` tables that their objects' ``materials`` key names
+(:func:`with_mesh_materials_as_tables`), so they are edited like the scene's own.
+
 Rendering follows the description without rebuilding what did not change: the objects are
-built once when the scene is opened; lights, materials and render settings are rebuilt
+built when the scene is opened (meshes read once); lights, materials and render settings are rebuilt
 from their tables on every change (they are small); the local model's visibility is kept
 (:meth:`inei.integrators.local.LocalRenderer.for_scene`) until the camera or spp changes,
 so a light or material change costs only the shading. The path, Whitted and ao views
