@@ -30,15 +30,19 @@ MAX_FIRST_SAMPLE = 2**62       # a split render's sample ranges start below this
 
 
 def load_scene(path: Union[str, Path], root: Union[str, Path, None] = None) -> Scene:
-    """Read, validate and build a TOML scene file, or a glTF file (``.gltf``, ``.glb``) as a whole scene.
+    """Read, validate and build a TOML scene file, a glTF file (``.gltf``, ``.glb``) as a whole
+    scene, or a mesh file (``.obj``, ``.ply``, ``.stl``) as its quick look.
 
-    ``root``: for scenes from other people, the scene file and every file it names (meshes,
-    MTL libraries, textures, environment maps, glTF buffers and images) must resolve inside
-    this folder, symlinks followed; ``..``, absolute paths and links out of it are an
-    ``InputError``. ``None`` (the CLI) allows any path.
+    A mesh file gives the scene ``inei render MESH`` renders (:func:`quick_look_scene`, at
+    512 × 512). ``root``: for scenes from other people, the scene file and every file it
+    names (meshes, MTL libraries, textures, environment maps, glTF buffers and images) must
+    resolve inside this folder, symlinks followed; ``..``, absolute paths and links out of it
+    are an ``InputError``. ``None`` (the CLI) allows any path.
     """
     from .io.scene_file import load_scene as load_scene_file
 
+    if is_mesh_file(path):
+        return quick_look_scene(path, root=root)
     return load_scene_file(path, root=root)
 
 
@@ -62,7 +66,8 @@ def is_mesh_file(path: Union[str, Path]) -> bool:
     return suffix in MESH_LOADERS and suffix not in GLTF_SUFFIXES
 
 
-def quick_look_scene(path: Union[str, Path], width: Optional[int] = None, height: Optional[int] = None) -> Scene:
+def quick_look_scene(path: Union[str, Path], width: Optional[int] = None, height: Optional[int] = None,
+                     root: Union[str, Path, None] = None) -> Scene:
     """A scene that shows one mesh file: framed, lit by the default rig, with the mesh's own materials.
 
     The camera looks from :data:`QUICK_LOOK_VIEW` and is moved so that the mesh fills a
@@ -70,16 +75,20 @@ def quick_look_scene(path: Union[str, Path], width: Optional[int] = None, height
     light at the camera, :data:`HEADLIGHT_COLOUR`) and a key light (a directional light from
     the camera's upper left, :data:`KEY_LIGHT_COLOUR`), with global ambient
     :data:`QUICK_LOOK_AMBIENT`; lighting is two-sided, so faces wound either way are lit.
+    ``root`` confines the mesh file and the files it names (MTL libraries, textures) as in
+    :func:`load_scene`.
     """
     from .compose import Camera, Mesh, Scene as SceneDescription
+    from .io.inputs import resolve_inside
     from .lights import DirectionalLight, PointLight
 
     path = Path(path)
+    resolve_inside(root, path, path, "mesh")
     if not path.is_file():
         raise InputError(path, "mesh", "file not found" if not path.exists() else "not a file")
     camera = Camera.look_at(QUICK_LOOK_VIEW, (0, 0, 0), resolution=(width or 512, height or 512))
     scene = SceneDescription(camera, {"global_ambient": QUICK_LOOK_AMBIENT, "two_sided": True},
-                             title=f"A quick look at {path.name}", folder=path.parent)
+                             title=f"A quick look at {path.name}", folder=path.parent, root=root)
     scene.add(Mesh.from_file(path.name)).frame()
     position, target = (np.asarray(scene.camera.get(key), float) for key in ("position", "look_at"))
     back = (position - target) / np.linalg.norm(position - target)

@@ -198,13 +198,17 @@ class Scene:
         The top-level keys of a scene file.
     folder : path-like, optional
         Where relative file names (meshes, environment maps) are read from; the current folder by default.
+    root : path-like, optional
+        Every file the scene names (and every file those name) must resolve inside this folder,
+        as for :func:`inei.load_scene`; ``None`` allows any path.
 
     ``materials`` (name → ``Material`` or table), ``lights`` and ``objects`` (objects or
     tables as dicts) are plain containers; :meth:`add` fills them.
     """
 
     def __init__(self, camera: Optional[Camera] = None, render: Optional[dict] = None, *, title: Optional[str] = None,
-                 description: Optional[str] = None, folder: Union[str, os.PathLike, None] = None):
+                 description: Optional[str] = None, folder: Union[str, os.PathLike, None] = None,
+                 root: Union[str, os.PathLike, None] = None):
         self.camera = camera if camera is not None else Camera()
         self.render = _checked(schema.RenderSpec, render or {}, "render")
         self.materials: dict = {}
@@ -212,6 +216,7 @@ class Scene:
         self.objects: list = []
         self.title, self.description = title, description
         self.folder = Path(folder) if folder is not None else None
+        self.root = root
 
     def add(self, *parts) -> "Scene":
         """Add shapes, lights and materials (a camera replaces the camera); returns the scene.
@@ -302,7 +307,7 @@ class Scene:
         ``path``: the file the scene stands for, named in messages and in the image's settings.
         """
         spec = schema.SceneSpec.model_validate(self.to_dict())
-        return build.build_scene(spec, SceneFolder(self._folder()), Path(path) if path is not None else None)
+        return build.build_scene(spec, SceneFolder(self._folder(), self.root), Path(path) if path is not None else None)
 
     def frame(self, margin: float = FRAME_MARGIN) -> "Scene":
         """Place the camera so that the objects fill the view; returns the scene.

@@ -68,3 +68,30 @@ def test_a_quick_look_at_an_stl_file(tmp_path):
     teapot = make_teapot()
     write_binary(tmp_path / "teapot.stl", teapot.positions[teapot.faces].reshape(-1, 3))
     assert_filled_and_whole(inei.render(quick_look_scene(tmp_path / "teapot.stl", 32, 24)).image)
+
+
+@pytest.mark.parametrize("mesh", [SUZANNE, BUNNY], ids=["obj", "ply"])
+def test_load_scene_on_a_mesh_file_gives_the_quick_look(mesh, tmp_path):
+    scene = inei.load_scene(mesh)
+    assert scene.title == f"A quick look at {mesh.name}"
+    assert (scene.camera.width, scene.camera.height) == (512, 512)
+    small = inei.api.apply_overrides(scene, width=32, height=32)
+    output = tmp_path / "cli.png"
+    result = CliRunner().invoke(app, ["render", str(mesh), "-o", str(output), "--size", "32x32"])
+    assert result.exit_code == 0, result.output
+    # The CLI frames for the size it is given; a square one gives the same camera as 512 × 512
+    inei.render(small).save(tmp_path / "api.png")
+    assert np.array_equal(read_image(tmp_path / "api.png"), read_image(output))
+
+
+def test_load_scene_on_a_mesh_confines_it_and_its_mtl_to_root(tmp_path):
+    inside, outside = tmp_path / "inside", tmp_path / "outside"
+    inside.mkdir(), outside.mkdir()
+    (outside / "paint.mtl").write_text("newmtl red\nKd 1 0 0\n")
+    (inside / "square.obj").write_text("mtllib ../outside/paint.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\n"
+                                       "usemtl red\nf 1 2 3\n")
+    assert inei.load_scene(inside / "square.obj").objects      # no root: any path
+    with pytest.raises(inei.InputError, match="resolves outside the allowed folder"):
+        inei.load_scene(inside / "square.obj", root=inside)
+    with pytest.raises(inei.InputError, match="resolves outside the allowed folder"):
+        inei.load_scene(inside / "square.obj", root=outside)
