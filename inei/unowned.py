@@ -8,49 +8,47 @@ the owners, so that the data outlives the views.
 """
 from __future__ import annotations
 
-from numba import carray, njit, types
-from numba.extending import intrinsic, overload
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from . import _numba_cache  # noqa: F401  (cache stamps cover the whole package: import before any @njit)
 
 
+def _without_owner(context, builder, value_type, value):
+    """``value`` with the owner (meminfo) and parent of every array in it set to NULL."""
+    if isinstance(value_type, types.Array):
+        array = context.make_array(value_type)(context, builder, value=value)
+        array.meminfo = cgutils.get_null_value(array.meminfo.type)
+        array.parent = cgutils.get_null_value(array.parent.type)
+        return array._getvalue()
+    if isinstance(value_type, types.BaseTuple):
+        for index, field_type in enumerate(value_type.types):
+            field = builder.extract_value(value, index)
+            value = builder.insert_value(value, _without_owner(context, builder, field_type, field), index)
+    return value
+
+
 @intrinsic
-def _address_as_pointer(typingctx, address, dtype):
-    """(integer address, dtype) -> a typed pointer to it."""
-    pointee = dtype.dtype
-    signature = types.CPointer(pointee)(address, dtype)
+def unowned(typingctx, array):
+    """A view of ``array`` that numba does not reference-count (the caller keeps the data alive)."""
+    if not isinstance(array, types.Array):
+        return None
 
-    def codegen(context, builder, sig, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(pointee)))
-    return signature, codegen
-
-
-@njit(cache=True, inline="always")
-def unowned(array):
-    """A view of a C-contiguous ``array`` that numba does not reference-count (the caller keeps the data alive)."""
-    return carray(_address_as_pointer(array.ctypes.data, array.dtype), array.shape)
+    def codegen(context, builder, signature, arguments):
+        return _without_owner(context, builder, signature.args[0], arguments[0])
+    return array(array), codegen
 
 
-def unowned_fields(bundle):
-    """``bundle``, a NamedTuple of arrays (and of such NamedTuples), rebuilt from :func:`unowned` views."""
-
-
-def _unowned_field(name, field_type) -> str:
-    if isinstance(field_type, types.Array):
-        return f"unowned(bundle.{name})"
-    if isinstance(field_type, types.BaseNamedTuple):
-        return f"unowned_fields(bundle.{name})"
-    return f"bundle.{name}"
-
-
-@overload(unowned_fields, inline="always")
-def _unowned_fields(bundle):
+@intrinsic
+def unowned_fields(typingctx, bundle):
+    """``bundle``, a NamedTuple of arrays (and of such NamedTuples), with every array an :func:`unowned` view."""
     if not isinstance(bundle, types.BaseNamedTuple):
         return None
-    fields = ", ".join(_unowned_field(name, field_type) for name, field_type in zip(bundle.fields, bundle.types))
-    namespace = {"bundle_class": bundle.instance_class, "unowned": unowned, "unowned_fields": unowned_fields}
-    exec(f"def implementation(bundle):\n    return bundle_class({fields})\n", namespace)
-    return namespace["implementation"]
+
+    def codegen(context, builder, signature, arguments):
+        return _without_owner(context, builder, signature.args[0], arguments[0])
+    return bundle(bundle), codegen
 
 
 @njit(cache=True)

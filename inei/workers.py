@@ -15,7 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
 import numpy as np
-from numba import get_num_threads
+from numba import get_num_threads, njit
 
 _pools: dict[int, ThreadPoolExecutor] = {}     # by the number of extra threads
 
@@ -41,3 +41,9 @@ def run_workers(worker: Callable, pieces: int, *arguments) -> None:
     finally:
         for future in others:
             future.result()
+
+
+@njit(cache=True, inline="always")
+def share(worker, worker_count, count):
+    """(start, stop): worker ``worker``'s contiguous share of ``count`` pieces of equal cost."""
+    return worker * count // worker_count, (worker + 1) * count // worker_count

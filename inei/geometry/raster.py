@@ -36,7 +36,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import get_num_threads, njit, prange
+from numba import njit
+
+from ..workers import run_workers, share
 
 # Raster positions are snapped to 1/SUBPIXEL pixel (8 bits of sub-pixel precision).
 SUBPIXEL = 256
@@ -51,6 +53,10 @@ BAND_ROWS = 32
 MAX_CLIPPED_VERTICES = 8
 
 KERNEL_OPTIONS = dict(fastmath=False, cache=True, nogil=True, error_model="numpy")
+# Helpers that only compiled code calls have no CPython wrapper (see inei.shading.kernels);
+# the one in the z-buffer's inner loop is compiled once and inlined by LLVM.
+HELPER_OPTIONS = dict(KERNEL_OPTIONS, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+INLINE_OPTIONS = dict(HELPER_OPTIONS, forceinline=True)
 
 # The parallel kernels read their bundles' arrays into locals before any prange loop, one
 # plain assignment per field (``x = bundle.x``): numba (0.68) loses a prange loop's writes
@@ -187,7 +193,7 @@ class HitBuffers(NamedTuple):
 
 # --- clipping and projection --------------------------------------------------------------
 
-@njit(cache=True, inline="always")
+@njit(**INLINE_OPTIONS)
 def _plane_distance(plane, x, y, w, near, guard_x, guard_y):
     """Signed distance-like value of eye point (x, y, w) to clip plane ``plane``; >= 0 is inside."""
     if plane == 0:
@@ -201,7 +207,7 @@ def _plane_distance(plane, x, y, w, near, guard_x, guard_y):
     return guard_y * w + y
 
 
-@njit(cache=True)
+@njit(**HELPER_OPTIONS)
 def _clip_polygon(polygon, count, scratch, near, guard_x, guard_y):
     """Sutherland–Hodgman: clip the (count, 3) eye-space polygon (x, y, w) in place against
     the near plane and the guard band; returns the new vertex count (0: nothing left).
@@ -232,7 +238,7 @@ def _clip_polygon(polygon, count, scratch, near, guard_x, guard_y):
     return count
 
 
-@njit(cache=True, inline="always")
+@njit(**INLINE_OPTIONS)
 def _project(x, y, w, tan_x, tan_y, width, height):
     """Eye point (x, y, w) to snapped raster coordinates (X, Y) in 1/SUBPIXEL pixels, and 1/w."""
     raster_x = (x / (w * tan_x) + 1.0) * 0.5 * width
@@ -241,7 +247,7 @@ def _project(x, y, w, tan_x, tan_y, width, height):
             1.0 / w)
 
 
-@njit(cache=True, inline="always")
+@njit(**INLINE_OPTIONS)
 def _outcode(x, y, w, near, guard_x, guard_y):
     """Bit p set where eye point (x, y, w) lies outside clip plane p (0: inside all five)."""
     code = 0
@@ -267,17 +273,19 @@ def _to_eye_space(positions, view):
     return eye_positions, np.sqrt(farthest_squared)
 
 
-@njit(parallel=True, **KERNEL_OPTIONS)
-def _project_vertices(eye_positions, view, vertices):
-    """Per vertex of ``eye_positions`` (V, 3): fill ``vertices`` (:class:`ProjectedVertices`)
-    with its outcode and, when inside every plane, its snapped raster position and 1/w."""
+@njit(**KERNEL_OPTIONS)
+def _project_vertices(worker, worker_count, eye_positions, view, vertices):
+    """Per vertex of ``eye_positions`` (V, 3), one worker's share: fill ``vertices``
+    (:class:`ProjectedVertices`) with its outcode and, when inside every plane, its snapped
+    raster position and 1/w."""
     near, tan_x, tan_y, width, height = view
     outcode = vertices.outcode
     vertex_x = vertices.x
     vertex_y = vertices.y
     vertex_inverse_w = vertices.inverse_w
     guard_x, guard_y = GUARD_BAND * tan_x, GUARD_BAND * tan_y
-    for i in prange(eye_positions.shape[0]):
+    start, stop = share(worker, worker_count, eye_positions.shape[0])
+    for i in range(start, stop):
         x, y, w = eye_positions[i, 0], eye_positions[i, 1], -eye_positions[i, 2]
         outcode[i] = _outcode(x, y, w, near, guard_x, guard_y)
         if outcode[i] == 0:
@@ -286,7 +294,7 @@ def _project_vertices(eye_positions, view, vertices):
             vertex_x[i], vertex_y[i], vertex_inverse_w[i] = 0, 0, 0.0
 
 
-@njit(cache=True)
+@njit(**HELPER_OPTIONS)
 def _clipped_fan(eye_positions, face, view):
     """A face (3,) crossing a clip plane: its clipped polygon projected, as (count, X, Y, 1/w)."""
     near, tan_x, tan_y, width, height = view
@@ -305,11 +313,13 @@ def _clipped_fan(eye_positions, face, view):
     return count, projected_x, projected_y, inverse_w
 
 
-@njit(parallel=True, **KERNEL_OPTIONS)
-def _setup_triangles(eye_positions, faces, vertices, view, counts_only, offsets, triangles):
-    """Clip and project every face of ``faces`` (F, 3), its ``vertices`` already projected
-    (:class:`ProjectedVertices`). With ``counts_only`` return the number of screen triangles
-    per face, (F,) int64; else write them at ``offsets[f]`` into ``triangles``
+@njit(**KERNEL_OPTIONS)
+def _setup_triangles(worker, worker_count, eye_positions, faces, vertices, view, counts_only, offsets, triangles,
+                     counts):
+    """Clip and project the faces of ``faces`` (F, 3), one worker's share (every
+    worker_count-th face: clipped faces cost more), their ``vertices`` already projected
+    (:class:`ProjectedVertices`). With ``counts_only`` write the number of screen triangles
+    per face into ``counts`` (F,) int64; else write them at ``offsets[f]`` into ``triangles``
     (:class:`ScreenTriangles`)."""
     outcode = vertices.outcode
     vertex_x = vertices.x
@@ -319,9 +329,7 @@ def _setup_triangles(eye_positions, faces, vertices, view, counts_only, offsets,
     tri_x = triangles.x
     tri_y = triangles.y
     tri_inverse_w = triangles.inverse_w
-    face_count = faces.shape[0]
-    counts = np.zeros(face_count, np.int64)
-    for f in prange(face_count):
+    for f in range(worker, faces.shape[0], worker_count):
         a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
         if outcode[a] & outcode[b] & outcode[c]:  # wholly outside one plane
             continue
@@ -347,7 +355,6 @@ def _setup_triangles(eye_positions, faces, vertices, view, counts_only, offsets,
                 k = 0 if corner == 0 else t + corner
                 tri_x[slot, corner], tri_y[slot, corner] = projected_x[k], projected_y[k]
                 tri_inverse_w[slot, corner] = inverse_w[k]
-    return counts
 
 
 # --- binning and the z-buffer -------------------------------------------------------------
@@ -390,35 +397,31 @@ def _ceil_div(a, b):
     return -((-a) // b)
 
 
-@njit(parallel=True, **KERNEL_OPTIONS)
-def _rasterize_bands(triangles, bands, samples, width, height, worker_count, face_id):
-    """The z-buffer: for each sample offset s (``samples``, :class:`SampleOffsets` in
+@njit(**KERNEL_OPTIONS)
+def _rasterize_bands(worker, worker_count, triangles, bands, samples, width, height, face_id):
+    """The z-buffer, one worker's share (every worker_count-th band from ``worker``, so that
+    the load evens out): for each sample offset s (``samples``, :class:`SampleOffsets` in
     1/SUBPIXEL pixels), face_id[s, y, x] (S, H, W) int32 = the nearest covering face of the
     :class:`ScreenTriangles` binned in ``bands``."""
-    band_start = bands.start
-    items = bands.items
-    sample_x = samples.x
-    sample_y = samples.y
+    band_start, items = bands.start, bands.items
+    sample_x, sample_y = samples.x, samples.y
     band_count = band_start.shape[0] - 1
     sample_count = sample_x.shape[0]
-    worker_count = max(1, min(worker_count, band_count))
-    # Each worker takes every worker_count-th band (interleaved, so the load evens out).
-    for worker in prange(worker_count):
-        inverse_depth = np.empty((BAND_ROWS, width))
-        nearest = np.empty((BAND_ROWS, width), np.int32)
-        for band in range(worker, band_count, worker_count):
-            row_lo = band * BAND_ROWS
-            row_hi = min(row_lo + BAND_ROWS, height) - 1
-            for s in range(sample_count):
-                offset_x, offset_y = sample_x[s], sample_y[s]
-                inverse_depth[:, :] = 0.0  # 1/w = 0: infinitely far
-                nearest[:, :] = -1
-                for n in range(band_start[band], band_start[band + 1]):
-                    _rasterize_triangle(items[n], triangles, offset_x, offset_y, row_lo, row_hi, width,
-                                        inverse_depth, nearest)
-                for y in range(row_lo, row_hi + 1):
-                    for x in range(width):
-                        face_id[s, y, x] = nearest[y - row_lo, x]
+    inverse_depth = np.empty((BAND_ROWS, width))
+    nearest = np.empty((BAND_ROWS, width), np.int32)
+    for band in range(worker, band_count, worker_count):
+        row_lo = band * BAND_ROWS
+        row_hi = min(row_lo + BAND_ROWS, height) - 1
+        for s in range(sample_count):
+            offset_x, offset_y = sample_x[s], sample_y[s]
+            inverse_depth[:, :] = 0.0  # 1/w = 0: infinitely far
+            nearest[:, :] = -1
+            for n in range(band_start[band], band_start[band + 1]):
+                _rasterize_triangle(items[n], triangles, offset_x, offset_y, row_lo, row_hi, width,
+                                    inverse_depth, nearest)
+            for y in range(row_lo, row_hi + 1):
+                for x in range(width):
+                    face_id[s, y, x] = nearest[y - row_lo, x]
 
 
 @njit(cache=True, inline="always")
@@ -427,7 +430,7 @@ def _owns_edge(dx, dy):
     return dy < 0 or (dy == 0 and dx > 0)
 
 
-@njit(cache=True, inline="always")
+@njit(**INLINE_OPTIONS)
 def _rasterize_triangle(t, triangles, offset_x, offset_y, row_lo, row_hi, width, inverse_depth, nearest):
     """Depth-test screen triangle ``t`` of ``triangles`` (:class:`ScreenTriangles`) into one
     band's buffers (rows row_lo..row_hi; ``inverse_depth`` and ``nearest`` are
@@ -520,11 +523,12 @@ def moller_trumbore(o, d, a, b, c):
     return t, u, v, True
 
 
-@njit(parallel=True, fastmath=True, cache=True, nogil=True, error_model="numpy")
-def _exact_hits(face_id, positions, faces, rays, samples, hits):
-    """Into ``hits`` (:class:`HitBuffers`): t, u, v of each covered sample's ray (``rays``,
-    :class:`RayBasis`, at the float ``samples``, :class:`SampleOffsets`) against its face
-    ``face_id`` (S, H, W) of ``faces`` (F, 3) over ``positions`` (V, 3)."""
+@njit(fastmath=True, cache=True, nogil=True, error_model="numpy")
+def _exact_hits(worker, worker_count, face_id, positions, faces, rays, samples, hits):
+    """Into ``hits`` (:class:`HitBuffers`), one worker's share (every worker_count-th row):
+    t, u, v of each covered sample's ray (``rays``, :class:`RayBasis`, at the float
+    ``samples``, :class:`SampleOffsets`) against its face ``face_id`` (S, H, W) of ``faces``
+    (F, 3) over ``positions`` (V, 3)."""
     origin = rays.origin
     right = rays.right
     up = rays.up
@@ -539,7 +543,7 @@ def _exact_hits(face_id, positions, faces, rays, samples, hits):
     v_out = hits.v
     sample_count, height, width = face_id.shape
     inverse_width, inverse_height = 1.0 / width, 1.0 / height
-    for row in prange(sample_count * height):
+    for row in range(worker, sample_count * height, worker_count):
         s, y = row // height, row % height
         ndc_y = (1.0 - (y + sample_y[s]) * inverse_height * 2.0) * half_height
         # The ray direction before normalising: ndc_x right + ndc_y up − backward (orthographic:
@@ -616,17 +620,19 @@ def rasterize(positions, faces, camera, sample_offsets=((0.5, 0.5),)) -> np.ndar
     vertex_count = len(positions)
     vertices = ProjectedVertices(np.empty(vertex_count, np.int64), np.empty(vertex_count, np.int64),
                                  np.empty(vertex_count, np.int64), np.empty(vertex_count))
-    _project_vertices(eye_positions, view, vertices)
-    counts = _setup_triangles(eye_positions, faces, vertices, view, True, np.zeros(len(faces), np.int64),
-                              _screen_triangles(0))
+    run_workers(_project_vertices, vertex_count, eye_positions, view, vertices)
+    counts = np.zeros(len(faces), np.int64)
+    run_workers(_setup_triangles, len(faces), eye_positions, faces, vertices, view, True, counts,
+                _screen_triangles(0), counts)
     slots = np.concatenate([[0], np.cumsum(counts)])
     triangles = _screen_triangles(int(slots[-1]))
-    _setup_triangles(eye_positions, faces, vertices, view, False, slots[:-1], triangles)
+    run_workers(_setup_triangles, len(faces), eye_positions, faces, vertices, view, False, slots[:-1], triangles,
+                counts)
     band_count = (height + BAND_ROWS - 1) // BAND_ROWS
     bands = Bands(*_bin_by_band(triangles, width, height, band_count))
     samples = SampleOffsets(np.floor(offsets[:, 0] * SUBPIXEL + 0.5).astype(np.int64),
                             np.floor(offsets[:, 1] * SUBPIXEL + 0.5).astype(np.int64))
-    _rasterize_bands(triangles, bands, samples, width, height, get_num_threads(), face_id)
+    run_workers(_rasterize_bands, band_count, triangles, bands, samples, width, height, face_id)
     return face_id
 
 
@@ -669,6 +675,6 @@ def exact_hits(face_id, positions, faces, camera, sample_offsets=((0.5, 0.5),)):
     half_width, half_height = camera.half_extent
     rays = RayBasis(readonly(camera.position, np.float64), right, up, backward, float(half_width),
                     float(half_height), bool(camera.orthographic))
-    _exact_hits(face_id, positions, faces, rays,
+    run_workers(_exact_hits, face_id.shape[0] * face_id.shape[1], face_id, positions, faces, rays,
                 SampleOffsets(readonly(offsets[:, 0], np.float64), readonly(offsets[:, 1], np.float64)), hits)
     return hits

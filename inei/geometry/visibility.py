@@ -24,9 +24,10 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from . import raster
+from ..workers import run_workers, share
 from .raster import readonly
 
 METHODS = ("raster", "embree")
@@ -104,10 +105,11 @@ def primary_hits(positions, faces, camera, sample_offsets=((0.5, 0.5),), method:
 
 # --- per-sample surface data ---------------------------------------------------------------
 
-@njit(parallel=True, cache=True, nogil=True, error_model="numpy")
-def _interpolate(values, faces, face_id, u, v, index, out):
-    """out[m] = (1 − u − v) values[a] + u values[b] + v values[c] at sample index[m]."""
-    for m in prange(index.shape[0]):
+@njit(cache=True, nogil=True, error_model="numpy")
+def _interpolate(worker, worker_count, values, faces, face_id, u, v, index, out):
+    """out[m] = (1 − u − v) values[a] + u values[b] + v values[c] at sample index[m] (one worker's share)."""
+    start, stop = share(worker, worker_count, index.shape[0])
+    for m in range(start, stop):
         n = index[m]
         f = face_id[n]
         a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
@@ -118,10 +120,11 @@ def _interpolate(values, faces, face_id, u, v, index, out):
         out[m, 2] = w_n * values[a, 2] + u_n * values[b, 2] + v_n * values[c, 2]
 
 
-@njit(parallel=True, cache=True, nogil=True, error_model="numpy")
-def _seen_from_behind(positions, faces, face_id, points, index, eye, out):
-    """out[m]: the face's geometric (counter-clockwise) normal points away from the eye."""
-    for m in prange(index.shape[0]):
+@njit(cache=True, nogil=True, error_model="numpy")
+def _seen_from_behind(worker, worker_count, positions, faces, face_id, points, index, eye, out):
+    """out[m]: the face's geometric (counter-clockwise) normal points away from the eye (one worker's share)."""
+    start, stop = share(worker, worker_count, index.shape[0])
+    for m in range(start, stop):
         f = face_id[index[m]]
         a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
         e1_x, e1_y, e1_z = positions[b, 0] - positions[a, 0], positions[b, 1] - positions[a, 1], \
@@ -142,8 +145,9 @@ def _index(hits: Hits, index) -> np.ndarray:
 def _interpolated(hits: Hits, values, faces, index, dtype) -> np.ndarray:
     index = _index(hits, index)
     out = np.empty((len(index), 3), dtype)
-    _interpolate(readonly(values, np.float64).reshape(-1, 3), readonly(faces, np.int32).reshape(-1, 3),
-                 *(readonly(array, array.dtype).reshape(-1) for array in (hits.face_id, hits.u, hits.v)), index, out)
+    run_workers(_interpolate, len(index), readonly(values, np.float64).reshape(-1, 3),
+                readonly(faces, np.int32).reshape(-1, 3),
+                *(readonly(array, array.dtype).reshape(-1) for array in (hits.face_id, hits.u, hits.v)), index, out)
     return out
 
 
@@ -165,9 +169,9 @@ def back_facing(hits: Hits, positions, faces, points, eye, index=None) -> np.nda
     from ``eye``); ``points`` are their :func:`hit_points`."""
     index = _index(hits, index)
     out = np.empty(len(index), np.bool_)
-    _seen_from_behind(readonly(positions, np.float64).reshape(-1, 3), readonly(faces, np.int32).reshape(-1, 3),
-                      readonly(hits.face_id, np.int32).reshape(-1), readonly(points, np.float32).reshape(-1, 3),
-                      index, readonly(eye, np.float64), out)
+    run_workers(_seen_from_behind, len(index), readonly(positions, np.float64).reshape(-1, 3),
+                readonly(faces, np.int32).reshape(-1, 3), readonly(hits.face_id, np.int32).reshape(-1),
+                readonly(points, np.float32).reshape(-1, 3), index, readonly(eye, np.float64), out)
     return out
 
 

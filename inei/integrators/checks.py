@@ -81,7 +81,7 @@ def back_facing_fraction(scene, pixels: int = BACK_FACE_PROBE_PIXELS) -> float:
     covered = hits.covered()
     if len(covered) == 0:
         return 0.0
-    points = visibility.hit_points(hits, geometry.positions, geometry.faces, covered, dtype=np.float64)
+    points = visibility.hit_points(hits, geometry.positions, geometry.faces, covered)   # float32, as back_facing takes them
     behind = visibility.back_facing(hits, geometry.positions, geometry.faces, points,
                                     np.asarray(camera.position, np.float64), covered)
     return float(np.mean(behind))

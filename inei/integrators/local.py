@@ -31,13 +31,14 @@ from functools import cached_property
 from typing import Callable, Optional
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ..budget import require
 from ..camera import stratified_offsets
 from ..geometry.merge import MergedGeometry, merge_objects
 from ..geometry import visibility
 from ..shading import kernels
+from ..workers import run_workers, share
 from . import texturing
 from .result import IntegratorResult
 
@@ -68,7 +69,7 @@ class Visibility:
     def slots(self) -> np.ndarray:
         """(S·H·W,) int64: each sample's row among the covered samples, −1 if uncovered."""
         slot = np.full(int(np.prod(self.shape)), -1, np.int64)
-        _sample_slots(self.sample_index, slot)
+        run_workers(_sample_slots, len(self.sample_index), self.sample_index, slot)
         return slot
 
     @cached_property
@@ -167,18 +168,24 @@ def gather(values: np.ndarray, geometry: MergedGeometry, samples: Visibility, mo
     return np.einsum("mk,mkc->mc", samples.barycentric, corners).astype(np.float32)
 
 
-@njit(parallel=True, cache=True)
-def _sample_slots(sample_index, slot):
+# The helpers' workers run on threads (inei.workers), each on its contiguous share.
+WORKER_OPTIONS = dict(cache=True, nogil=True)
+
+
+@njit(**WORKER_OPTIONS)
+def _sample_slots(worker, worker_count, sample_index, slot):
     """slot[n] = m for the covered sample n = sample_index[m] (slot starts at −1)."""
-    for m in prange(sample_index.shape[0]):
+    start, stop = share(worker, worker_count, sample_index.shape[0])
+    for m in range(start, stop):
         slot[sample_index[m]] = m
 
 
-@njit(parallel=True, cache=True)
-def _resolve_kernel(slot, values, sample_count, fill, out):
+@njit(**WORKER_OPTIONS)
+def _resolve_kernel(worker, worker_count, slot, values, sample_count, fill, out):
     """out[p] = (Σ covered samples' values + uncovered count × fill) / S, per pixel p."""
     pixel_count = out.shape[0]
-    for p in prange(pixel_count):
+    start, stop = share(worker, worker_count, pixel_count)
+    for p in range(start, stop):
         for c in range(values.shape[1]):
             total = 0.0
             for s in range(sample_count):
@@ -187,13 +194,15 @@ def _resolve_kernel(slot, values, sample_count, fill, out):
             out[p, c] = total / sample_count
 
 
-@njit(parallel=True, cache=True)
-def _scatter_kernel(sample_index, uncovered, values, fill, out):
+@njit(**WORKER_OPTIONS)
+def _scatter_kernel(worker, worker_count, sample_index, uncovered, values, fill, out):
     """One sample per pixel: out[sample_index[m]] = values[m], out[uncovered] = fill."""
-    for m in prange(sample_index.shape[0]):
+    start, stop = share(worker, worker_count, sample_index.shape[0])
+    for m in range(start, stop):
         for c in range(values.shape[1]):
             out[sample_index[m], c] = values[m, c]
-    for k in prange(uncovered.shape[0]):
+    start, stop = share(worker, worker_count, uncovered.shape[0])
+    for k in range(start, stop):
         for c in range(values.shape[1]):
             out[uncovered[k], c] = fill[c]
 
@@ -206,9 +215,9 @@ def resolve(values: np.ndarray, samples: Visibility, fill) -> np.ndarray:
     fill = np.broadcast_to(np.asarray(fill, np.float32), (flat.shape[1],)).copy()
     out = np.empty((height * width, flat.shape[1]), np.float32)
     if sample_count == 1:
-        _scatter_kernel(samples.sample_index, samples.uncovered, flat, fill, out)
+        run_workers(_scatter_kernel, len(out), samples.sample_index, samples.uncovered, flat, fill, out)
     else:
-        _resolve_kernel(samples.slots, flat, sample_count, fill, out)
+        run_workers(_resolve_kernel, len(out), samples.slots, flat, sample_count, fill, out)
     return out.reshape((height, width) + channels)
 
 

@@ -64,7 +64,13 @@ _FLOOR = _f32(ATTENUATION_DENOMINATOR_FLOOR)
 _SMOOTH_CONE_MIN_WIDTH = _f32(SMOOTH_CONE_MIN_WIDTH)
 
 KERNEL_OPTIONS = dict(fastmath=True, cache=True, nogil=True, error_model="numpy")
-INLINE_OPTIONS = dict(fastmath=True, cache=True, inline="always", error_model="numpy")
+# Helpers are compiled once each and inlined by LLVM into the kernel (``forceinline``), so that
+# the per-light loop still vectorises; numba's own inlining (``inline="always"``) would copy
+# and type their code again at every call site, three times the compile time. Those that
+# only compiled code calls get no CPython wrapper: unboxing a bundle costs more to compile
+# than most of these functions do (calling one from Python would crash).
+INLINE_OPTIONS = dict(fastmath=True, cache=True, forceinline=True, error_model="numpy")
+INTERNAL_OPTIONS = dict(INLINE_OPTIONS, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 
 # --- packed tables --------------------------------------------------------------------
@@ -249,6 +255,40 @@ class KernelSettings(NamedTuple):
     global_ambient: np.ndarray
 
 
+class ShadedLights(NamedTuple):
+    """The columns of a :class:`~inei.lights.LightTable` that the equation reads, same names.
+
+    The whole table also holds the path tracer's columns; a kernel that took them all would
+    pass (and compile the unboxing of) three times as many arrays.
+    """
+
+    kind: np.ndarray
+    position: np.ndarray
+    direction: np.ndarray
+    attenuation: np.ndarray
+    spot_exponent: np.ndarray
+    cos_cutoff: np.ndarray
+    distance_model: np.ndarray
+    inverse_range: np.ndarray
+    cone_model: np.ndarray
+    cos_inner: np.ndarray
+    ambient: np.ndarray
+    diffuse: np.ndarray
+    specular: np.ndarray
+
+
+class ShadedMaterials(NamedTuple):
+    """The columns of a :class:`~inei.materials.MaterialTable` that the equation reads, same names."""
+
+    ambient: np.ndarray
+    diffuse: np.ndarray
+    specular: np.ndarray
+    emission: np.ndarray
+    shininess: np.ndarray
+    phong: np.ndarray
+    back: np.ndarray
+
+
 class TermBuffers(NamedTuple):
     """The AOV kernel's outputs: flat views of a :class:`ShadingAOVs`' arrays, same names.
 
@@ -340,7 +380,7 @@ def _power_of_two(typingctx, n):
     return types.float32(types.float32), codegen
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _log2(x):
     """log2(x) for a normal positive float32 (Cephes logf polynomial, about 1 ulp)."""
     exponent = _exponent(x)
@@ -363,7 +403,7 @@ def _log2(x):
     return log_mantissa * _f32(1.4426950408889634) + exponent
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _exp2(y):
     """2^y for y <= 127 (Cephes exp2f polynomial, about 1 ulp); 0 below 2^-126."""
     if y < EXP2_UNDERFLOW:
@@ -387,21 +427,21 @@ def positive_power(base, exponent):
     return _f32(1.0) if exponent == _f32(0.0) else _f32(0.0)
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _inverse_length(x, y, z):
     """1/|v|, and 0 for the zero vector (so normalising it leaves it zero)."""
     length = np.sqrt(x * x + y * y + z * z)
     return _f32(1.0) / length if length > _f32(0.0) else _f32(0.0)
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _clamp01(x):
     return min(max(x, _f32(0.0)), _f32(1.0))
 
 
 # --- the per-point, per-light terms -----------------------------------------------------
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _light_constants(lights, k):
     """Row ``k`` of the light table as :class:`LightConstants`."""
     position, direction, attenuation = lights.position, lights.direction, lights.attenuation
@@ -415,7 +455,7 @@ def _light_constants(lights, k):
         smooth_cone=lights.cone_model[k] == SMOOTH, cos_inner=lights.cos_inner[k])
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _light_factors(P, N, V, K_shi, is_phong, light, opengl, is_local, is_spot):
     """One light at one point: (C_spot, d, max(N·L, 0), specular factor), all scalars.
 
@@ -487,7 +527,7 @@ SCRATCH_ROWS = 24
 # interleaved loads; a 2-D array's run-time row stride would not.
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _gather_block(scratch, rows, start, count, shaded, materials, settings):
     """Fill a block's scratch rows with P, N (flipped on back faces), V, K_shi and the model,
     and zero the sums; ``rows`` gets each point's material row (back rows on back faces).
@@ -563,7 +603,7 @@ def _gather_block(scratch, rows, start, count, shaded, materials, settings):
     return uniform_row
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _point_factors(scratch, i, light, opengl, is_local, is_spot):
     """:func:`_light_factors` at the block's point ``i``, read from its scratch rows."""
     return _light_factors(
@@ -573,7 +613,7 @@ def _point_factors(scratch, i, light, opengl, is_local, is_spot):
         scratch[_SHININESS + i], scratch[_IS_PHONG + i] > _f32(0.0), light, opengl, is_local, is_spot)
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _accumulate_light(scratch, count, lights, k, opengl, is_local, is_spot):
     """Add light ``k``'s weighted colours to a block's sums (the vectorised loop)."""
     light = _light_constants(lights, k)
@@ -597,7 +637,7 @@ def _accumulate_light(scratch, count, lights, k, opengl, is_local, is_spot):
         scratch[_SPECULAR_B + i] += specular_weight * L_spec_b
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _light_factor_rows(scratch, count, lights, k, opengl):
     """Light ``k``'s factors at a block's points into the _C_SPOT, _D, _N_DOT_L and
     _SPECULAR_FACTOR rows (the vectorised loop of the AOV kernel; one copy for every kind)."""
@@ -612,26 +652,28 @@ def _light_factor_rows(scratch, count, lights, k, opengl):
         scratch[_SPECULAR_FACTOR + i] = specular
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _has_spot_factor(kind, cos_cutoff, opengl):
     """Whether C_spot is computed: spot lights, except OpenGL's 180° cutoff (C_spot = 1 there;
     a smooth cone's outer cutoff is at most 90°)."""
     return kind == SPOT and not (opengl and cos_cutoff <= _f32(-1.0))
 
 
-@njit(**INLINE_OPTIONS)
-def _accumulate_lights(scratch, count, lights, opengl):
+@njit(**INTERNAL_OPTIONS)
+def _accumulate_lights(scratch, count, lights, opengl, spot_lights):
     """Σ_k over every light. Lights with a spot factor get their own copy of the loop (its
-    power function would cost every other light as much again)."""
+    power function would cost every other light as much again); ``spot_lights`` None (no
+    spot light in the table) leaves that copy out of the compiled kernel."""
     kind, cos_cutoff = lights.kind, lights.cos_cutoff
     for k in range(kind.shape[0]):
-        if _has_spot_factor(kind[k], cos_cutoff[k], opengl):
-            _accumulate_light(scratch, count, lights, k, opengl, True, True)
-        else:
-            _accumulate_light(scratch, count, lights, k, opengl, kind[k] != DIRECTIONAL, False)
+        if spot_lights is not None:
+            if _has_spot_factor(kind[k], cos_cutoff[k], opengl):
+                _accumulate_light(scratch, count, lights, k, opengl, True, True)
+                continue
+        _accumulate_light(scratch, count, lights, k, opengl, kind[k] != DIRECTIONAL, False)
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _total(primary, secondary, clamp, separate_specular):
     """I_tot from the primary (all but specular) and secondary (specular) sums, clamped as asked."""
     if not clamp:
@@ -641,7 +683,7 @@ def _total(primary, secondary, clamp, separate_specular):
     return _clamp01(primary + secondary)
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _write_totals(scratch, rows, uniform_row, count, start, materials, settings, out):
     """I_tot = L_emi + K_amb ⊗ (L_glob + Σ ambient) + K_diff ⊗ Σ diffuse + K_spec ⊗ Σ specular,
     into the block's slice of the flat ``out``."""
@@ -677,7 +719,7 @@ def _write_totals(scratch, rows, uniform_row, count, start, materials, settings,
                 block_out[3 * i + c] = _total(primary, secondary, clamp, separate_specular)
 
 
-@njit(**INLINE_OPTIONS)
+@njit(**INTERNAL_OPTIONS)
 def _unowned_inputs(shaded, lights, materials, settings):
     """The input bundles rebuilt from :func:`~inei.unowned.unowned` views (the kernel's caller
     keeps the arrays alive).
@@ -689,8 +731,12 @@ def _unowned_inputs(shaded, lights, materials, settings):
 
 
 @njit(**KERNEL_OPTIONS)
-def _shade_worker(worker, worker_count, shaded, lights, materials, settings, out):
-    """One worker's share of the beauty kernel: every worker_count-th block, from ``worker``."""
+def _shade_worker(worker, worker_count, shaded, lights, materials, settings, out, spot_lights):
+    """One worker's share of the beauty kernel: every worker_count-th block, from ``worker``.
+
+    ``spot_lights``: True where the table holds a spot light, else None. numba removes a
+    branch on ``is None`` as it compiles, so a scene without spot lights compiles a kernel
+    without their loop (a bool would be known only when the kernel runs)."""
     shaded, lights, materials, settings = _unowned_inputs(shaded, lights, materials, settings)
     out = unowned(out)
     point_count = shaded.material_ids.shape[0]
@@ -701,7 +747,7 @@ def _shade_worker(worker, worker_count, shaded, lights, materials, settings, out
         start = block * BLOCK_SIZE
         count = min(BLOCK_SIZE, point_count - start)
         uniform_row = _gather_block(scratch, rows, start, count, shaded, materials, settings)
-        _accumulate_lights(scratch, count, lights, settings.opengl)
+        _accumulate_lights(scratch, count, lights, settings.opengl, spot_lights)
         _write_totals(scratch, rows, uniform_row, count, start, materials, settings, out)
 
 
@@ -786,9 +832,9 @@ def _readonly(value, dtype, shape=None) -> np.ndarray:
     return view
 
 
-def _readonly_table(table):
-    """A table (NamedTuple of arrays) with every field a read-only contiguous array (see _readonly)."""
-    return type(table)(*(_readonly(field, field.dtype) for field in table))
+def _readonly_columns(table, columns):
+    """The ``columns`` (a NamedTuple class) of a table, each a read-only contiguous array (see _readonly)."""
+    return columns(*(_readonly(getattr(table, name), getattr(table, name).dtype) for name in columns._fields))
 
 
 def kernel_settings(settings: ShadingSettings) -> KernelSettings:
@@ -832,10 +878,11 @@ def _shaded_points(points, normals, material_ids, back_facing, eye, materials: M
 
 def _kernel_inputs(points, normals, material_ids, back_facing, eye, lights: LightTable, materials: MaterialTable,
                    settings: ShadingSettings, max_material_id=None):
-    """(ShadedPoints, LightTable, MaterialTable, KernelSettings), every array read-only and
+    """(ShadedPoints, ShadedLights, ShadedMaterials, KernelSettings), every array read-only and
     contiguous, the highlight model resolved with ``settings.specular``."""
     shaded = _shaded_points(points, normals, material_ids, back_facing, eye, materials, max_material_id)
-    return (shaded, _readonly_table(lights), _readonly_table(materials.with_specular(settings.specular)),
+    return (shaded, _readonly_columns(lights, ShadedLights),
+            _readonly_columns(materials.with_specular(settings.specular), ShadedMaterials),
             kernel_settings(settings))
 
 
@@ -879,7 +926,8 @@ def shade_points(points, normals, material_ids, back_facing, eye, lights: LightT
         out = np.empty((count, 3), np.float32)
     elif out.shape != (count, 3) or out.dtype != np.float32 or not out.flags.c_contiguous:
         raise ValueError(f"out must be a contiguous ({count}, 3) float32 array")
-    run_workers(_shade_worker, _block_count(count), shaded, lights, materials, switches, out.reshape(-1))
+    run_workers(_shade_worker, _block_count(count), shaded, lights, materials, switches, out.reshape(-1),
+                True if np.any(lights.kind == SPOT) else None)
     return out
 
 
@@ -906,7 +954,7 @@ def shade_points_with_aovs(points, normals, material_ids, back_facing, eye, ligh
     """
     shaded, lights, materials, switches = _kernel_inputs(points, normals, material_ids, back_facing, eye, lights,
                                                          materials, settings)
-    count, light_count = len(shaded.material_ids), len(lights)
+    count, light_count = len(shaded.material_ids), len(lights.kind)
     aovs = ShadingAOVs(
         beauty=np.empty((count, 3), np.float32), emission=np.empty((count, 3), np.float32),
         global_ambient=np.empty((count, 3), np.float32),
