@@ -313,13 +313,17 @@ def _clipped_fan(eye_positions, face, view):
     return count, projected_x, projected_y, inverse_w
 
 
+CROSSES_A_PLANE = -1
+"""What the first pass of :func:`_setup_triangles` counts for a face that crosses a clip plane."""
+
+
 @njit(**KERNEL_OPTIONS)
-def _setup_triangles(worker, worker_count, eye_positions, faces, vertices, view, counts_only, offsets, triangles,
-                     counts):
-    """Clip and project the faces of ``faces`` (F, 3), one worker's share (every
-    worker_count-th face: clipped faces cost more), their ``vertices`` already projected
+def _setup_triangles(worker, worker_count, faces, vertices, counts_only, offsets, triangles, counts):
+    """Project the faces of ``faces`` (F, 3) that lie wholly inside the clip planes, one
+    worker's share (every worker_count-th face), their ``vertices`` already projected
     (:class:`ProjectedVertices`). With ``counts_only`` write the number of screen triangles
-    per face into ``counts`` (F,) int64; else write them at ``offsets[f]`` into ``triangles``
+    per face into ``counts`` (F,) int64 (0 outside a plane, 1 inside, ``CROSSES_A_PLANE``
+    for :func:`_setup_clipped`); else write them at ``offsets[f]`` into ``triangles``
     (:class:`ScreenTriangles`)."""
     outcode = vertices.outcode
     vertex_x = vertices.x
@@ -333,20 +337,37 @@ def _setup_triangles(worker, worker_count, eye_positions, faces, vertices, view,
         a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
         if outcode[a] & outcode[b] & outcode[c]:  # wholly outside one plane
             continue
-        if (outcode[a] | outcode[b] | outcode[c]) == 0:  # wholly inside: as projected
-            counts[f] = 1
-            if not counts_only:
-                slot = offsets[f]
-                tri_face[slot] = f
-                for corner in range(3):
-                    v = faces[f, corner]
-                    tri_x[slot, corner], tri_y[slot, corner] = vertex_x[v], vertex_y[v]
-                    tri_inverse_w[slot, corner] = vertex_inverse_w[v]
+        if outcode[a] | outcode[b] | outcode[c]:  # crossing a plane
+            if counts_only:
+                counts[f] = CROSSES_A_PLANE
             continue
-        # Crossing a plane: clip, then a fan (0, i, i + 1) of triangles that all keep face f.
-        count, projected_x, projected_y, inverse_w = _clipped_fan(eye_positions, faces[f], view)
-        counts[f] = max(count - 2, 0)
+        # Wholly inside: as projected.
         if counts_only:
+            counts[f] = 1
+            continue
+        slot = offsets[f]
+        tri_face[slot] = f
+        for corner in range(3):
+            v = faces[f, corner]
+            tri_x[slot, corner], tri_y[slot, corner] = vertex_x[v], vertex_y[v]
+            tri_inverse_w[slot, corner] = vertex_inverse_w[v]
+
+
+@njit(**KERNEL_OPTIONS)
+def _setup_clipped(worker, worker_count, eye_positions, faces, crossing, view, counts_only, offsets, triangles,
+                   counts):
+    """Clip and project the faces ``crossing`` (indices into ``faces``) that cross a clip
+    plane, one worker's share: a fan (0, i, i + 1) of triangles that all keep their face.
+    Counts and writes as :func:`_setup_triangles` (compiled only for scenes that need it)."""
+    tri_face = triangles.face
+    tri_x = triangles.x
+    tri_y = triangles.y
+    tri_inverse_w = triangles.inverse_w
+    for n in range(worker, crossing.shape[0], worker_count):
+        f = crossing[n]
+        count, projected_x, projected_y, inverse_w = _clipped_fan(eye_positions, faces[f], view)
+        if counts_only:
+            counts[f] = max(count - 2, 0)
             continue
         for t in range(count - 2):
             slot = offsets[f] + t
@@ -355,6 +376,26 @@ def _setup_triangles(worker, worker_count, eye_positions, faces, vertices, view,
                 k = 0 if corner == 0 else t + corner
                 tri_x[slot, corner], tri_y[slot, corner] = projected_x[k], projected_y[k]
                 tri_inverse_w[slot, corner] = inverse_w[k]
+
+
+def _screen_triangles_of(eye_positions, faces, vertices, view) -> ScreenTriangles:
+    """Every face clipped and projected: one screen triangle per face inside the clip planes,
+    a fan per face crossing one (in face order)."""
+    face_count = len(faces)
+    counts = np.zeros(face_count, np.int64)
+    no_triangles = _screen_triangles(0)
+    run_workers(_setup_triangles, face_count, faces, vertices, True, counts, no_triangles, counts)
+    crossing = np.flatnonzero(counts == CROSSES_A_PLANE)
+    if len(crossing):
+        run_workers(_setup_clipped, len(crossing), eye_positions, faces, crossing, view, True, counts, no_triangles,
+                    counts)
+    offsets = np.concatenate([[0], np.cumsum(counts)])
+    triangles = _screen_triangles(int(offsets[-1]))
+    run_workers(_setup_triangles, face_count, faces, vertices, False, offsets[:-1], triangles, counts)
+    if len(crossing):
+        run_workers(_setup_clipped, len(crossing), eye_positions, faces, crossing, view, False, offsets[:-1],
+                    triangles, counts)
+    return triangles
 
 
 # --- binning and the z-buffer -------------------------------------------------------------
@@ -382,7 +423,9 @@ def _bin_by_band(triangles, width, height, band_count):
         first_band[t], last_band[t] = row_lo // BAND_ROWS, row_hi // BAND_ROWS
         for b in range(first_band[t], last_band[t] + 1):
             counts[b + 1] += 1
-    band_start = np.cumsum(counts)
+    band_start = counts  # prefix sums, in place: band b's items start at band_start[b]
+    for b in range(band_count):
+        band_start[b + 1] += band_start[b]
     fill = band_start[:-1].copy()
     items = np.empty(band_start[-1], np.int64)
     for t in range(triangle_count):
@@ -621,13 +664,7 @@ def rasterize(positions, faces, camera, sample_offsets=((0.5, 0.5),)) -> np.ndar
     vertices = ProjectedVertices(np.empty(vertex_count, np.int64), np.empty(vertex_count, np.int64),
                                  np.empty(vertex_count, np.int64), np.empty(vertex_count))
     run_workers(_project_vertices, vertex_count, eye_positions, view, vertices)
-    counts = np.zeros(len(faces), np.int64)
-    run_workers(_setup_triangles, len(faces), eye_positions, faces, vertices, view, True, counts,
-                _screen_triangles(0), counts)
-    slots = np.concatenate([[0], np.cumsum(counts)])
-    triangles = _screen_triangles(int(slots[-1]))
-    run_workers(_setup_triangles, len(faces), eye_positions, faces, vertices, view, False, slots[:-1], triangles,
-                counts)
+    triangles = _screen_triangles_of(eye_positions, faces, vertices, view)
     band_count = (height + BAND_ROWS - 1) // BAND_ROWS
     bands = Bands(*_bin_by_band(triangles, width, height, band_count))
     samples = SampleOffsets(np.floor(offsets[:, 0] * SUBPIXEL + 0.5).astype(np.int64),

@@ -19,6 +19,7 @@ from inei.lights.falloff import NO_CONE, distance_attenuation, spot_factor
 from inei.materials import Material
 from inei.shading import kernels
 from inei.shading import reference as ref
+from inei.workers import run_workers
 
 TOLERANCE = 1e-5
 # |value| below which a switching quantity counts as "at the switch".
@@ -211,6 +212,21 @@ def test_one_material_blocks_and_no_lights():
         actual = kernels.shade_points(points, normals, ids, None, (0, 0, 5), kernels.light_table(lights),
                                       table, settings)
         assert_agrees(actual, expected["total"], ~expected["near_switch"], f"{len(lights)} lights")
+
+
+def test_the_kernel_without_spot_lights_shades_as_the_general_one():
+    """Without spot lights in the table, shade_points runs a kernel compiled without their
+    loop (``spot_lights`` None); the kernel with it gives the same image bit for bit."""
+    lights, materials, points, normals, ids, back, eye = random_scene(7, light_count=9)
+    lights = [light for light in lights if not isinstance(light, SpotLight)]
+    assert {type(light) for light in lights} == {PointLight, DirectionalLight}
+    for settings in (kernels.ShadingSettings(two_sided=True), kernels.ShadingSettings(convention="opengl")):
+        table, material_table = kernels.light_table(lights), kernels.material_table(materials)
+        chosen = kernels.shade_points(points, normals, ids, back, eye, table, material_table, settings)
+        inputs = kernels._kernel_inputs(points, normals, ids, back, eye, table, material_table, settings)
+        general = np.empty(chosen.size, np.float32)
+        run_workers(kernels._shade_worker, kernels._block_count(len(points)), *inputs, general, True)
+        assert np.array_equal(chosen.reshape(-1), general)
 
 
 def test_positive_power_matches_the_lecture():
