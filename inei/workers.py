@@ -6,8 +6,9 @@ threads, such workers run in parallel, because they release the GIL. This replac
 ``prange`` over the workers, which costs compile time: numba compiles a parallel region's
 callee again inside it, so a kernel called from a ``prange`` loop is optimised twice (a third
 of the compile time of a first local render went there). Each worker's share is fixed, so
-this suits pieces of about equal cost (the shading kernels' blocks of points); work whose
-pieces differ (the path tracer's tiles, taken one at a time) keeps its ``prange``.
+this suits pieces of about equal cost (the shading kernels' blocks of points). Where pieces
+differ (the path tracer's tiles), the workers take them one at a time instead, each the next
+of a shared counter (:func:`take_next`).
 """
 from __future__ import annotations
 
@@ -15,7 +16,8 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
 import numpy as np
-from numba import get_num_threads, njit
+from numba import get_num_threads, njit, types
+from numba.extending import intrinsic
 
 _pools: dict[int, ThreadPoolExecutor] = {}     # by the number of extra threads
 
@@ -47,3 +49,16 @@ def run_workers(worker: Callable, pieces: int, *arguments) -> None:
 def share(worker, worker_count, count):
     """(start, stop): worker ``worker``'s contiguous share of ``count`` pieces of equal cost."""
     return worker * count // worker_count, (worker + 1) * count // worker_count
+
+
+@intrinsic
+def take_next(typingctx, counter):
+    """The next piece of work for this worker: ``counter[0]``, incremented atomically, so that
+    workers sharing the (1,) int64 ``counter`` each get a different piece."""
+    if not (isinstance(counter, types.Array) and counter.dtype == types.int64):
+        return None
+
+    def codegen(context, builder, signature, arguments):
+        data = context.make_array(signature.args[0])(context, builder, value=arguments[0]).data
+        return builder.atomic_rmw("add", data, context.get_constant(types.int64, 1), "monotonic")
+    return types.int64(counter), codegen

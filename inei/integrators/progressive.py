@@ -19,7 +19,6 @@ import time
 from typing import Callable, Optional
 
 import numpy as np
-from numba import parallel_chunksize
 
 from .. import interrupts
 from ..limits import finite_image
@@ -66,8 +65,7 @@ class Progressive:
         tiles_per_call = max(1, CALL_SAMPLES // (pixels_per_tile * count))
         for first in range(0, len(self.tiles), tiles_per_call):
             chunk = self.tiles[first:first + tiles_per_call]
-            with parallel_chunksize(1):   # threads take tiles one at a time: costs differ across the image
-                self.kernel(chunk, start, count, self.accumulator, self.terms)
+            self.kernel(chunk, start, count, self.accumulator, self.terms)
             self.tile_samples[first:first + len(chunk)] += count
 
     def run(self, spp: Optional[int], time_budget: Optional[float] = None,

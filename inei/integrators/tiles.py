@@ -18,12 +18,13 @@ from collections import namedtuple
 from typing import Callable, Optional
 
 import numpy as np
-from numba import njit, prange, types
+from numba import njit, types
 from numba.extending import overload
 
 from ..sampling import qmc_2d, seed_state
 from ..unowned import keep_alive, unowned, unowned_fields
 from ..vecmath import FASTMATH, add
+from ..workers import run_workers, take_next
 from .kernels import camera_ray, new_tile_scratch, unowned_scratch
 from .packed import pack_scene
 from .progressive import Progressive, resolve_budget
@@ -86,10 +87,7 @@ def _all_finite(L, terms):
 def _render_tile(tile, samples, scene, settings, size, out):
     """Every sample of every pixel of one ``tile`` (x0, y0, x1, y1) into ``out``, on one thread.
 
-    Ordinary compiled code under the parallel loop: numba's parfor lowering of a loop body
-    rejects NamedTuples nested in NamedTuples and can lose writes to arrays unpacked from
-    tuples, so the loop body only builds the tile's scene and calls this. ``size`` is
-    (width, height).
+    ``size`` is (width, height).
     """
     sample_start, sample_count, seed = samples
     width, height = size
@@ -123,13 +121,27 @@ def _render_tile(tile, samples, scene, settings, size, out):
     keep_alive(scratch, sample_scratch)
 
 
-@njit(fastmath=FASTMATH, cache=True, parallel=True)
-def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, lights, view, settings, out):
+@njit(fastmath=FASTMATH, cache=True, nogil=True)
+def _render_tiles_worker(worker, worker_count, next_tile, tiles, samples, tracer, triangles, surfaces, materials,
+                         lights, view, settings, out):
+    """One worker of :func:`render_tiles`: it renders the next tile not yet taken until none is left."""
+    camera, width, height, epsilon = view[0], view[1], view[2], view[3]
+    # Views without reference counts for the hot loop (see inei.unowned)
+    scene = SceneArrays(unowned_fields(tracer), unowned(triangles), unowned_fields(surfaces),
+                        unowned_fields(materials), unowned_fields(lights), unowned(camera), epsilon)
+    tile = take_next(next_tile)
+    while tile < tiles.shape[0]:
+        _render_tile(tiles[tile], samples, scene, settings, (width, height), out)
+        tile = take_next(next_tile)
+
+
+def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, lights, view, settings, out) -> None:
     """Add samples ``start`` … ``start + count − 1`` of every pixel of ``tiles`` into ``out``, tiles in parallel.
 
     ``samples`` is (start, count, seed), ``view`` (camera, width, height, epsilon) and ``out``
-    (accumulator, terms, want_terms). The scene's parts come one by one, as parallel regions
-    need (a NamedTuple inside a NamedTuple cannot cross into one).
+    (accumulator, terms, want_terms). Worker threads (:mod:`inei.workers`) take the tiles
+    one at a time, because their costs differ across the image; a ``prange`` would compile
+    the whole path tracer a second time inside its parallel region.
 
     The trace functions compile with ``_nrt=False``: numba otherwise increments and
     decrements the reference count of every array of a table each time the table is passed
@@ -137,12 +149,8 @@ def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, lights,
     and the arrays are kept alive by the caller. A sample that fails
     numerically (a non-finite value anywhere) counts as black.
     """
-    camera, width, height, epsilon = view[0], view[1], view[2], view[3]
-    for k in prange(tiles.shape[0]):
-        # Views without reference counts for the hot loop (see inei.unowned)
-        scene = SceneArrays(unowned_fields(tracer), unowned(triangles), unowned_fields(surfaces),
-                            unowned_fields(materials), unowned_fields(lights), unowned(camera), epsilon)
-        _render_tile(tiles[k], samples, scene, settings, (width, height), out)
+    run_workers(_render_tiles_worker, len(tiles), np.zeros(1, np.int64), tiles, samples, tracer, triangles,
+                surfaces, materials, lights, view, settings, out)
 
 
 def scene_arrays(packed) -> SceneArrays:
