@@ -6,6 +6,12 @@ module of inei compiles with :data:`FASTMATH` and imports its vector helpers fro
 :func:`as_rgb` and :func:`as_vector` turn what a user passes (a scalar, a list, an array)
 into checked float triples at the Python boundary; a bad value raises
 :class:`~inei.errors.InputError` naming the parameter (the file is named by whoever read it).
+
+Small helpers here and in the kernels are compiled once each and inlined by LLVM
+(``forceinline=True``): numba's own ``inline="always"`` copies and types a helper again at
+every call site, which made a first path-traced render compile for a minute and more.
+Private helpers (``_name``), which only compiled code calls, have no CPython wrapper
+(``no_cpython_wrapper``): unboxing the tables they take costs more to compile than they do.
 """
 from __future__ import annotations
 
@@ -59,48 +65,48 @@ def as_vector(value, name: str, *, unit: bool = False) -> tuple[float, float, fl
 
 # --- vectors ------------------------------------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def scale(a, s):
     return (a[0] * s, a[1] * s, a[2] * s)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def add(a, b):
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def sub(a, b):
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def mul(a, b):
     """Per-channel product (⊗)."""
     return (a[0] * b[0], a[1] * b[1], a[2] * b[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def neg(a):
     return (-a[0], -a[1], -a[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def length(a):
     return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def normalize(a):
     """Unit vector along ``a``; the zero vector stays zero."""
     n = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
@@ -110,23 +116,23 @@ def normalize(a):
     return (a[0] * inv, a[1] * inv, a[2] * inv)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def max3(a):
     return max(a[0], max(a[1], a[2]))
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def luminance(a):
     return LUMINANCE_WEIGHTS[0] * a[0] + LUMINANCE_WEIGHTS[1] * a[1] + LUMINANCE_WEIGHTS[2] * a[2]
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def reflect(w, n):
     """Mirror direction of ``w`` about ``n``: 2(w·n)n − w (both pointing away from the surface)."""
     return sub(scale(n, 2.0 * dot(w, n)), w)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def orthonormal_basis(n):
     """Tangents (s, t) with (s, t, n) right-handed and orthonormal (Duff et al. 2017)."""
     sign = 1.0 if n[2] >= 0.0 else -1.0
@@ -137,7 +143,7 @@ def orthonormal_basis(n):
     return s, t
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def to_world(local, n):
     """A direction given in the frame (s, t, n) of :func:`orthonormal_basis`, in world space."""
     s, t = orthonormal_basis(n)
@@ -146,13 +152,13 @@ def to_world(local, n):
             s[2] * local[0] + t[2] * local[1] + n[2] * local[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def row3(array, i):
     """Row ``i`` of an (N, 3) array as a 3-tuple."""
     return (array[i, 0], array[i, 1], array[i, 2])
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def vec3(array):
     """A (3,) array as a 3-tuple."""
     return (array[0], array[1], array[2])

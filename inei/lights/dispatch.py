@@ -26,34 +26,34 @@ from .kinds import DIRECTIONAL, DISK, ENVMAP, GRADIENT_SKY, MESH, POINT, RECT, S
 SHADOW_RAY_SHRINK = 1e-4
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def light_count(lights):
     return lights.kind.shape[0]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def shape_count(lights):
     """How many lights have an analytic shape; the k-th is ``shape_at(lights, k)``."""
     return lights.shapes.shape[0]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def shape_at(lights, k):
     return lights.shapes[k]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def infinite_count(lights):
     """How many lights are at infinity; the k-th is ``infinite_at(lights, k)``."""
     return lights.infinite.shape[0]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def infinite_at(lights, k):
     return lights.infinite[k]
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def local_incidence(lights, e, p):
     """(L, r, d, C_spot) of directional, point or spot light ``e`` at point ``p``.
 
@@ -101,7 +101,7 @@ def shape_pdf(lights, e, ref, x, d):
     return disk.pdf(lights, e, ref, x, d)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def mesh_pdf(lights, e, ref, x, d, n_light):
     """Density of :func:`sample_light` for mesh light ``e`` at its point ``x`` of normal ``n_light``."""
     return mesh.pdf(lights, e, ref, x, d, n_light)
@@ -119,7 +119,7 @@ def _infinite_emission(lights, e, d, n):
     return envmap.emission(lights, e, d, n)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def infinite_emission(lights, e, d, n):
     """Radiance of light ``e`` at infinity toward direction ``d`` and the density with which
     :func:`sample_light` (for a point with normal ``n``) picks ``d``."""
@@ -158,7 +158,7 @@ def _sample_infinite(lights, e, n, u1, u2):
     return uniform_sky.sample(lights, e, n, u1, u2)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def sample_light(lights, triangles, triangle_normals, e, ref, n, u1, u2):
     """Sample a direction from point ``ref`` (shading normal ``n``) toward light ``e``.
 

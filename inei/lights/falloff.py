@@ -82,7 +82,7 @@ windowed_attenuation = njit(fastmath=FASTMATH, cache=True)(_windowed_attenuation
 smooth_cone_factor = njit(fastmath=FASTMATH, cache=True)(_smooth_cone_factor)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def attenuation_of(lights, e, r):
     """d of light ``e`` of a light table at distance r, by its ``distance_model``."""
     if lights.distance_model[e] == WINDOWED:
@@ -90,7 +90,7 @@ def attenuation_of(lights, e, r):
     return distance_attenuation(lights.attenuation[e, 0], lights.attenuation[e, 1], lights.attenuation[e, 2], r)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def cone_factor_of(lights, e, cos_to_axis):
     """C_spot of spot light ``e`` of a light table at −L·L_dir = ``cos_to_axis``, by its ``cone_model``."""
     if lights.cone_model[e] == SMOOTH:
