@@ -18,11 +18,13 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
+from numba.core import event
+
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_SCENE = ROOT / "inei" / "examples" / "phong_vs_blinn.toml"
 
 
-class CompileTimes:
+class CompileTimes(event.Listener):
     """A ``numba:compile`` listener: exclusive CPU seconds and signatures per compiled function."""
 
     def __init__(self):
@@ -51,8 +53,6 @@ def main() -> None:
     arguments = parser.parse_args()
     os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="inei-compiles-")
     sys.path.insert(0, str(ROOT))
-    from numba.core import event
-
     import inei
 
     times = CompileTimes()

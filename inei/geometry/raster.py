@@ -53,15 +53,15 @@ BAND_ROWS = 32
 MAX_CLIPPED_VERTICES = 8
 
 KERNEL_OPTIONS = dict(fastmath=False, cache=True, nogil=True, error_model="numpy")
-# Helpers that only compiled code calls have no CPython wrapper (see inei.shading.kernels);
-# the one in the z-buffer's inner loop is compiled once and inlined by LLVM.
+# Helpers that only compiled code calls have no CPython wrapper (see inei.vecmath); those in
+# inner loops are compiled once and inlined by LLVM. The kernels are workers run on threads
+# (inei.workers): a prange would compile each of them twice.
 HELPER_OPTIONS = dict(KERNEL_OPTIONS, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 INLINE_OPTIONS = dict(HELPER_OPTIONS, forceinline=True)
 
-# The parallel kernels read their bundles' arrays into locals before any prange loop, one
-# plain assignment per field (``x = bundle.x``): numba (0.68) loses a prange loop's writes
-# to an array reached through a NamedTuple, or tuple-unpacked from one, even before the
-# loop (``a, b = bundle`` or ``a, b = bundle.a, bundle.b``; numba issues #5872, #7135, #10338).
+# The kernels read their bundles' arrays into locals, one plain assignment per field
+# (``x = bundle.x``): inside a prange loop, numba (0.68) loses writes to an array reached
+# through a NamedTuple, or tuple-unpacked from one (numba issues #5872, #7135, #10338).
 
 
 # --- bundles -------------------------------------------------------------------------------
