@@ -98,12 +98,22 @@ def cone_factor_of(lights, e, cos_to_axis):
     return spot_factor(cos_to_axis, lights.cos_cutoff[e], lights.spot_exponent[e])
 
 
-# The same formulas over arrays, for the NumPy reference.
-distance_attenuation_array = vectorize(["float64(float64, float64, float64, float64)"], cache=True)(
-    _distance_attenuation)
-spot_factor_array = vectorize(["float64(float64, float64, float64)"], cache=True)(_spot_factor)
-windowed_attenuation_array = vectorize(["float64(float64, float64)"], cache=True)(_windowed_attenuation)
-smooth_cone_factor_array = vectorize(["float64(float64, float64, float64)"], cache=True)(_smooth_cone_factor)
+# The same formulas over arrays, for the NumPy reference: ufuncs made at first use (by the
+# module's __getattr__), so that importing inei, or rendering, builds none of them.
+_ARRAY_VERSIONS = {
+    "distance_attenuation_array": ("float64(float64, float64, float64, float64)", _distance_attenuation),
+    "spot_factor_array": ("float64(float64, float64, float64)", _spot_factor),
+    "windowed_attenuation_array": ("float64(float64, float64)", _windowed_attenuation),
+    "smooth_cone_factor_array": ("float64(float64, float64, float64)", _smooth_cone_factor),
+}
+
+
+def __getattr__(name: str):
+    if name not in _ARRAY_VERSIONS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    signature, formula = _ARRAY_VERSIONS[name]
+    ufunc = globals()[name] = vectorize([signature], cache=True)(formula)
+    return ufunc
 
 
 def as_model(value: str, models: dict, field: str) -> str:
