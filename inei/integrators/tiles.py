@@ -83,7 +83,7 @@ def _all_finite(L, terms):
     return True
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _render_tile(tile, samples, scene, settings, size, out):
     """Every sample of every pixel of one ``tile`` (x0, y0, x1, y1) into ``out``, on one thread.
 

@@ -11,7 +11,9 @@ Kernels see lights only through these functions and the :class:`~inei.lights.tab
 - :func:`infinite_emission`: the lights at infinity that escaping rays see;
 - :func:`mesh_pdf`: the density of having sampled a point on an emissive mesh.
 
-Densities are per unit solid angle and do not count the choice of the light.
+Densities are per unit solid angle and do not count the choice of the light. The kinds'
+own numba functions are called only from here, so they have no CPython wrapper (see
+:mod:`inei.vecmath`); ``envmap.radiance`` keeps its own, for the checks against Mitsuba.
 """
 from __future__ import annotations
 

@@ -173,7 +173,7 @@ def pdf(lights, e, d):
     return pdf_uv / (2.0 * math.pi * math.pi * sin_theta)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def emission(lights, e, d, n):
     """(L toward ``d``, density of :func:`sample`)."""
     return radiance(lights, e, d), pdf(lights, e, d)
@@ -202,7 +202,7 @@ def sample_direction(lights, e, u1, u2):
     return _to_world(lights, e, local)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def sample(lights, e, n, u1, u2):
     """(ω_i, L, pdf) of a direction sampled ∝ luminance × sin θ."""
     wi = sample_direction(lights, e, u1, u2)

@@ -86,7 +86,7 @@ def pack(light: SpotLight, rows, e: int) -> None:
     rows.cos_inner[e] = light.cos_inner
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def incidence(lights, e, p):
     """(L, r, d, C_spot) at point ``p``: as a point light's, with C_spot of its cone model."""
     L, r, d, _ = point.incidence(lights, e, p)
@@ -94,7 +94,7 @@ def incidence(lights, e, p):
     return L, r, d, C_spot
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def sample(lights, e, p):
     """(ω_i, r, I d C_spot): toward the light, its distance and the intensity (W/sr) after both factors."""
     L, r, d, C_spot = incidence(lights, e, p)

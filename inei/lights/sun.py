@@ -63,7 +63,7 @@ def pack(light: SunLight, rows, e: int) -> None:
     rows.radiance[e] = light.radiance
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def emission(lights, e, d, n):
     """(L toward ``d``, density of :func:`sample`): the disk's radiance inside its cone, else 0."""
     cos_max = lights.cos_half_angle[e]
@@ -72,7 +72,7 @@ def emission(lights, e, d, n):
     return (0.0, 0.0, 0.0), 0.0
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def sample(lights, e, n, u1, u2):
     """(ω_i, L, pdf): a uniform direction in the sun's cone."""
     cos_max = lights.cos_half_angle[e]

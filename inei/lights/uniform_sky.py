@@ -29,13 +29,13 @@ def pack(light: UniformSky, rows, e: int) -> None:
     rows.radiance[e] = light.radiance
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def emission(lights, e, d, n):
     """(L toward ``d``, density of :func:`sample` for a point of normal ``n``)."""
     return row3(lights.radiance, e), max(dot(d, n), 0.0) * INV_PI
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def sample(lights, e, n, u1, u2):
     """(ω_i, L, pdf): a cosine-distributed direction about ``n``."""
     wi = to_world(square_to_cosine_hemisphere(u1, u2), n)
