@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from numba import get_num_threads, njit
 
-from inei.workers import run_workers, worker_count
+from inei.workers import run_workers, share, take_next, worker_count
 
 
 @njit(nogil=True, cache=False)
@@ -30,3 +30,37 @@ def test_a_worker_that_fails_raises_here():
 
     with pytest.raises(RuntimeError, match="worker"):
         run_workers(failing, 8)
+
+
+@njit(nogil=True, cache=False)
+def _mark_share(worker, count, owner, counts):
+    start, stop = share(worker, count, owner.shape[0])
+    for i in range(start, stop):
+        owner[i] = worker
+        counts[i] += 1
+
+
+@njit(nogil=True, cache=False)
+def _mark_taken(worker, count, next_piece, owner, counts):
+    piece = take_next(next_piece)
+    while piece < owner.shape[0]:
+        owner[piece] = worker
+        counts[piece] += 1
+        piece = take_next(next_piece)
+
+
+@pytest.mark.parametrize("pieces", [0, 1, 2, 7, 1000])
+def test_contiguous_shares_cover_every_piece_once(pieces):
+    owner, counts = np.full(pieces, -1, np.int64), np.zeros(pieces, np.int64)
+    run_workers(_mark_share, pieces, owner, counts)
+    assert np.all(counts == 1)
+    assert np.all(np.diff(owner) >= 0)   # each worker's pieces in one run, in worker order
+
+
+@pytest.mark.parametrize("pieces", [0, 1, 7, 20000])
+def test_workers_taking_pieces_from_a_counter_do_each_once(pieces):
+    owner, counts = np.full(pieces, -1, np.int64), np.zeros(pieces, np.int64)
+    next_piece = np.zeros(1, np.int64)
+    run_workers(_mark_taken, pieces, next_piece, owner, counts)
+    assert np.all(counts == 1) and np.all(owner >= 0)
+    assert next_piece[0] == pieces + worker_count(pieces)   # each worker's last take found nothing left
