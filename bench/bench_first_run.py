@@ -51,6 +51,7 @@ def main() -> None:
     parser.add_argument("--cases", default=",".join(CASES), help="Comma-separated: " + ", ".join(CASES))
     parser.add_argument("--repeats", type=int, default=1, help="Cold and warm runs per case.")
     arguments = parser.parse_args()
+    print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     print(f"{'case':<6} {'cache':<6} {'wall s':>8} {'cpu s':>8}  target (cold)   render")
     for case in arguments.cases.split(","):
         scene = CASES[case]
@@ -62,6 +63,7 @@ def main() -> None:
                     wall, cpu, line = timed_render(scene, cache, output)
                     target = f"<= {TARGET_SECONDS[case]:.0f} s" if state == "empty" else ""
                     print(f"{case:<6} {state:<6} {wall:8.2f} {cpu:8.2f}  {target:<14}  {line}", flush=True)
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":
