@@ -11,9 +11,10 @@ Kernels see lights only through these functions and the :class:`~inei.lights.tab
 - :func:`infinite_emission`: the lights at infinity that escaping rays see;
 - :func:`mesh_pdf`: the density of having sampled a point on an emissive mesh.
 
-Densities are per unit solid angle and do not count the choice of the light. The kinds'
-own numba functions are called only from here, so they have no CPython wrapper (see
-:mod:`inei.vecmath`); ``envmap.radiance`` keeps its own, for the checks against Mitsuba.
+Densities are per unit solid angle and do not count the choice of the light. Only compiled
+code calls these functions, and only these call the kinds' own numba functions, so none of
+them has a CPython wrapper (see :mod:`inei.vecmath`); ``envmap.radiance`` and
+``gradient_sky.radiance`` keep theirs, for the tests that call them.
 """
 from __future__ import annotations
 
@@ -28,34 +29,34 @@ from .kinds import DIRECTIONAL, DISK, ENVMAP, GRADIENT_SKY, MESH, POINT, RECT, S
 SHADOW_RAY_SHRINK = 1e-4
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def light_count(lights):
     return lights.kind.shape[0]
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def shape_count(lights):
     """How many lights have an analytic shape; the k-th is ``shape_at(lights, k)``."""
     return lights.shapes.shape[0]
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def shape_at(lights, k):
     return lights.shapes[k]
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def infinite_count(lights):
     """How many lights are at infinity; the k-th is ``infinite_at(lights, k)``."""
     return lights.infinite.shape[0]
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def infinite_at(lights, k):
     return lights.infinite[k]
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def local_incidence(lights, e, p):
     """(L, r, d, C_spot) of directional, point or spot light ``e`` at point ``p``.
 
@@ -70,7 +71,7 @@ def local_incidence(lights, e, p):
     return point.incidence(lights, e, p)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def intersect_shape(lights, e, o, d, t_min, t_max):
     """Distance along the ray to analytic light ``e`` (rect, disk, sphere) in (t_min, t_max), else inf."""
     kind = lights.kind[e]
@@ -81,7 +82,7 @@ def intersect_shape(lights, e, o, d, t_min, t_max):
     return disk.intersect(lights, e, o, d, t_min, t_max)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def shape_emission(lights, e, x, d):
     """Radiance leaving analytic light ``e`` at its point ``x`` back along the ray direction ``d``."""
     kind = lights.kind[e]
@@ -92,7 +93,7 @@ def shape_emission(lights, e, x, d):
     return disk.emission(lights, e, x, d)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def shape_pdf(lights, e, ref, x, d):
     """Density of :func:`sample_light` for analytic light ``e`` having hit ``x`` from ``ref`` along ``d``."""
     kind = lights.kind[e]
@@ -103,13 +104,13 @@ def shape_pdf(lights, e, ref, x, d):
     return disk.pdf(lights, e, ref, x, d)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def mesh_pdf(lights, e, ref, x, d, n_light):
     """Density of :func:`sample_light` for mesh light ``e`` at its point ``x`` of normal ``n_light``."""
     return mesh.pdf(lights, e, ref, x, d, n_light)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _infinite_emission(lights, e, d, n):
     kind = lights.kind[e]
     if kind == UNIFORM_SKY:
@@ -121,14 +122,14 @@ def _infinite_emission(lights, e, d, n):
     return envmap.emission(lights, e, d, n)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def infinite_emission(lights, e, d, n):
     """Radiance of light ``e`` at infinity toward direction ``d`` and the density with which
     :func:`sample_light` (for a point with normal ``n``) picks ``d``."""
     return _infinite_emission(lights, e, d, n)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _sample_shape(lights, e, ref, u1, u2):
     kind = lights.kind[e]
     if kind == SPHERE:
@@ -138,7 +139,7 @@ def _sample_shape(lights, e, ref, u1, u2):
     return disk.sample(lights, e, ref, u1, u2)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _sample_delta(lights, e, ref):
     kind = lights.kind[e]
     if kind == DIRECTIONAL:
@@ -148,7 +149,7 @@ def _sample_delta(lights, e, ref):
     return point.sample(lights, e, ref)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _sample_infinite(lights, e, n, u1, u2):
     kind = lights.kind[e]
     if kind == SUN:
@@ -160,7 +161,7 @@ def _sample_infinite(lights, e, n, u1, u2):
     return uniform_sky.sample(lights, e, n, u1, u2)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def sample_light(lights, triangles, triangle_normals, e, ref, n, u1, u2):
     """Sample a direction from point ``ref`` (shading normal ``n``) toward light ``e``.
 

@@ -103,7 +103,7 @@ def _to_world(lights, e, d):
     return (c * d[0] + s * d[2], d[1], -s * d[0] + c * d[2])
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _uv(local):
     u = math.atan2(local[0], -local[2]) * (0.5 / math.pi)
     u -= math.floor(u)
@@ -111,7 +111,7 @@ def _uv(local):
     return u, v
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _patch(texels, u, v):
     """(column x, row y, fractional parts) of (u, v) on the texel-centre grid."""
     width = texels.shape[1] - 1
@@ -148,7 +148,7 @@ def radiance(lights, e, d):
     return (out0, out1, out2)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def pdf(lights, e, d):
     """Solid-angle density of :func:`sample` toward world direction ``d``.
 
@@ -179,7 +179,7 @@ def emission(lights, e, d, n):
     return radiance(lights, e, d), pdf(lights, e, d)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def sample_direction(lights, e, u1, u2):
     """A direction toward the map ∝ luminance × sin θ: a patch by the row then column CDF, bilinear inside it."""
     cdf = lights.envmap_cdf

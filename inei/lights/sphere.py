@@ -38,7 +38,7 @@ def pack(light: SphereLight, rows, e: int) -> None:
     rows.radiance[e] = light.radiance
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def first_hit(centre, radius, o, d, t_min):
     """First t > t_min of the ray o + t d (d unit) on the sphere, inf if none."""
     oc = sub(o, centre)
