@@ -90,20 +90,20 @@ def pack(light: EnvironmentMap, rows, e: int) -> None:
     rows.envmap_tables = (texels, cdf)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _to_map(lights, e, d):
     """World direction to the map's own frame (undo the rotation about +y)."""
     c, s = lights.cos_rotation[e], lights.sin_rotation[e]
     return (c * d[0] - s * d[2], d[1], s * d[0] + c * d[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _to_world(lights, e, d):
     c, s = lights.cos_rotation[e], lights.sin_rotation[e]
     return (c * d[0] + s * d[2], d[1], -s * d[0] + c * d[2])
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _uv(local):
     u = math.atan2(local[0], -local[2]) * (0.5 / math.pi)
     u -= math.floor(u)
@@ -111,7 +111,7 @@ def _uv(local):
     return u, v
 
 
-@njit(fastmath=FASTMATH, cache=True)
+@njit(fastmath=FASTMATH, cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _patch(texels, u, v):
     """(column x, row y, fractional parts) of (u, v) on the texel-centre grid."""
     width = texels.shape[1] - 1
@@ -124,7 +124,7 @@ def _patch(texels, u, v):
     return ix, iy, x - ix, y - iy
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _corner_luminances(texels, ix, iy):
     """Luminance of the patch's corners (x, y) = (0, 0), (1, 0), (0, 1), (1, 1): the bilinear sampling weights."""
     r, g, b = LUMINANCE_WEIGHTS
@@ -148,7 +148,7 @@ def radiance(lights, e, d):
     return (out0, out1, out2)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def pdf(lights, e, d):
     """Solid-angle density of :func:`sample` toward world direction ``d``.
 
@@ -173,13 +173,13 @@ def pdf(lights, e, d):
     return pdf_uv / (2.0 * math.pi * math.pi * sin_theta)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def emission(lights, e, d, n):
     """(L toward ``d``, density of :func:`sample`)."""
     return radiance(lights, e, d), pdf(lights, e, d)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def sample_direction(lights, e, u1, u2):
     """A direction toward the map ∝ luminance × sin θ: a patch by the row then column CDF, bilinear inside it."""
     cdf = lights.envmap_cdf
@@ -202,7 +202,7 @@ def sample_direction(lights, e, u1, u2):
     return _to_world(lights, e, local)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def sample(lights, e, n, u1, u2):
     """(ω_i, L, pdf) of a direction sampled ∝ luminance × sin θ."""
     wi = sample_direction(lights, e, u1, u2)
