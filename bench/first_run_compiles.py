@@ -18,7 +18,8 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-from numba.core import event
+os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="inei-compiles-")  # before numba reads it
+from numba.core import event  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_SCENE = ROOT / "inei" / "examples" / "phong_vs_blinn.toml"
@@ -51,7 +52,6 @@ def main() -> None:
     parser.add_argument("scene", nargs="?", default=str(DEFAULT_SCENE))
     parser.add_argument("--top", type=int, default=25, help="How many functions to list.")
     arguments = parser.parse_args()
-    os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="inei-compiles-")
     sys.path.insert(0, str(ROOT))
     import inei
 

@@ -129,7 +129,7 @@ def triangle_tangents(geometry, order) -> np.ndarray:
 
 # --- lookups at a hit -----------------------------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def hit_uv(surfaces, tri, u, v):
     """(s, t) at barycentrics (u, v) of triangle ``tri``."""
     uvs = surfaces.uvs
@@ -138,7 +138,7 @@ def hit_uv(surfaces, tri, u, v):
             w * uvs[tri, 0, 1] + u * uvs[tri, 1, 1] + v * uvs[tri, 2, 1])
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def texel(textures, m, slot, s, t):
     """Row m's ``slot`` texture at (s, t), bilinear (or nearest) on level 0: (r, g, b, a); 1 where it has none."""
     texture = textures.slot_texture[m, slot]
@@ -147,7 +147,7 @@ def texel(textures, m, slot, s, t):
     return sample(textures, texture, s, t, NO_FOOTPRINT_LOD)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _channel(rgba, channel):
     if channel == 0:
         return rgba[0]
@@ -158,7 +158,7 @@ def _channel(rgba, channel):
     return rgba[3]
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def is_cut_out(textures, m, s, t):
     """Whether row m's alpha texel at (s, t) is below its cutoff (the surface is not there)."""
     texture = textures.slot_texture[m, ALPHA]
@@ -201,7 +201,7 @@ def new_material_row():
                          np.zeros(number), np.zeros(number))
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _modulate(column, rgba):
     """column[0] ⊗= the texel's RGB."""
     column[0, 0] *= rgba[0]
@@ -209,7 +209,7 @@ def _modulate(column, rgba):
     column[0, 2] *= rgba[2]
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def textured_material(mats, m, textures, s, t, row):
     """Write row m of ``mats`` with its texels at (s, t) applied (module docstring) into ``row``'s row 0."""
     copy_row(mats, m, row)
@@ -238,7 +238,7 @@ def textured_material(mats, m, textures, s, t, row):
         row.p_diffuse[0] = 1.0 - row.p_glossy[0]
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def normal_mapped(textures, surfaces, m, tri, u, v, s, t, ns):
     """The shading normal ``ns`` perturbed by row m's normal map at (s, t) (``ns`` itself without one)."""
     texture = textures.slot_texture[m, NORMAL]
@@ -266,7 +266,7 @@ def normal_mapped(textures, surfaces, m, tri, u, v, s, t, ns):
 
 # --- rays through cut-outs ------------------------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def occluded_through_cut_outs(scene, o, d, t_max, stack, words, floats):
     """Whether a surface that is there (not cut out) or an analytic light lies on o + t d, t in (0, t_max)."""
     textures, surfaces = scene.textures, scene.surfaces

@@ -52,14 +52,14 @@ def new_tile_scratch():
     return np.zeros(SAMPLER_STATE, np.uint64), stack, words, floats
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def unowned_scratch(scratch):
     """Views of :func:`new_tile_scratch`'s arrays without reference counts (see :func:`unowned`)."""
     state, stack, words, floats = scratch
     return unowned(state), unowned(stack), unowned(words), unowned(floats)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def camera_ray(camera, x, y, jitter_x, jitter_y, width, height):
     """Origin and unit direction through raster point (x + jitter_x, y + jitter_y).
 
@@ -113,7 +113,7 @@ def _any_triangle(tracer, o, d, t_max, stack, words, floats):
     return bvh_impl
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def intersect_scene(tracer, lights, o, d, t_max, stack, words, floats):
     """Nearest hit along o + t d, t in (0, t_max): ``(t, triangle, u, v, shape)``.
 
@@ -131,7 +131,7 @@ def intersect_scene(tracer, lights, o, d, t_max, stack, words, floats):
     return t, tri, u, v, shape
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def occluded(tracer, lights, o, d, t_max, stack, words, floats):
     """Whether anything lies on o + t d for t in (0, t_max): a triangle or an analytic light."""
     for k in range(shape_count(lights)):
@@ -140,7 +140,7 @@ def occluded(tracer, lights, o, d, t_max, stack, words, floats):
     return any_triangle(tracer, o, d, t_max, stack, words, floats)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def surface_at(tris, geometric_normals, normals, tri, u, v):
     """Hit point, geometric normal (by the winding) and shading normal of a triangle hit.
 
@@ -160,7 +160,7 @@ def surface_at(tris, geometric_normals, normals, tri, u, v):
     return p, ng, ns
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def offset_origin(p, ng, direction, epsilon):
     """``p`` moved by ``epsilon`` along ±ng, to the side ``direction`` leaves to."""
     if dot(direction, ng) < 0.0:
@@ -168,7 +168,7 @@ def offset_origin(p, ng, direction, epsilon):
     return add(p, scale(ng, epsilon))
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def flip_to(n, w):
     """``n`` or −n, whichever lies on the side of ``w``."""
     if dot(n, w) < 0.0:

@@ -94,7 +94,7 @@ PathVertex.__doc__ = """The previous scattering vertex, for the MIS weight of em
 its point, normal, the density with which it sampled the ray, and whether that was a delta lobe."""
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _uniform_1d(state, depth, slot):
     """The ``slot``-th uniform number of bounce ``depth``: quasi-random early, pseudo-random later."""
     if depth < QMC_BOUNCES:
@@ -102,14 +102,14 @@ def _uniform_1d(state, depth, slot):
     return next_float(state)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _uniform_2d(state, depth, slot):
     if depth < QMC_BOUNCES:
         return qmc_2d(state, 1 + DIMENSIONS_PER_BOUNCE * depth + slot)
     return next_float(state), next_float(state)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _channel_weights(throughput):
     """Probabilities of the RGB channels for distance sampling: ∝ throughput (uniform if it is 0)."""
     total = throughput[0] + throughput[1] + throughput[2]
@@ -118,14 +118,14 @@ def _channel_weights(throughput):
     return (throughput[0] / total, throughput[1] / total, throughput[2] / total)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _ratio(a, b):
     """Per-channel a / b (0 where b = 0)."""
     return (a[0] / b[0] if b[0] != 0.0 else 0.0, a[1] / b[1] if b[1] != 0.0 else 0.0,
             a[2] / b[2] if b[2] != 0.0 else 0.0)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _record(c, bounces, share, emitted, direct, diffuse):
     """Sort a contribution ``c`` that scattered ``bounces`` times into the term sums."""
     if bounces == 0:
@@ -136,7 +136,7 @@ def _record(c, bounces, share, emitted, direct, diffuse):
     return emitted, direct, diffuse
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _russian_roulette(depth, throughput, eta_product, state):
     """(survives, throughput): from RR_DEPTH bounces on, survival with q = min(max(throughput) η², 0.95),
     survivors divided by q."""
@@ -148,7 +148,7 @@ def _russian_roulette(depth, throughput, eta_product, state):
     return True, scale(throughput, 1.0 / q)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _first_hit_albedo(mats, m):
     if mats.has_medium[m]:
         return _ratio(row3(mats.sigma_s, m), row3(mats.sigma_t, m))
@@ -157,7 +157,7 @@ def _first_hit_albedo(mats, m):
     return (min(total[0], 1.0), min(total[1], 1.0), min(total[2], 1.0))
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _add(sums, c, bounces, share):
     """(L, emitted, direct, diffuse) with contribution ``c``, which scattered ``bounces`` times, added."""
     L, emitted, direct, diffuse = sums
@@ -165,7 +165,7 @@ def _add(sums, c, bounces, share):
     return add(L, c), emitted, direct, diffuse
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _free_flight(mats, medium, o, d, t, throughput, depth, max_depth, state):
     """Through a medium to a scattering event or to the boundary at distance ``t``.
 
@@ -197,7 +197,7 @@ def _free_flight(mats, medium, o, d, t, throughput, depth, max_depth, state):
     return REACHED_BOUNDARY, o, d, scale(mul(throughput, transmittance), 1.0 / dot(weights, transmittance))
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _escaped(lights, d, throughput, previous, selection, specular_chain, background, depth, share, sums):
     """The lights at infinity seen along the escaping ray ``d`` (MIS-weighted), or the background."""
     if infinite_count(lights) > 0:
@@ -210,14 +210,14 @@ def _escaped(lights, d, throughput, previous, selection, specular_chain, backgro
     return sums
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _found_emission(Le, pdf_light, throughput, previous, depth, share, sums):
     """Emission ``Le`` that BSDF sampling found, MIS-weighted against light sampling's density ``pdf_light``."""
     w = 1.0 if previous.delta else power_heuristic(previous.pdf, pdf_light)
     return _add(sums, scale(mul(throughput, Le), w), depth, share)
 
 
-@njit(fastmath=FASTMATH, cache=True, inline="always")
+@njit(fastmath=FASTMATH, cache=True, forceinline=True)
 def _next_event(scene, mats, here, throughput, share, depth, selection, state, rays):
     """Next-event estimation at ``here`` (a :data:`ShadingPoint` of material table ``mats``): one light
     chosen uniformly, one point on it, one shadow ray. Returns the MIS-weighted contribution and the

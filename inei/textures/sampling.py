@@ -29,7 +29,7 @@ from numba import njit
 from .table import CLAMP_TO_EDGE, LINEAR, LINEAR_MIPMAP_LINEAR, LINEAR_MIPMAP_NEAREST, NEAREST, \
     NEAREST_MIPMAP_LINEAR, REPEAT
 
-OPTIONS = dict(cache=True, inline="always", error_model="numpy")
+OPTIONS = dict(cache=True, forceinline=True, error_model="numpy")
 NO_FOOTPRINT_LOD = -np.inf  # the level of detail of a lookup with no footprint: magnification
 
 
