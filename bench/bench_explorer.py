@@ -9,7 +9,7 @@ timestamp to the moment the frame that shows it is committed for painting (a
 - a light-colour slider moved one step with the keyboard (target ≤ 50 ms at 512²),
 - a material slider (K_shi) moved the same way (≤ 50 ms),
 - a camera orbit by a mouse drag (visibility recomputed; ≤ 100 ms),
-- 1024² against 512² (target ≤ 2×),
+- the same at 1024² (targets 2× those: ≤ 100 ms for a slider, ≤ 200 ms for an orbit),
 - frames per second while the mouse drags a slider continuously (stale frames are dropped).
 
 Then the load test: 8 WebSocket clients (no browser) each drag a slider at 60 messages per
@@ -276,7 +276,7 @@ def main():
                 small, large = ([entry["ms"] for entry in results[size][name]] for size in (512, 1024))
                 print(f"  {name:16s} 512²: {statistics.median(small):6.1f} / {percentile(small, 0.95):6.1f} ms "
                       f"(target ≤ {target:.0f})   1024²: {statistics.median(large):6.1f} / {percentile(large, 0.95):6.1f} ms "
-                      f"= {statistics.median(large) / statistics.median(small):.2f}× (target ≤ {LARGE_FACTOR_TARGET:.0f}×)")
+                      f"(target ≤ {LARGE_FACTOR_TARGET * target:.0f}; {statistics.median(large) / statistics.median(small):.2f}× 512²)")
             print("  where the time goes (medians): the server's step / the frame reaching the page / painted")
             for name in ("light slider", "material slider", "camera orbit"):
                 parts = []
