@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from .vecmath import FASTMATH, INV_FOUR_PI, INV_PI, INV_TWO_PI, TWO_PI
+from .inlined import inlined
 
 # PCG32 constants (O'Neill's reference implementation)
 PCG_MULTIPLIER = np.uint64(6364136223846793005)
@@ -33,7 +34,7 @@ ONE_MINUS_EPSILON = 1.0 - 2.0 ** -53           # largest float64 below 1
 
 # --- random numbers -----------------------------------------------------------------------
 
-@njit(cache=True, forceinline=True)
+@inlined()
 def splitmix64(x):
     x = x + SPLITMIX_GAMMA
     x = (x ^ (x >> np.uint64(30))) * SPLITMIX_MUL_1
@@ -54,7 +55,7 @@ def seed_state(state, seed, pixel, sample):
     state[2] = np.uint64(sample)
 
 
-@njit(cache=True, forceinline=True)
+@inlined()
 def next_float(state):
     """One uniform float64 in [0, 1) from the PCG32 stream in ``state`` (uint64[1])."""
     old = state[0]
@@ -67,7 +68,7 @@ def next_float(state):
 
 # --- warps: directions ----------------------------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def sincos_quarter_turn(x):
     """(cos x, sin x) for |x| ≤ π/4 by Taylor polynomials (error below 1e-11, no libm call)."""
     x2 = x * x
@@ -78,7 +79,7 @@ def sincos_quarter_turn(x):
     return cos, sin
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def square_to_uniform_disk_concentric(u1, u2):
     """Shirley–Chiu concentric map of the square onto the unit disk."""
     a = 2.0 * u1 - 1.0
@@ -93,7 +94,7 @@ def square_to_uniform_disk_concentric(u1, u2):
     return b * sin_theta, b * cos_theta
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def square_to_cosine_hemisphere(u1, u2):
     """Local direction with density cos θ / π about +z (Malley's method)."""
     x, y = square_to_uniform_disk_concentric(u1, u2)
@@ -101,12 +102,12 @@ def square_to_cosine_hemisphere(u1, u2):
     return (x, y, z)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def cosine_hemisphere_pdf(cos_theta):
     return cos_theta * INV_PI if cos_theta > 0.0 else 0.0
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def square_to_uniform_cone(u1, u2, cos_max):
     """Local direction uniform in the cone of half-angle arccos(cos_max) about +z."""
     cos_theta = 1.0 - u1 * (1.0 - cos_max)
@@ -115,13 +116,13 @@ def square_to_uniform_cone(u1, u2, cos_max):
     return (sin_theta * math.cos(phi), sin_theta * math.sin(phi), cos_theta)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def uniform_cone_pdf(cos_max):
     """1 / solid angle of the cone: 1 / (2π (1 − cos θ_max))."""
     return 1.0 / (TWO_PI * (1.0 - cos_max))
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def square_to_power_cosine(u1, u2, exponent):
     """Local direction with density (n + 1)/(2π) cos^n θ about +z (Phong lobes)."""
     cos_theta = u1 ** (1.0 / (exponent + 1.0))
@@ -130,21 +131,21 @@ def square_to_power_cosine(u1, u2, exponent):
     return (sin_theta * math.cos(phi), sin_theta * math.sin(phi), cos_theta)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def power_cosine_pdf(cos_theta, exponent):
     if cos_theta <= 0.0:
         return 0.0
     return (exponent + 1.0) * INV_TWO_PI * cos_theta ** exponent
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def henyey_greenstein_pdf(cos_theta, g):
     """p(θ) = (1 − g²) / (4π (1 + g² − 2g cos θ)^{3/2}), θ between old and new propagation directions."""
     denominator = 1.0 + g * g - 2.0 * g * cos_theta
     return INV_FOUR_PI * (1.0 - g * g) / (denominator * math.sqrt(denominator))
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def sample_henyey_greenstein(u1, u2, g):
     """Local direction about +z (the old propagation direction) with density :func:`henyey_greenstein_pdf`."""
     if abs(g) < 1e-3:
@@ -160,14 +161,14 @@ def sample_henyey_greenstein(u1, u2, g):
 
 # --- warps: points --------------------------------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def square_to_triangle(u1, u2):
     """Barycentrics (b1, b2) uniform over a triangle (the square-root parameterisation)."""
     s = math.sqrt(u1)
     return s * (1.0 - u2), s * u2
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def sample_linear(u, a, b):
     """x in [0, 1) with density ∝ (1 − x) a + x b, a, b ≥ 0 (pbrt-v4's SampleLinear; uniform if a = b = 0)."""
     if a + b <= 0.0:
@@ -178,7 +179,7 @@ def sample_linear(u, a, b):
     return min(x, ONE_MINUS_EPSILON)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def square_to_bilinear(u1, u2, w00, w10, w01, w11):
     """(x, y) in [0, 1)² with density ∝ the bilinear interpolation of corner weights w_xy (pbrt-v4's SampleBilinear)."""
     y = sample_linear(u2, w00 + w10, w01 + w11)
@@ -186,7 +187,7 @@ def square_to_bilinear(u1, u2, w00, w10, w01, w11):
     return x, y
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def bilinear_pdf(x, y, w00, w10, w01, w11):
     """Density of :func:`square_to_bilinear` at (x, y): the bilinear weight over its mean (1 if all are 0)."""
     total = w00 + w10 + w01 + w11
@@ -195,7 +196,7 @@ def bilinear_pdf(x, y, w00, w10, w01, w11):
     return 4.0 * ((1.0 - x) * (1.0 - y) * w00 + x * (1.0 - y) * w10 + (1.0 - x) * y * w01 + x * y * w11) / total
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def power_heuristic(pdf_a, pdf_b):
     """Veach's power heuristic (β = 2): the MIS weight of strategy a."""
     a2 = pdf_a * pdf_a
@@ -245,7 +246,7 @@ SOBOL_DIMENSION_1_BYTES = _sobol_byte_tables()
 BYTE = np.uint64(0xFF)
 
 
-@njit(cache=True, forceinline=True)
+@inlined()
 def reverse_bits32(x):
     x = ((x >> np.uint64(1)) & np.uint64(0x55555555)) | ((x & np.uint64(0x55555555)) << np.uint64(1))
     x = ((x >> np.uint64(2)) & np.uint64(0x33333333)) | ((x & np.uint64(0x33333333)) << np.uint64(2))
@@ -254,7 +255,7 @@ def reverse_bits32(x):
     return ((x >> np.uint64(16)) | (x << np.uint64(16))) & MASK32
 
 
-@njit(cache=True, forceinline=True)
+@inlined()
 def laine_karras(x, seed):
     """Burley's hash permutation: each output bit depends only on the input bits below it."""
     x = (x + seed) & MASK32
@@ -265,13 +266,13 @@ def laine_karras(x, seed):
     return x
 
 
-@njit(cache=True, forceinline=True)
+@inlined()
 def nested_uniform_scramble(x, seed):
     """Owen scrambling of a 32-bit fraction (bit reversal turns prefix dependence into suffix dependence)."""
     return reverse_bits32(laine_karras(reverse_bits32(x), seed))
 
 
-@njit(cache=True, forceinline=True)
+@inlined()
 def hash32(x):
     x &= MASK32
     x ^= x >> np.uint64(16)
@@ -281,24 +282,24 @@ def hash32(x):
     return x ^ (x >> np.uint64(16))
 
 
-@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined()
 def _shuffled_index(index, seed):
     """The sample index, Owen-scrambled per ``seed`` (decorrelates one pair of dimensions from another)."""
     return nested_uniform_scramble(np.uint64(index) & MASK32, hash32(np.uint64(seed)))
 
 
-@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined()
 def _scrambled_dimension_0(shuffled, seed):
     """Sobol' dimension 0 (the bit reversal of the index), Owen-scrambled: simplifies to this."""
     return reverse_bits32(laine_karras(shuffled, hash32(np.uint64(seed) ^ np.uint64(0x68BC21EB))))
 
 
-@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined()
 def _unit_fraction(bits):
     return min(float(bits) * UINT32_TO_UNIT, ONE_MINUS_EPSILON)
 
 
-@njit(cache=True, forceinline=True)
+@inlined()
 def sobol_owen_2d(index, seed):
     """Point ``index`` of a per-``seed`` Owen-scrambled, index-shuffled 2D Sobol' sequence in [0, 1)²."""
     shuffled = _shuffled_index(index, seed)
@@ -311,19 +312,19 @@ def sobol_owen_2d(index, seed):
     return _unit_fraction(x), _unit_fraction(y)
 
 
-@njit(cache=True, forceinline=True)
+@inlined()
 def sobol_owen_1d(index, seed):
     """Point ``index`` of a per-``seed`` Owen-scrambled, index-shuffled van der Corput sequence in [0, 1)."""
     return _unit_fraction(_scrambled_dimension_0(_shuffled_index(index, seed), seed))
 
 
-@njit(cache=True, forceinline=True)
+@inlined()
 def qmc_2d(state, dimension):
     """Quasi-random pair number ``dimension`` of the current sample (see :func:`seed_state`)."""
     return sobol_owen_2d(state[2], (state[1] ^ (np.uint64(dimension) * DIMENSION_STRIDE)) >> np.uint64(16))
 
 
-@njit(cache=True, forceinline=True)
+@inlined()
 def qmc_1d(state, dimension):
     """Quasi-random number ``dimension`` of the current sample."""
     return sobol_owen_1d(state[2], (state[1] ^ (np.uint64(dimension) * DIMENSION_STRIDE)) >> np.uint64(16))
@@ -331,7 +332,7 @@ def qmc_1d(state, dimension):
 
 # --- discrete distributions -----------------------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def search_cdf(cdf, start, count, u):
     """Smallest i in [start, start + count) with u < cdf[i] (binary search of a run of a CDF)."""
     lo, hi = start, start + count - 1
@@ -344,7 +345,7 @@ def search_cdf(cdf, start, count, u):
     return lo
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def rescale_in_step(u, cdf, i, start):
     """Reuse the uniform number that picked ``i``: its position inside the CDF's step i, in [0, 1]."""
     lo = cdf[i - 1] if i > start else 0.0

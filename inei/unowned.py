@@ -8,11 +8,12 @@ the owners, so that the data outlives the views.
 """
 from __future__ import annotations
 
-from numba import njit, types
+from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
 from . import _numba_cache  # noqa: F401  (cache stamps cover the whole package: import before any @njit)
+from .inlined import inlined
 
 
 def _without_owner(context, builder, value_type, value):
@@ -42,8 +43,9 @@ def unowned(typingctx, array):
 
 @intrinsic
 def unowned_fields(typingctx, bundle):
-    """``bundle``, a NamedTuple of arrays (and of such NamedTuples), with every array an :func:`unowned` view."""
-    if not isinstance(bundle, types.BaseNamedTuple):
+    """``bundle``, a NamedTuple of arrays (and of such NamedTuples), with every array an :func:`unowned` view
+    (None stays None: a table the scene does not have)."""
+    if not isinstance(bundle, (types.BaseNamedTuple, types.NoneType)):
         return None
 
     def codegen(context, builder, signature, arguments):
@@ -51,7 +53,7 @@ def unowned_fields(typingctx, bundle):
     return bundle(bundle), codegen
 
 
-@njit(cache=True)
+@inlined()
 def keep_alive(*owners):
     """Use ``owners`` here, so that numba frees them no earlier (their :func:`unowned` views live until then)."""
     return None

@@ -7,22 +7,19 @@ module of inei compiles with :data:`FASTMATH` and imports its vector helpers fro
 into checked float triples at the Python boundary; a bad value raises
 :class:`~inei.errors.InputError` naming the parameter (the file is named by whoever read it).
 
-Small helpers here and in the kernels are compiled once each and inlined by LLVM
-(``forceinline=True``): numba's own ``inline="always"`` copies and types a helper again at
-every call site, which made a first path-traced render compile for a minute and more.
-Private helpers (``_name``), which only compiled code calls, have no CPython wrapper
-(``no_cpython_wrapper``): unboxing the tables they take costs more to compile than they do.
+Small helpers here and in the kernels are :func:`~inei.inlined.inlined`: compiled once each,
+inlined by LLVM into their callers, with no CPython wrapper to compile.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import njit
 
 from . import _numba_cache  # noqa: F401  (cache stamps cover the whole package: import before any @njit)
 from .errors import InputError
 from .limits import finite_rgb
+from .inlined import inlined
 
 # LLVM fast-math flags of every kernel: no signed zeros, reciprocals, contraction into FMA,
 # approximate functions and reassociation; never "nnan"/"ninf": the BVH's slab test relies on
@@ -65,48 +62,48 @@ def as_vector(value, name: str, *, unit: bool = False) -> tuple[float, float, fl
 
 # --- vectors ------------------------------------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def scale(a, s):
     return (a[0] * s, a[1] * s, a[2] * s)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def add(a, b):
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def sub(a, b):
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def mul(a, b):
     """Per-channel product (⊗)."""
     return (a[0] * b[0], a[1] * b[1], a[2] * b[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def neg(a):
     return (-a[0], -a[1], -a[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def length(a):
     return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def normalize(a):
     """Unit vector along ``a``; the zero vector stays zero."""
     n = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
@@ -116,23 +113,23 @@ def normalize(a):
     return (a[0] * inv, a[1] * inv, a[2] * inv)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def max3(a):
     return max(a[0], max(a[1], a[2]))
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def luminance(a):
     return LUMINANCE_WEIGHTS[0] * a[0] + LUMINANCE_WEIGHTS[1] * a[1] + LUMINANCE_WEIGHTS[2] * a[2]
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def reflect(w, n):
     """Mirror direction of ``w`` about ``n``: 2(w·n)n − w (both pointing away from the surface)."""
     return sub(scale(n, 2.0 * dot(w, n)), w)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def orthonormal_basis(n):
     """Tangents (s, t) with (s, t, n) right-handed and orthonormal (Duff et al. 2017)."""
     sign = 1.0 if n[2] >= 0.0 else -1.0
@@ -143,7 +140,7 @@ def orthonormal_basis(n):
     return s, t
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def to_world(local, n):
     """A direction given in the frame (s, t, n) of :func:`orthonormal_basis`, in world space."""
     s, t = orthonormal_basis(n)
@@ -152,13 +149,13 @@ def to_world(local, n):
             s[2] * local[0] + t[2] * local[1] + n[2] * local[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def row3(array, i):
     """Row ``i`` of an (N, 3) array as a 3-tuple."""
     return (array[i, 0], array[i, 1], array[i, 2])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def vec3(array):
     """A (3,) array as a 3-tuple."""
     return (array[0], array[1], array[2])

@@ -13,7 +13,7 @@ of a shared counter (:func:`take_next`).
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
-from typing import Callable
+from typing import Callable, Optional
 
 import numpy as np
 from numba import get_num_threads, njit, types
@@ -27,9 +27,11 @@ def worker_count(pieces: int) -> int:
     return max(1, min(get_num_threads(), pieces))
 
 
-def run_workers(worker: Callable, pieces: int, *arguments) -> None:
+def run_workers(worker: Callable, pieces: int, *arguments, scratch: Optional[Callable[[], tuple]] = None) -> None:
     """Call ``worker(w, W, *arguments)`` for w = 0 … W − 1 at once (W = :func:`worker_count`).
 
+    With ``scratch``, each worker gets ``scratch()`` as one more, last argument: its own
+    scratch space, allocated here so that the compiled worker allocates nothing.
     Worker 0 runs on the calling thread (so that a first call compiles there), the others
     on a pool of threads kept for the next call. An exception in any worker is raised here
     once all of them have finished.
@@ -37,9 +39,10 @@ def run_workers(worker: Callable, pieces: int, *arguments) -> None:
     count = worker_count(pieces)
     if count > 1 and count - 1 not in _pools:
         _pools[count - 1] = ThreadPoolExecutor(count - 1, thread_name_prefix="inei-worker")
-    others = [_pools[count - 1].submit(worker, np.int64(w), count, *arguments) for w in range(1, count)]
+    own = [(scratch(),) if scratch is not None else () for _ in range(count)]
+    others = [_pools[count - 1].submit(worker, np.int64(w), count, *arguments, *own[w]) for w in range(1, count)]
     try:
-        worker(np.int64(0), count, *arguments)
+        worker(np.int64(0), count, *arguments, *own[0])
     finally:
         for future in others:
             future.result()

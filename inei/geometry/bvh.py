@@ -30,6 +30,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..vecmath import FASTMATH  # without "nnan"/"ninf": the slab test relies on IEEE infinities (1/0)
+from ..inlined import inlined
 
 SAH_BINS = 16
 TRAVERSAL_COST = 1.0          # C_trav, relative to one triangle test
@@ -300,7 +301,7 @@ class BVH:
 
 # --- traversal --------------------------------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def _box_entry(bounds, node, ox, oy, oz, inv_x, inv_y, inv_z, t_max):
     """Slab test: the ray's entry distance into the node's box, or inf when it misses."""
     t0x = (bounds[node, 0, 0] - ox) * inv_x
@@ -316,7 +317,7 @@ def _box_entry(bounds, node, ox, oy, oz, inv_x, inv_y, inv_z, t_max):
     return np.inf
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def intersect_triangle(triangles, i, ox, oy, oz, dx, dy, dz):
     """Möller–Trumbore: (t, u, v) of the ray against triangle ``i``; t = inf when it misses."""
     e1x, e1y, e1z = triangles[i, 1, 0], triangles[i, 1, 1], triangles[i, 1, 2]
@@ -340,7 +341,7 @@ def intersect_triangle(triangles, i, ox, oy, oz, dx, dy, dz):
     return t, u, v
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def _safe_inverse(d):
     if d == 0.0:
         return np.inf

@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit
 
 from ..vecmath import FASTMATH
+from ..inlined import inlined
 
 RAY_WORDS = 32                 # RTCRayHit is 80 bytes; room to spare
 RAY_ALIGNMENT_WORDS = 4        # 16 bytes
@@ -162,7 +163,7 @@ def new_ray_record():
     return words, words.view(np.float32)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def _set_ray(words, floats, o, d, t_max):
     floats[ORG] = o[0]
     floats[ORG + 1] = o[1]
@@ -178,7 +179,7 @@ def _set_ray(words, floats, o, d, t_max):
     words[FLAGS] = 0
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def embree_closest_hit(intersect, scene, words, floats, o, d, t_max):
     """Nearest hit in (0, t_max): ``(t, primID, u, v)``, primID −1 and t = inf when none."""
     _set_ray(words, floats, o, d, t_max)
@@ -191,7 +192,7 @@ def embree_closest_hit(intersect, scene, words, floats, o, d, t_max):
     return float(floats[TFAR]), int(words[PRIM_ID]), float(floats[HIT_U]), float(floats[HIT_V])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def embree_any_hit(occluded, scene, words, floats, o, d, t_max):
     """Whether anything is hit in (0, t_max) (Embree sets tfar to −inf on a hit)."""
     _set_ray(words, floats, o, d, t_max)

@@ -57,7 +57,7 @@ KERNEL_OPTIONS = dict(fastmath=False, cache=True, nogil=True, error_model="numpy
 # inner loops are compiled once and inlined by LLVM. The kernels are workers run on threads
 # (inei.workers): a prange would compile each of them twice.
 HELPER_OPTIONS = dict(KERNEL_OPTIONS, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-INLINE_OPTIONS = dict(HELPER_OPTIONS, forceinline=True)
+INLINE_OPTIONS = dict(HELPER_OPTIONS, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 # The kernels read their bundles' arrays into locals, one plain assignment per field
 # (``x = bundle.x``): inside a prange loop, numba (0.68) loses writes to an array reached

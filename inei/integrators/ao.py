@@ -21,7 +21,7 @@ from ..sampling import qmc_2d, square_to_cosine_hemisphere
 from ..vecmath import FASTMATH, neg, to_world, vec3
 from .kernels import flip_to, intersect_scene, occluded, offset_origin, surface_at
 from .result import IntegratorResult
-from .tiles import register_integrator, render_progressive
+from .tiles import register_integrator, render_progressive, run_tile_worker
 
 AOV_NAMES = ("normal",)
 
@@ -30,7 +30,7 @@ AOSettings.__doc__ = """Ambient occlusion's settings: the occlusion ``distance``
 RGB array, of camera rays that miss."""
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def trace_ao(scene, settings, o, d, state, rays):
     """One AO sample along a camera ray: ``(value, normal)`` 3-tuples."""
     zero = (0.0, 0.0, 0.0)
@@ -48,12 +48,25 @@ def trace_ao(scene, settings, o, d, state, rays):
     return (1.0, 1.0, 1.0), nf
 
 
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def _ao_sample(settings, scene, o, d, state, rays, scratch):
     value, normal = trace_ao(scene, settings, o, d, state, rays)
     return value, (normal,)
 
 
-register_integrator(AOSettings, _ao_sample, lambda settings: (np.empty(0),))
+def _no_scratch(settings, arrays) -> tuple:
+    return (np.empty(0),)
+
+
+@njit(fastmath=FASTMATH, cache=True, nogil=True, _nrt=False)
+def _ao_worker(worker, worker_count, next_tile, tiles, samples, tracer, triangles, surfaces, materials, textures,
+               lights, view, settings, out, scratch):
+    """A tile worker of ambient occlusion (:mod:`inei.integrators.tiles`)."""
+    run_tile_worker(_ao_sample, next_tile, tiles, samples, tracer, triangles, surfaces, materials, textures, lights,
+                    view, settings, out, scratch)
+
+
+register_integrator(AOSettings, _ao_worker, _no_scratch)
 
 
 def ao_settings(settings) -> AOSettings:

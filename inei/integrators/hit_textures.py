@@ -34,23 +34,25 @@ from __future__ import annotations
 from typing import NamedTuple, Sequence
 
 import numpy as np
-from numba import njit, types
+from numba import types
 from numba.extending import overload
 
 from ..materials.bsdf import blinn_phong_normalisation, phong_normalisation
 from ..materials.metallic_roughness import DIELECTRIC_F0, MIN_GGX_ALPHA
-from ..materials.table import MaterialTable, ggx_probability
+from ..materials.table import FLAG_FIELDS, MaterialTable, ggx_probability
 from ..materials.textures import TEXTURE_SLOTS
 from ..textures.sampling import NO_FOOTPRINT_LOD, sample
 from ..textures.table import TextureTable
 from ..vecmath import FASTMATH, add, cross, dot, luminance, normalize, row3, scale, sub
-from .kernels import intersect_scene, offset_origin
+from .kernels import intersect_scene, occluded, offset_origin
 from .texturing import MAX_ALPHA_LAYERS, METALLIC_CHANNEL, ROUGHNESS_CHANNEL, metallic_roughness_factors, \
     pack_material_textures
+from ..inlined import inlined
 
 MAX_CUT_OUTS = MAX_ALPHA_LAYERS   # surfaces a ray may pass through in a row, as in the local model
+# Slots as int64, not int: numba would compile texel() once for each slot's Literal[int]
 AMBIENT, DIFFUSE, SPECULAR, SHININESS, EMISSION, ALPHA, NORMAL, BUMP, METALLIC_ROUGHNESS = (
-    TEXTURE_SLOTS.index(slot) for slot in ("ambient", "diffuse", "specular", "shininess", "emission", "alpha",
+    np.int64(TEXTURE_SLOTS.index(slot)) for slot in ("ambient", "diffuse", "specular", "shininess", "emission", "alpha",
                                            "normal", "bump", "metallic_roughness"))
 
 
@@ -129,7 +131,7 @@ def triangle_tangents(geometry, order) -> np.ndarray:
 
 # --- lookups at a hit -----------------------------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def hit_uv(surfaces, tri, u, v):
     """(s, t) at barycentrics (u, v) of triangle ``tri``."""
     uvs = surfaces.uvs
@@ -138,7 +140,7 @@ def hit_uv(surfaces, tri, u, v):
             w * uvs[tri, 0, 1] + u * uvs[tri, 1, 1] + v * uvs[tri, 2, 1])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def texel(textures, m, slot, s, t):
     """Row m's ``slot`` texture at (s, t), bilinear (or nearest) on level 0: (r, g, b, a); 1 where it has none."""
     texture = textures.slot_texture[m, slot]
@@ -147,7 +149,7 @@ def texel(textures, m, slot, s, t):
     return sample(textures, texture, s, t, NO_FOOTPRINT_LOD)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _channel(rgba, channel):
     if channel == 0:
         return rgba[0]
@@ -158,7 +160,7 @@ def _channel(rgba, channel):
     return rgba[3]
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def is_cut_out(textures, m, s, t):
     """Whether row m's alpha texel at (s, t) is below its cutoff (the surface is not there)."""
     texture = textures.slot_texture[m, ALPHA]
@@ -180,6 +182,8 @@ def _copy_row(source, m, target):
         return None
     lines = []
     for name, field_type in zip(source.fields, source.types):
+        if name in FLAG_FIELDS:
+            continue
         if field_type.ndim == 2:
             lines += [f"    target.{name}[0, {c}] = source.{name}[m, {c}]" for c in range(3)]
         else:
@@ -189,19 +193,15 @@ def _copy_row(source, m, target):
     return namespace["implementation"]
 
 
-@njit(cache=True)
-def new_material_row():
-    """A one-row :class:`MaterialTable` (float64, as the path tracer packs it) for textured hits."""
-    colour, number = (1, 3), 1
-    return MaterialTable(np.zeros(colour), np.zeros(colour), np.zeros(colour), np.zeros(number), np.zeros(colour),
-                         np.zeros(number, np.int32), np.zeros(number, np.bool_), np.zeros(number), np.zeros(colour),
-                         np.zeros(colour), np.zeros(number), np.zeros(number, np.int32), np.zeros(number, np.bool_),
-                         np.zeros(colour), np.zeros(colour), np.zeros(number), np.zeros(number), np.zeros(number),
-                         np.zeros(number), np.zeros(number), np.zeros(number, np.bool_), np.zeros(colour),
-                         np.zeros(number), np.zeros(number))
+def new_material_row(mats: MaterialTable) -> MaterialTable:
+    """A one-row table of the type of ``mats`` (its flags, zeros elsewhere): where a thread of the path
+    tracer writes the textured material of a hit."""
+    return MaterialTable(**{name: getattr(mats, name) if name in FLAG_FIELDS else
+                            np.zeros((1,) + getattr(mats, name).shape[1:], getattr(mats, name).dtype)
+                            for name in MaterialTable._fields})
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _modulate(column, rgba):
     """column[0] ⊗= the texel's RGB."""
     column[0, 0] *= rgba[0]
@@ -209,7 +209,7 @@ def _modulate(column, rgba):
     column[0, 2] *= rgba[2]
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def textured_material(mats, m, textures, s, t, row):
     """Write row m of ``mats`` with its texels at (s, t) applied (module docstring) into ``row``'s row 0."""
     copy_row(mats, m, row)
@@ -238,7 +238,7 @@ def textured_material(mats, m, textures, s, t, row):
         row.p_diffuse[0] = 1.0 - row.p_glossy[0]
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def normal_mapped(textures, surfaces, m, tri, u, v, s, t, ns):
     """The shading normal ``ns`` perturbed by row m's normal map at (s, t) (``ns`` itself without one)."""
     texture = textures.slot_texture[m, NORMAL]
@@ -264,9 +264,42 @@ def normal_mapped(textures, surfaces, m, tri, u, v, s, t, ns):
     return normalize(N)
 
 
+# --- a hit, textured ---------------------------------------------------------------------
+
+@inlined(fastmath=FASTMATH)
+def textured_hit(textures, mats, m, surfaces, tri, u, v, ns, row):
+    """``(cut_out, table, row index, ns)`` at a hit on triangle ``tri`` of material row ``m``.
+
+    A textured row: whether the hit is on a cut-out, else the one-row table ``row`` with the
+    texels applied (:func:`textured_material`) and the normal-mapped ``ns``. Otherwise
+    ``(False, mats, m, ns)``. ``textures`` is None for a scene without textures, and then
+    none of the texture code is compiled.
+    """
+    if textures is None:
+        return False, mats, m, ns
+    if not textures.textured[m]:
+        return False, mats, m, ns
+    s, t = hit_uv(surfaces, tri, u, v)
+    if is_cut_out(textures, m, s, t):
+        return True, mats, m, ns
+    textured_material(mats, m, textures, s, t, row)
+    return False, row, 0, normal_mapped(textures, surfaces, m, tri, u, v, s, t, ns)
+
+
 # --- rays through cut-outs ------------------------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
+def shadow_blocked(textures, scene, o, d, t_max, stack, words, floats):
+    """Whether something blocks o + t d, t in (0, t_max), cut-outs let through (``textures``: the
+    scene's, None without textures)."""
+    if textures is None:
+        return occluded(scene.tracer, scene.lights, o, d, t_max, stack, words, floats)
+    if not textures.cut_outs:
+        return occluded(scene.tracer, scene.lights, o, d, t_max, stack, words, floats)
+    return occluded_through_cut_outs(scene, o, d, t_max, stack, words, floats)
+
+
+@inlined(fastmath=FASTMATH)
 def occluded_through_cut_outs(scene, o, d, t_max, stack, words, floats):
     """Whether a surface that is there (not cut out) or an analytic light lies on o + t d, t in (0, t_max)."""
     textures, surfaces = scene.textures, scene.surfaces

@@ -15,12 +15,9 @@ from numba.extending import overload
 
 from ..geometry.bvh import NO_HIT, TRAVERSAL_STACK_SIZE, any_hit, closest_hit
 from ..geometry.embree import embree_any_hit, embree_closest_hit, new_ray_record
-from ..lights.dispatch import intersect_shape, shape_at, shape_count
-from ..sampling import SAMPLER_STATE
-from ..unowned import unowned
+from ..lights.dispatch import NO_SHAPE, any_shape, nearest_shape
 from ..vecmath import FASTMATH, add, dot, neg, normalize, scale
-
-NO_SHAPE = -1
+from ..inlined import inlined
 
 EmbreeTracer = namedtuple("EmbreeTracer", ["scene", "intersect", "occlude"])
 EmbreeTracer.__doc__ = """Triangle queries by Embree: the RTCScene address, rtcIntersect1 and rtcOccluded1.
@@ -41,25 +38,7 @@ def new_scratch():
     return np.empty(TRAVERSAL_STACK_SIZE, np.int32), words, floats
 
 
-@njit(cache=True)
-def new_tile_scratch():
-    """A tile kernel's per-thread scratch: (random state, BVH stack, Embree ray words, floats).
-
-    The tile loop takes :func:`unowned_scratch` views of it and ends with
-    :func:`keep_alive` of this tuple.
-    """
-    stack, words, floats = new_scratch()
-    return np.zeros(SAMPLER_STATE, np.uint64), stack, words, floats
-
-
-@njit(cache=True, forceinline=True)
-def unowned_scratch(scratch):
-    """Views of :func:`new_tile_scratch`'s arrays without reference counts (see :func:`unowned`)."""
-    state, stack, words, floats = scratch
-    return unowned(state), unowned(stack), unowned(words), unowned(floats)
-
-
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def camera_ray(camera, x, y, jitter_x, jitter_y, width, height):
     """Origin and unit direction through raster point (x + jitter_x, y + jitter_y).
 
@@ -113,7 +92,7 @@ def _any_triangle(tracer, o, d, t_max, stack, words, floats):
     return bvh_impl
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def intersect_scene(tracer, lights, o, d, t_max, stack, words, floats):
     """Nearest hit along o + t d, t in (0, t_max): ``(t, triangle, u, v, shape)``.
 
@@ -122,25 +101,21 @@ def intersect_scene(tracer, lights, o, d, t_max, stack, words, floats):
     nothing is hit.
     """
     t, tri, u, v = closest_triangle(tracer, o, d, t_max, stack, words, floats)
-    shape = NO_SHAPE
-    for k in range(shape_count(lights)):
-        e = shape_at(lights, k)
-        t_shape = intersect_shape(lights, e, o, d, 0.0, min(t, t_max))
-        if t_shape < t:
-            t, tri, shape = t_shape, NO_HIT, e
+    t_shape, shape = nearest_shape(lights.shapes, lights, o, d, min(t, t_max))
+    if shape != NO_SHAPE:
+        t, tri = t_shape, NO_HIT
     return t, tri, u, v, shape
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def occluded(tracer, lights, o, d, t_max, stack, words, floats):
     """Whether anything lies on o + t d for t in (0, t_max): a triangle or an analytic light."""
-    for k in range(shape_count(lights)):
-        if intersect_shape(lights, shape_at(lights, k), o, d, 0.0, t_max) < np.inf:
-            return True
+    if any_shape(lights.shapes, lights, o, d, t_max):
+        return True
     return any_triangle(tracer, o, d, t_max, stack, words, floats)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def surface_at(tris, geometric_normals, normals, tri, u, v):
     """Hit point, geometric normal (by the winding) and shading normal of a triangle hit.
 
@@ -160,7 +135,7 @@ def surface_at(tris, geometric_normals, normals, tri, u, v):
     return p, ng, ns
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def offset_origin(p, ng, direction, epsilon):
     """``p`` moved by ``epsilon`` along ±ng, to the side ``direction`` leaves to."""
     if dot(direction, ng) < 0.0:
@@ -168,7 +143,7 @@ def offset_origin(p, ng, direction, epsilon):
     return add(p, scale(ng, epsilon))
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def flip_to(n, w):
     """``n`` or −n, whichever lies on the side of ``w``."""
     if dot(n, w) < 0.0:

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry import embree
-from ..geometry.bvh import BVH, BVHArrays, NODE_DTYPE, triangle_records as _triangle_records
+from ..geometry.bvh import BVH, BVHArrays, NODE_DTYPE
 from ..geometry.merge import merge_objects
 from ..geometry.topology import subsurface_problem
 from ..lights import LightTable, MeshEmitter, pack_lights
@@ -74,8 +74,9 @@ class TriangleTracer:
             self.arrays, self.order, self.embree_scene = bvh.arrays, bvh.primitive_index, None
         elif backend == "embree":
             order = np.arange(len(faces), dtype=np.int64)
-            triangles = _triangle_records(np.ascontiguousarray(positions, np.float64),
-                                          np.ascontiguousarray(faces, np.int64), order).astype(NODE_DTYPE)
+            corners = np.asarray(positions, np.float64)[faces]      # v0, e1 = v1 − v0, e2 = v2 − v0 per face
+            triangles = np.ascontiguousarray(np.stack([corners[:, 0], corners[:, 1] - corners[:, 0],
+                                                       corners[:, 2] - corners[:, 0]], axis=1), NODE_DTYPE)
             bounds = np.zeros((1, 2, 3), NODE_DTYPE)
             self.arrays = BVHArrays(bounds, np.zeros(1, np.int32), np.zeros(1, np.int32), triangles)
             self.order = order

@@ -63,15 +63,15 @@ import numpy as np
 from numba import njit
 
 from ..materials.bsdf import ABSORBED, DIELECTRIC_TRANSMISSION, eval_bsdf, has_smooth_component, sample_bsdf
-from ..lights.dispatch import (SHADOW_RAY_SHRINK, infinite_at, infinite_count, infinite_emission, light_count, mesh_pdf,
-                               sample_light, shape_emission, shape_pdf)
+from ..lights.dispatch import (SHADOW_RAY_SHRINK, infinite_emission, light_count, mesh_pdf, sample_light,
+                               shape_emission, shape_pdf)
 from ..sampling import next_float, power_heuristic, qmc_1d, qmc_2d, sample_henyey_greenstein
 from ..vecmath import FASTMATH, add, dot, length, max3, mul, neg, row3, scale, sub, to_world, vec3
-from .hit_textures import (MAX_CUT_OUTS, hit_uv, is_cut_out, new_material_row, normal_mapped, occluded_through_cut_outs,
-                           textured_material)
-from .kernels import flip_to, intersect_scene, occluded, offset_origin, surface_at
+from .hit_textures import MAX_CUT_OUTS, new_material_row, shadow_blocked, textured_hit
+from .kernels import flip_to, intersect_scene, offset_origin, surface_at
 from .result import IntegratorResult
-from .tiles import register_integrator, render_progressive
+from .tiles import register_integrator, render_progressive, run_tile_worker
+from ..inlined import inlined
 
 RR_DEPTH = 5                   # Russian roulette from this many bounces on (Mitsuba's rr_depth)
 QMC_BOUNCES = 1                # the first bounce draws Owen-scrambled Sobol' numbers, later ones PCG32
@@ -94,7 +94,7 @@ PathVertex.__doc__ = """The previous scattering vertex, for the MIS weight of em
 its point, normal, the density with which it sampled the ray, and whether that was a delta lobe."""
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _uniform_1d(state, depth, slot):
     """The ``slot``-th uniform number of bounce ``depth``: quasi-random early, pseudo-random later."""
     if depth < QMC_BOUNCES:
@@ -102,14 +102,14 @@ def _uniform_1d(state, depth, slot):
     return next_float(state)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _uniform_2d(state, depth, slot):
     if depth < QMC_BOUNCES:
         return qmc_2d(state, 1 + DIMENSIONS_PER_BOUNCE * depth + slot)
     return next_float(state), next_float(state)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _channel_weights(throughput):
     """Probabilities of the RGB channels for distance sampling: ∝ throughput (uniform if it is 0)."""
     total = throughput[0] + throughput[1] + throughput[2]
@@ -118,14 +118,14 @@ def _channel_weights(throughput):
     return (throughput[0] / total, throughput[1] / total, throughput[2] / total)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _ratio(a, b):
     """Per-channel a / b (0 where b = 0)."""
     return (a[0] / b[0] if b[0] != 0.0 else 0.0, a[1] / b[1] if b[1] != 0.0 else 0.0,
             a[2] / b[2] if b[2] != 0.0 else 0.0)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _record(c, bounces, share, emitted, direct, diffuse):
     """Sort a contribution ``c`` that scattered ``bounces`` times into the term sums."""
     if bounces == 0:
@@ -136,7 +136,7 @@ def _record(c, bounces, share, emitted, direct, diffuse):
     return emitted, direct, diffuse
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _russian_roulette(depth, throughput, eta_product, state):
     """(survives, throughput): from RR_DEPTH bounces on, survival with q = min(max(throughput) η², 0.95),
     survivors divided by q."""
@@ -148,7 +148,7 @@ def _russian_roulette(depth, throughput, eta_product, state):
     return True, scale(throughput, 1.0 / q)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _first_hit_albedo(mats, m):
     if mats.has_medium[m]:
         return _ratio(row3(mats.sigma_s, m), row3(mats.sigma_t, m))
@@ -157,7 +157,7 @@ def _first_hit_albedo(mats, m):
     return (min(total[0], 1.0), min(total[1], 1.0), min(total[2], 1.0))
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _add(sums, c, bounces, share):
     """(L, emitted, direct, diffuse) with contribution ``c``, which scattered ``bounces`` times, added."""
     L, emitted, direct, diffuse = sums
@@ -165,14 +165,17 @@ def _add(sums, c, bounces, share):
     return add(L, c), emitted, direct, diffuse
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
-def _free_flight(mats, medium, o, d, t, throughput, depth, max_depth, state):
+@inlined(fastmath=FASTMATH)
+def _free_flight(any_medium, mats, medium, o, d, t, throughput, depth, max_depth, state):
     """Through a medium to a scattering event or to the boundary at distance ``t``.
 
     A channel c is chosen with probability w_c ∝ throughput_c, then t ∼ σ_t,c exp(−σ_t,c t).
     Returns ``(event, o, d, throughput)``: SCATTERED (o, d the scattered ray), REACHED_BOUNDARY
-    or PATH_ENDS (leaked out of the mesh numerically, or no segments left).
+    or PATH_ENDS (leaked out of the mesh numerically, or no segments left). ``any_medium`` is the
+    table's flag: None (no medium in the scene, none of this compiled) ends the path.
     """
+    if any_medium is None:
+        return PATH_ENDS, o, d, throughput
     if t == np.inf:
         return PATH_ENDS, o, d, throughput
     weights = _channel_weights(throughput)
@@ -197,27 +200,38 @@ def _free_flight(mats, medium, o, d, t, throughput, depth, max_depth, state):
     return REACHED_BOUNDARY, o, d, scale(mul(throughput, transmittance), 1.0 / dot(weights, transmittance))
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
-def _escaped(lights, d, throughput, previous, selection, specular_chain, background, depth, share, sums):
-    """The lights at infinity seen along the escaping ray ``d`` (MIS-weighted), or the background."""
-    if infinite_count(lights) > 0:
-        for k in range(infinite_count(lights)):
-            e = infinite_at(lights, k)
-            Le, pdf_light = infinite_emission(lights, e, d, previous.n)
-            sums = _found_emission(Le, selection * pdf_light, throughput, previous, depth, share, sums)
-    elif specular_chain:
-        sums = _add(sums, mul(throughput, background), depth, share)
+@inlined(fastmath=FASTMATH)
+def _escaped(infinite, lights, d, throughput, previous, selection, specular_chain, background, depth, share, sums):
+    """The lights at infinity (``infinite``: their rows, None without any) seen along the escaping
+    ray ``d`` (MIS-weighted), or the background."""
+    if infinite is None:
+        if specular_chain:
+            sums = _add(sums, mul(throughput, background), depth, share)
+        return sums
+    for e in infinite:
+        Le, pdf_light = infinite_emission(lights, e, d, previous.n)
+        sums = _found_emission(Le, selection * pdf_light, throughput, previous, depth, share, sums)
     return sums
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
+def _found_shape_light(shapes, lights, e, x, d, throughput, previous, selection, depth, share, sums):
+    """The emission of analytic light ``e`` that the path hit at ``x`` (``shapes``: None when the scene
+    has no such light, and then this is never called)."""
+    if shapes is None:
+        return sums
+    pdf_light = selection * shape_pdf(lights, e, previous.p, x, d)
+    return _found_emission(shape_emission(lights, e, x, d), pdf_light, throughput, previous, depth, share, sums)
+
+
+@inlined(fastmath=FASTMATH)
 def _found_emission(Le, pdf_light, throughput, previous, depth, share, sums):
     """Emission ``Le`` that BSDF sampling found, MIS-weighted against light sampling's density ``pdf_light``."""
     w = 1.0 if previous.delta else power_heuristic(previous.pdf, pdf_light)
     return _add(sums, scale(mul(throughput, Le), w), depth, share)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _next_event(scene, mats, here, throughput, share, depth, selection, state, rays):
     """Next-event estimation at ``here`` (a :data:`ShadingPoint` of material table ``mats``): one light
     chosen uniformly, one point on it, one shadow ray. Returns the MIS-weighted contribution and the
@@ -244,11 +258,7 @@ def _next_event(scene, mats, here, throughput, share, depth, selection, state, r
         span = length(to_light_point)
         shadow_direction = scale(to_light_point, 1.0 / span)
         t_max = span * (1.0 - SHADOW_RAY_SHRINK)
-    if scene.textures.cut_outs:
-        blocked = occluded_through_cut_outs(scene, origin, shadow_direction, t_max, rays[0], rays[1], rays[2])
-    else:
-        blocked = occluded(scene.tracer, lights, origin, shadow_direction, t_max, rays[0], rays[1], rays[2])
-    if blocked:
+    if shadow_blocked(scene.textures, scene, origin, shadow_direction, t_max, rays[0], rays[1], rays[2]):
         return zero, share
     pdf_choice = selection * pdf_light
     w = 1.0 if delta_light else power_heuristic(pdf_choice, pdf_bsdf)
@@ -256,25 +266,31 @@ def _next_event(scene, mats, here, throughput, share, depth, selection, state, r
     return c, (_ratio(f_diffuse, f) if depth == 0 else share)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
-def trace_path(scene, settings, o, d, state, rays, textured_row):
-    """Radiance arriving at ``o`` from −``d`` along one sampled path (``scene``: SceneArrays, ``state``:
-    the random stream, ``rays``: ray-query scratch, ``textured_row``: the thread's one-row MaterialTable
-    for textured hits): ``(L, emitted, direct, diffuse, albedo, normal)``."""
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def trace_path(settings, scene, o, d, state, rays, scratch):
+    """Radiance arriving at ``o`` from −``d`` along one sampled path, and the term buffers:
+    ``(L, (emission, direct, indirect, diffuse, specular, albedo, normal))``.
+
+    ``scene`` is the SceneArrays, ``state`` the random stream, ``rays`` the ray-query scratch
+    and ``scratch`` the thread's :func:`new_path_scratch`.
+    """
+    textured_row = scratch[0]
     zero, one = (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)
     textures, cut_outs = scene.textures, 0   # cut_outs: surfaces passed through on this segment
     sums, albedo, normal = (zero, zero, zero, zero), zero, zero     # sums: L, emitted, direct, diffuse
     mats, lights, surfaces, max_depth = scene.materials, scene.lights, scene.surfaces, settings.max_depth
     throughput, share, eta_product = one, one, 1.0   # share: the diffuse lobe's part after the first vertex
     previous = PathVertex(o, (0.0, 0.0, 1.0), 0.0, True)   # a camera ray: emission it finds has MIS weight 1
-    specular_chain, medium, depth = True, -1, 0
+    # Typed, not literal: numba would compile every callee once more for Literal[int](0)
+    specular_chain, medium, depth = bool(True), np.int64(-1), np.int64(0)
     selection = 1.0 / light_count(lights) if light_count(lights) > 0 else 0.0
     while depth < max_depth:
         t, tri, u, v, shape = intersect_scene(scene.tracer, lights, o, d, np.inf, rays[0], rays[1], rays[2])
 
         # Inside a medium: free flight to a scattering event or to the boundary
         if medium >= 0:
-            event, o, d, throughput = _free_flight(mats, medium, o, d, t, throughput, depth, max_depth, state)
+            event, o, d, throughput = _free_flight(mats.any_medium, mats, medium, o, d, t, throughput, depth,
+                                                       max_depth, state)
             if event == PATH_ENDS:
                 break
             if event == SCATTERED:
@@ -287,33 +303,27 @@ def trace_path(scene, settings, o, d, state, rays, textured_row):
 
         # Escaped: the lights at infinity, or the background
         if t == np.inf:
-            sums = _escaped(lights, d, throughput, previous, selection, specular_chain, vec3(settings.background),
-                            depth, share, sums)
+            sums = _escaped(lights.infinite, lights, d, throughput, previous, selection, specular_chain,
+                            vec3(settings.background), depth, share, sums)
             break
 
         # An analytic area light: its emission, then the path ends (it does not reflect)
         if shape >= 0:
-            x = add(o, scale(d, t))
-            sums = _found_emission(shape_emission(lights, shape, x, d), selection * shape_pdf(lights, shape,
-                                   previous.p, x, d), throughput, previous, depth, share, sums)
+            sums = _found_shape_light(lights.shapes, lights, shape, add(o, scale(d, t)), d, throughput, previous,
+                                      selection, depth, share, sums)
             break
 
         p, ng, ns = surface_at(scene.triangles, surfaces.geometric_normals, surfaces.normals, tri, u, v)
         m, wo = surfaces.material[tri], neg(d)
 
         # Textures: a cut-out lets the ray through; otherwise the BSDF reads the textured row
-        shading, row = mats, m
-        if textures.textured[m]:
-            s, t_uv = hit_uv(surfaces, tri, u, v)
-            if is_cut_out(textures, m, s, t_uv):
-                cut_outs += 1
-                if cut_outs > MAX_CUT_OUTS:
-                    break
-                o = offset_origin(p, ng, d, scene.epsilon)
-                continue
-            textured_material(mats, m, textures, s, t_uv, textured_row)
-            shading, row = textured_row, 0
-            ns = normal_mapped(textures, surfaces, m, tri, u, v, s, t_uv, ns)
+        cut_out, shading, row, ns = textured_hit(textures, mats, m, surfaces, tri, u, v, ns, textured_row)
+        if cut_out:
+            cut_outs += 1
+            if cut_outs > MAX_CUT_OUTS:
+                break
+            o = offset_origin(p, ng, d, scene.epsilon)
+            continue
         cut_outs = 0
         nf = flip_to(ns, wo)
         if depth == 0:
@@ -354,17 +364,24 @@ def trace_path(scene, settings, o, d, state, rays, textured_row):
         if not survives:
             break
     L, emitted, direct, diffuse = sums
-    return L, emitted, direct, diffuse, albedo, normal
-
-
-def _path_sample(settings, scene, o, d, state, rays, scratch):
-    L, emitted, direct, diffuse, albedo, normal = trace_path(scene, settings, o, d, state, rays, scratch[0])
-    indirect = sub(sub(L, emitted), direct)
-    specular = sub(sub(L, emitted), diffuse)
+    indirect, specular = sub(sub(L, emitted), direct), sub(sub(L, emitted), diffuse)
     return L, (emitted, direct, indirect, diffuse, specular, albedo, normal)
 
 
-register_integrator(PathSettings, _path_sample, lambda settings: (new_material_row(),))
+def new_path_scratch(settings, arrays) -> tuple:
+    """What :func:`trace_path` needs per thread: the one-row material table of textured hits."""
+    return (new_material_row(arrays.materials),)
+
+
+@njit(fastmath=FASTMATH, cache=True, nogil=True, _nrt=False)
+def _path_worker(worker, worker_count, next_tile, tiles, samples, tracer, triangles, surfaces, materials, textures,
+                 lights, view, settings, out, scratch):
+    """A tile worker of the path tracer (:mod:`inei.integrators.tiles`)."""
+    run_tile_worker(trace_path, next_tile, tiles, samples, tracer, triangles, surfaces, materials, textures, lights,
+                    view, settings, out, scratch)
+
+
+register_integrator(PathSettings, _path_worker, new_path_scratch)
 
 
 def path_settings(settings) -> PathSettings:

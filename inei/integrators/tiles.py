@@ -1,15 +1,30 @@
 """The one tile driver of the ray-tracing integrators: camera samples over tiles, in parallel.
 
-Whitted, the path tracer and ambient occlusion each supply only two things, registered for
-their settings type (a NamedTuple) by :func:`register_integrator`:
+Whitted, the path tracer and ambient occlusion each supply a tile worker: a compiled
+function whose body is :func:`run_tile_worker` given their function
 
-- ``sample(settings, scene, o, d, state, rays, scratch)`` → ``(L, terms)``: the radiance
+- ``trace(settings, scene, o, d, state, rays, scratch)`` → ``(L, terms)``: the radiance
   along one camera ray and a tuple of 3-tuple term buffers (the integrator's channel
-  layout, named by its ``AOV_NAMES``);
-- ``new_scratch(settings)``: what its trace needs per thread (a tuple of arrays).
+  layout, named by its ``AOV_NAMES``),
 
-:func:`render_tiles` runs them over a batch of tiles for :class:`~.progressive.Progressive`,
-and :func:`render_progressive` is what each ``render_*`` function calls.
+and register it for their settings type (a NamedTuple) with :func:`register_integrator`,
+together with ``new_scratch(settings, arrays)``, a Python function that allocates what the
+trace needs per thread (a tuple of arrays; ``arrays`` the :class:`SceneArrays`):
+
+    @njit(fastmath=FASTMATH, cache=True, nogil=True, _nrt=False)
+    def _path_worker(worker, worker_count, next_tile, tiles, samples, tracer, triangles, surfaces,
+                     materials, textures, lights, view, settings, out, scratch):
+        run_tile_worker(trace_path, next_tile, tiles, samples, tracer, triangles, surfaces,
+                        materials, textures, lights, view, settings, out, scratch)
+
+    register_integrator(PathSettings, _path_worker, new_path_scratch)
+
+:func:`run_tile_worker` is inlined into the worker by numba, so the trace is compiled
+once, into the worker, with nothing in between for LLVM to optimise it again; the
+workers' scratch space is allocated in Python, so that no allocation is compiled either.
+:func:`render_tiles` runs the workers over a batch of tiles for
+:class:`~.progressive.Progressive`, and :func:`render_progressive` is what each ``render_*``
+function calls.
 """
 from __future__ import annotations
 
@@ -18,14 +33,15 @@ from collections import namedtuple
 from typing import Callable, Optional
 
 import numpy as np
-from numba import njit, types
-from numba.extending import overload
+from numba import njit
 
-from ..sampling import qmc_2d, seed_state
-from ..unowned import keep_alive, unowned, unowned_fields
+from ..geometry.bvh import TRAVERSAL_STACK_SIZE
+from ..geometry.embree import new_ray_record
+from ..sampling import SAMPLER_STATE, qmc_2d, seed_state
+from ..unowned import unowned, unowned_fields
 from ..vecmath import FASTMATH, add
 from ..workers import run_workers, take_next
-from .kernels import camera_ray, new_tile_scratch, unowned_scratch
+from .kernels import camera_ray
 from .packed import pack_scene
 from .progressive import Progressive, resolve_budget
 from .result import IntegratorResult
@@ -46,33 +62,24 @@ camera : (12,) float64
     :func:`inei.integrators.packed.camera_array`.
 epsilon : float
     How far ray origins leave surfaces.
-textures : HitTextures
-    The materials' textures (:mod:`inei.integrators.hit_textures`).
+textures : HitTextures or None
+    The materials' textures (:mod:`inei.integrators.hit_textures`); None without any.
 """
 
-
-def trace_sample(settings, scene, o, d, state, rays, scratch):
-    """``(L, terms)`` along one camera ray; each integrator overloads it for its settings type."""
+_WORKERS: dict = {}     # settings NamedTuple class → (its integrator's tile worker, its new_scratch)
 
 
-def new_sample_scratch(settings):
-    """Per-thread scratch of an integrator's trace; each integrator overloads it for its settings type."""
+def register_integrator(settings_class, worker, new_scratch) -> None:
+    """Make :func:`render_tiles` run ``worker`` (a tile worker, module docstring), each thread with
+    its own ``new_scratch(settings, arrays)``, for settings of the NamedTuple type ``settings_class``."""
+    _WORKERS[settings_class] = (worker, new_scratch)
 
 
-def register_integrator(settings_class, sample, new_scratch) -> None:
-    """Make :func:`render_tiles` call ``sample`` and ``new_scratch`` (plain functions that numba
-    compiles inline) for settings of the NamedTuple type ``settings_class``."""
-
-    def of_this_integrator(settings) -> bool:
-        return isinstance(settings, types.BaseNamedTuple) and settings.instance_class is settings_class
-
-    @overload(trace_sample, inline="always")
-    def _trace_sample(settings, scene, o, d, state, rays, scratch):
-        return sample if of_this_integrator(settings) else None
-
-    @overload(new_sample_scratch, inline="always")
-    def _new_sample_scratch(settings):
-        return new_scratch if of_this_integrator(settings) else None
+def new_tile_scratch(term_channels: int) -> tuple:
+    """A tile worker's own scratch: (random state, BVH stack, Embree ray words, floats, pixel terms)."""
+    words, floats = new_ray_record.py_func()     # the compiled allocator's own code, run by numpy
+    return (np.zeros(SAMPLER_STATE, np.uint64), np.empty(TRAVERSAL_STACK_SIZE, np.int32), words, floats,
+            np.zeros(term_channels))
 
 
 @njit(fastmath=FASTMATH, cache=True, inline="always")
@@ -85,56 +92,48 @@ def _all_finite(L, terms):
     return True
 
 
-@njit(fastmath=FASTMATH, cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def _render_tile(tile, samples, scene, settings, size, out):
-    """Every sample of every pixel of one ``tile`` (x0, y0, x1, y1) into ``out``, on one thread.
-
-    ``size`` is (width, height).
-    """
-    sample_start, sample_count, seed = samples
-    width, height = size
-    accumulator, terms, want_terms = out
-    scratch = new_tile_scratch()
-    state, stack, words, floats = unowned_scratch(scratch)
-    sample_scratch = new_sample_scratch(settings)
-    pixel_terms = np.zeros(terms.shape[2])
-    for y in range(tile[1], tile[3]):
-        for x in range(tile[0], tile[2]):
-            pixel = y * width + x
-            total = (0.0, 0.0, 0.0)
-            pixel_terms[:] = 0.0
-            for s in range(sample_start, sample_start + sample_count):
-                seed_state(state, seed, pixel, s)
-                jitter_x, jitter_y = qmc_2d(state, 0)
-                o, d = camera_ray(scene.camera, x, y, jitter_x, jitter_y, width, height)
-                L, sample_terms = trace_sample(settings, scene, o, d, state, (stack, words, floats), sample_scratch)
-                if not _all_finite(L, sample_terms):
-                    continue
-                total = add(total, L)
-                if want_terms:
-                    for j in range(len(sample_terms)):
-                        for c in range(3):
-                            pixel_terms[3 * j + c] += sample_terms[j][c]
-            for c in range(3):
-                accumulator[y, x, c] += total[c]
-            if want_terms:
-                for c in range(terms.shape[2]):
-                    terms[y, x, c] += pixel_terms[c]
-    keep_alive(scratch, sample_scratch)
-
-
-@njit(fastmath=FASTMATH, cache=True, nogil=True)
-def _render_tiles_worker(worker, worker_count, next_tile, tiles, samples, tracer, triangles, surfaces, materials,
-                         textures, lights, view, settings, out):
-    """One worker of :func:`render_tiles`: it renders the next tile not yet taken until none is left."""
+@njit(fastmath=FASTMATH, cache=True, inline="always")
+def run_tile_worker(trace, next_tile, tiles, samples, tracer, triangles, surfaces, materials, textures, lights, view,
+                    settings, out, scratch):
+    """The body of a tile worker of :func:`render_tiles`: it renders the next tile not yet taken until
+    none is left, every sample of every pixel of the tile, with ``trace`` (module docstring).
+    ``scratch`` is the thread's (tile scratch, the integrator's scratch)."""
     camera, width, height, epsilon = view[0], view[1], view[2], view[3]
+    sample_start, sample_count, seed = samples
+    accumulator, terms, want_terms = out
     # Views without reference counts for the hot loop (see inei.unowned)
     scene = SceneArrays(unowned_fields(tracer), unowned(triangles), unowned_fields(surfaces),
                         unowned_fields(materials), unowned_fields(lights), unowned(camera), epsilon,
                         unowned_fields(textures))
+    tile_scratch, trace_scratch = scratch
+    state, stack, words, floats = (unowned(tile_scratch[0]), unowned(tile_scratch[1]), unowned(tile_scratch[2]),
+                                   unowned(tile_scratch[3]))
+    pixel_terms = unowned(tile_scratch[4])
     tile = take_next(next_tile)
     while tile < tiles.shape[0]:
-        _render_tile(tiles[tile], samples, scene, settings, (width, height), out)
+        x0, y0, x1, y1 = tiles[tile, 0], tiles[tile, 1], tiles[tile, 2], tiles[tile, 3]
+        for y in range(y0, y1):
+            for x in range(x0, x1):
+                pixel = y * width + x
+                total = (0.0, 0.0, 0.0)
+                pixel_terms[:] = 0.0
+                for s in range(sample_start, sample_start + sample_count):
+                    seed_state(state, seed, pixel, s)
+                    jitter_x, jitter_y = qmc_2d(state, 0)
+                    o, d = camera_ray(scene.camera, x, y, jitter_x, jitter_y, width, height)
+                    L, sample_terms = trace(settings, scene, o, d, state, (stack, words, floats), trace_scratch)
+                    if not _all_finite(L, sample_terms):
+                        continue
+                    total = add(total, L)
+                    if want_terms:
+                        for j in range(len(sample_terms)):
+                            for c in range(3):
+                                pixel_terms[3 * j + c] += sample_terms[j][c]
+                for c in range(3):
+                    accumulator[y, x, c] += total[c]
+                if want_terms:
+                    for c in range(terms.shape[2]):
+                        terms[y, x, c] += pixel_terms[c]
         tile = take_next(next_tile)
 
 
@@ -147,20 +146,27 @@ def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, texture
     one at a time, because their costs differ across the image; a ``prange`` would compile
     the whole path tracer a second time inside its parallel region.
 
-    The trace functions compile with ``_nrt=False``: numba otherwise increments and
-    decrements the reference count of every array of a table each time the table is passed
-    on (about 60 arrays in a scene), which made a path 3.5× slower; they allocate nothing,
-    and the arrays are kept alive by the caller. A sample that fails
+    The workers compile with ``_nrt=False``, their trace inlined: numba otherwise increments
+    and decrements the reference count of every array of a table each time the table is
+    passed on (about 60 arrays in a scene), which made a path 3.5× slower. They allocate
+    nothing (their scratch comes from :func:`new_tile_scratch` and the integrator's
+    ``new_scratch``), and every array is kept alive by this call. A sample that fails
     numerically (a non-finite value anywhere) counts as black.
     """
-    run_workers(_render_tiles_worker, len(tiles), np.zeros(1, np.int64), tiles, samples, tracer, triangles,
-                surfaces, materials, textures, lights, view, settings, out)
+    worker, new_scratch = _WORKERS[type(settings)]
+    arrays = SceneArrays(tracer, triangles, surfaces, materials, lights, view[0], view[3], textures)
+    term_channels = out[1].shape[2]
+    run_workers(worker, len(tiles), np.zeros(1, np.int64), tiles, samples, tracer, triangles, surfaces, materials,
+                textures, lights, view, settings, out,
+                scratch=lambda: (new_tile_scratch(term_channels), new_scratch(settings, arrays)))
 
 
 def scene_arrays(packed) -> SceneArrays:
-    """The :class:`SceneArrays` of a :class:`~inei.integrators.packed.PackedScene`."""
+    """The :class:`SceneArrays` of a :class:`~inei.integrators.packed.PackedScene`; ``textures`` is None
+    when no material has a texture, so that the integrators compile no texture code for it."""
+    textures = packed.textures if packed.textures.textured.any() else None
     return SceneArrays(packed.tracer, packed.triangles, packed.surfaces, packed.materials, packed.lights,
-                       packed.camera, packed.scene_scale, packed.textures)
+                       packed.camera, packed.scene_scale, textures)
 
 
 def render_progressive(scene, settings, aov_names, *, spp: Optional[int] = None,

@@ -37,7 +37,7 @@ from ..materials.bsdf import fresnel_dielectric, refract
 from ..vecmath import FASTMATH, add, dot, max3, mul, neg, normalize, reflect, row3, scale, vec3
 from .kernels import intersect_scene, occluded, offset_origin, surface_at
 from .result import IntegratorResult
-from .tiles import register_integrator, render_progressive
+from .tiles import register_integrator, render_progressive, run_tile_worker
 
 AOV_NAMES = ("local", "reflection", "refraction", "normal")
 MAX_STACK = 256                          # pending rays of the explicit recursion
@@ -154,7 +154,7 @@ def _push_secondary(scene, pending, top, hit, w, depth, term):
     return top
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def trace_whitted(scene, settings, o, d, rays, pending):
     """I along one camera ray: ``(image, local, reflection, refraction, normal)`` 3-tuples.
 
@@ -205,17 +205,26 @@ def trace_whitted(scene, settings, o, d, rays, pending):
     return image, first_local, first_reflection, first_refraction, first_normal
 
 
+@njit(fastmath=FASTMATH, cache=True, inline="always")
 def _whitted_sample(settings, scene, o, d, state, rays, scratch):
     image, local, reflection, refraction, normal = trace_whitted(scene, settings, o, d, rays, scratch)
     return image, (local, reflection, refraction, normal)
 
 
-def _pending_rays(settings):
+def _pending_rays(settings, arrays) -> PendingRays:
     return PendingRays(np.empty((MAX_STACK, 3)), np.empty((MAX_STACK, 3)), np.empty((MAX_STACK, 3)),
                        np.empty(MAX_STACK, np.int64), np.empty(MAX_STACK, np.int64))
 
 
-register_integrator(WhittedSettings, _whitted_sample, _pending_rays)
+@njit(fastmath=FASTMATH, cache=True, nogil=True, _nrt=False)
+def _whitted_worker(worker, worker_count, next_tile, tiles, samples, tracer, triangles, surfaces, materials,
+                    textures, lights, view, settings, out, scratch):
+    """A tile worker of Whitted ray tracing (:mod:`inei.integrators.tiles`)."""
+    run_tile_worker(_whitted_sample, next_tile, tiles, samples, tracer, triangles, surfaces, materials, textures,
+                    lights, view, settings, out, scratch)
+
+
+register_integrator(WhittedSettings, _whitted_worker, _pending_rays)
 
 
 def whitted_settings(settings) -> WhittedSettings:

@@ -8,11 +8,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ..errors import InputError
 from ..limits import MAX_COORDINATE, MAX_LIGHT_COLOUR, bounded_rgb
 from ..vecmath import FASTMATH, add, as_vector, dot, scale, sub
+from ..inlined import inlined
 
 
 def radiance_of(value, name: str = "radiance") -> tuple[float, float, float]:
@@ -30,7 +30,7 @@ def positive_length(value, name: str) -> float:
     return float(value)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def plane_hit(centre, normal, o, d, t_min, t_max):
     """(t, q): where the ray o + t d meets the plane through ``centre``, t in (t_min, t_max) or inf,
     and the hit point relative to the centre."""
@@ -43,7 +43,7 @@ def plane_hit(centre, normal, o, d, t_min, t_max):
     return t, sub(add(o, scale(d, t)), centre)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def seen_from(y, n_light, ref, two_sided):
     """(ω_i, distance, solid-angle factor d²/|cos θ_l|, front-facing) of a point ``y`` sampled on a surface."""
     to_light = sub(y, ref)
@@ -59,7 +59,7 @@ def seen_from(y, n_light, ref, two_sided):
     return wi, dist, dist2 / abs(cos_light), visible
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def area_pdf(ref, x, d, normal, area):
     """Solid-angle density of a point sampled uniformly on an area: |x − ref|² / (|cos θ_l| A)."""
     to_x = sub(x, ref)
@@ -69,7 +69,7 @@ def area_pdf(ref, x, d, normal, area):
     return dot(to_x, to_x) / (cos_light * area)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def area_sample(y, n_light, ref, two_sided, radiance, area):
     """(ω_i, distance, L, pdf) of a point ``y`` sampled uniformly on an emitting ``area`` of normal ``n_light``."""
     wi, dist, factor, visible = seen_from(y, n_light, ref, two_sided)

@@ -4,11 +4,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from ..vecmath import RGB, FASTMATH, as_vector, neg, row3
 from .colours import bridged, check_colours, pack_colours
 from .kinds import DIRECTIONAL
+from ..inlined import inlined
 
 
 @dataclass(frozen=True)
@@ -32,13 +32,13 @@ def pack(light: DirectionalLight, rows, e: int) -> None:
     rows.irradiance[e] = bridged(light.diffuse)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def incidence(lights, e, p):
     """(L, r, d, C_spot) at point ``p``: L = −direction, r = ∞, d = C_spot = 1."""
     return neg(row3(lights.direction, e)), np.inf, 1.0, 1.0
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def sample(lights, e, p):
     """(ω_i, distance, E): toward the light, at infinity, with irradiance E = π L_diff (W/m²)."""
     return neg(row3(lights.direction, e)), np.inf, row3(lights.irradiance, e)

@@ -5,12 +5,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from ..sampling import square_to_uniform_disk_concentric
 from ..vecmath import FASTMATH, add, dot, row3, to_world
 from .area import area_pdf, area_sample, plane_hit, positive_length, radiance_of, unit_normal
 from .kinds import DISK
+from ..inlined import inlined
 
 
 @dataclass(frozen=True)
@@ -41,7 +41,7 @@ def pack(light: DiskLight, rows, e: int) -> None:
     rows.radiance[e] = light.radiance
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def intersect(lights, e, o, d, t_min, t_max):
     """Distance along the ray to the disk in (t_min, t_max), else inf."""
     t, q = plane_hit(row3(lights.position, e), row3(lights.direction, e), o, d, t_min, t_max)
@@ -50,7 +50,7 @@ def intersect(lights, e, o, d, t_min, t_max):
     return np.inf
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def emission(lights, e, x, d):
     """Radiance leaving the disk at ``x`` back along the ray direction ``d`` (front side only)."""
     if -dot(d, row3(lights.direction, e)) > 0.0:
@@ -58,13 +58,13 @@ def emission(lights, e, x, d):
     return (0.0, 0.0, 0.0)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def pdf(lights, e, ref, x, d):
     """Solid-angle density of :func:`sample` for the point ``x`` hit from ``ref`` along ``d``."""
     return area_pdf(ref, x, d, row3(lights.direction, e), lights.area[e])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def sample(lights, e, ref, u1, u2):
     """(ω_i, distance, L, pdf) of a uniform point on the disk, seen from ``ref``."""
     n_light = row3(lights.direction, e)

@@ -6,57 +6,67 @@ Kernels see lights only through these functions and the :class:`~inei.lights.tab
   and the path tracer's point, spot and directional lights through :func:`sample_light`);
 - :func:`sample_light`: next-event estimation, a direction toward a light with its
   incident radiance and density;
-- :func:`intersect_shape`, :func:`shape_emission`, :func:`shape_pdf`: the analytic area
-  lights (rect, disk, sphere) that rays can hit;
+- :func:`nearest_shape`, :func:`any_shape`, :func:`shape_emission`, :func:`shape_pdf`: the
+  analytic area lights (rect, disk, sphere) that rays can hit;
 - :func:`infinite_emission`: the lights at infinity that escaping rays see;
 - :func:`mesh_pdf`: the density of having sampled a point on an emissive mesh.
 
-Densities are per unit solid angle and do not count the choice of the light. Only compiled
-code calls these functions, and only these call the kinds' own numba functions, so none of
-them has a CPython wrapper (see :mod:`inei.vecmath`); ``envmap.radiance`` and
-``gradient_sky.radiance`` keep theirs, for the tests that call them.
+Densities are per unit solid angle and do not count the choice of the light.
+
+Only the families of lights a scene has are compiled. The table's ``shapes``, ``infinite``
+and ``local`` rows are None where it has no such light, and the functions that switch on
+a light's kind take them as arguments and test ``is None``: numba then drops the branch
+before typing it, so none of that family's code is compiled, and the kernels of a scene
+with only an emissive mesh hold no sky, sun, environment map or spot light.
 """
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
+from ..inlined import inlined
 from ..vecmath import FASTMATH
 from . import directional, disk, envmap, gradient_sky, mesh, point, rect, sphere, spot, sun, uniform_sky
 from .kinds import DIRECTIONAL, DISK, ENVMAP, GRADIENT_SKY, MESH, POINT, RECT, SPHERE, SPOT, SUN, UNIFORM_SKY
 
+NO_SHAPE = -1   # nearest_shape's e when no analytic light is hit
 # Shadow rays toward a sampled light point stop this fraction short of it.
 SHADOW_RAY_SHRINK = 1e-4
 
 
-@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined()
 def light_count(lights):
     return lights.kind.shape[0]
 
 
-@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def shape_count(lights):
-    """How many lights have an analytic shape; the k-th is ``shape_at(lights, k)``."""
-    return lights.shapes.shape[0]
+@inlined(fastmath=FASTMATH)
+def nearest_shape(shapes, lights, o, d, t_max):
+    """``(t, e)``: the nearest analytic light along o + t d in (0, t_max), else (t_max, NO_SHAPE).
+
+    ``shapes`` is ``lights.shapes``, None without such lights (nothing of them is compiled).
+    """
+    nearest, hit = t_max, NO_SHAPE
+    if shapes is None:
+        return nearest, hit
+    for e in shapes:
+        t = intersect_shape(lights, e, o, d, 0.0, nearest)
+        if t < nearest:
+            nearest, hit = t, e
+    return nearest, hit
 
 
-@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def shape_at(lights, k):
-    return lights.shapes[k]
+@inlined(fastmath=FASTMATH)
+def any_shape(shapes, lights, o, d, t_max):
+    """Whether an analytic light lies on o + t d, t in (0, t_max) (``shapes`` as :func:`nearest_shape`'s)."""
+    if shapes is None:
+        return False
+    for e in shapes:
+        if intersect_shape(lights, e, o, d, 0.0, t_max) < np.inf:
+            return True
+    return False
 
 
-@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def infinite_count(lights):
-    """How many lights are at infinity; the k-th is ``infinite_at(lights, k)``."""
-    return lights.infinite.shape[0]
-
-
-@njit(cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def infinite_at(lights, k):
-    return lights.infinite[k]
-
-
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def local_incidence(lights, e, p):
     """(L, r, d, C_spot) of directional, point or spot light ``e`` at point ``p``.
 
@@ -104,7 +114,7 @@ def shape_pdf(lights, e, ref, x, d):
     return disk.pdf(lights, e, ref, x, d)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def mesh_pdf(lights, e, ref, x, d, n_light):
     """Density of :func:`sample_light` for mesh light ``e`` at its point ``x`` of normal ``n_light``."""
     return mesh.pdf(lights, e, ref, x, d, n_light)
@@ -122,7 +132,7 @@ def _infinite_emission(lights, e, d, n):
     return envmap.emission(lights, e, d, n)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def infinite_emission(lights, e, d, n):
     """Radiance of light ``e`` at infinity toward direction ``d`` and the density with which
     :func:`sample_light` (for a point with normal ``n``) picks ``d``."""
@@ -161,7 +171,7 @@ def _sample_infinite(lights, e, n, u1, u2):
     return uniform_sky.sample(lights, e, n, u1, u2)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def sample_light(lights, triangles, triangle_normals, e, ref, n, u1, u2):
     """Sample a direction from point ``ref`` (shading normal ``n``) toward light ``e``.
 
@@ -182,15 +192,25 @@ def sample_light(lights, triangles, triangle_normals, e, ref, n, u1, u2):
     delta : bool
         A delta light (point, spot, directional).
     """
+    return _sample_family(lights.shapes, lights.local, lights.infinite, lights, triangles, triangle_normals, e, ref,
+                          n, u1, u2)
+
+
+@inlined(fastmath=FASTMATH)
+def _sample_family(shapes, local, infinite, lights, triangles, triangle_normals, e, ref, n, u1, u2):
+    """:func:`sample_light`, compiled only for the families of lights the table has (the others None)."""
     kind = lights.kind[e]
-    if kind == RECT or kind == DISK or kind == SPHERE:
-        wi, dist, Li, pdf = _sample_shape(lights, e, ref, u1, u2)
-        return wi, dist, Li, pdf, False
-    if kind == MESH:
-        wi, dist, Li, pdf = mesh.sample(lights, triangles, triangle_normals, e, ref, u1, u2)
-        return wi, dist, Li, pdf, False
-    if kind == POINT or kind == SPOT or kind == DIRECTIONAL:
-        wi, dist, Li = _sample_delta(lights, e, ref)
-        return wi, dist, Li, 1.0, True
-    wi, Li, pdf = _sample_infinite(lights, e, n, u1, u2)
-    return wi, np.inf, Li, pdf, False
+    if shapes is not None:
+        if kind == RECT or kind == DISK or kind == SPHERE:
+            wi, dist, Li, pdf = _sample_shape(lights, e, ref, u1, u2)
+            return wi, dist, Li, pdf, False
+    if local is not None:
+        if kind == POINT or kind == SPOT or kind == DIRECTIONAL:
+            wi, dist, Li = _sample_delta(lights, e, ref)
+            return wi, dist, Li, 1.0, True
+    if infinite is not None:
+        if kind != MESH:
+            wi, Li, pdf = _sample_infinite(lights, e, n, u1, u2)
+            return wi, np.inf, Li, pdf, False
+    wi, dist, Li, pdf = mesh.sample(lights, triangles, triangle_normals, e, ref, u1, u2)
+    return wi, dist, Li, pdf, False

@@ -22,6 +22,7 @@ from ..limits import MAX_COORDINATE, MAX_INTENSITY, bounded_number
 from ..sampling import bilinear_pdf, rescale_in_step, search_cdf, square_to_bilinear
 from ..vecmath import FASTMATH, LUMINANCE_WEIGHTS, TWO_PI
 from .kinds import ENVMAP
+from ..inlined import inlined
 
 # The texel and CDF tables of a scene without an environment map (never read).
 NO_MAP = (np.zeros((2, 3, 3), np.float32), np.ones((1, 3)))
@@ -90,14 +91,14 @@ def pack(light: EnvironmentMap, rows, e: int) -> None:
     rows.envmap_tables = (texels, cdf)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def _to_map(lights, e, d):
     """World direction to the map's own frame (undo the rotation about +y)."""
     c, s = lights.cos_rotation[e], lights.sin_rotation[e]
     return (c * d[0] - s * d[2], d[1], s * d[0] + c * d[2])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def _to_world(lights, e, d):
     c, s = lights.cos_rotation[e], lights.sin_rotation[e]
     return (c * d[0] + s * d[2], d[1], -s * d[0] + c * d[2])
@@ -124,7 +125,7 @@ def _patch(texels, u, v):
     return ix, iy, x - ix, y - iy
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def _corner_luminances(texels, ix, iy):
     """Luminance of the patch's corners (x, y) = (0, 0), (1, 0), (0, 1), (1, 1): the bilinear sampling weights."""
     r, g, b = LUMINANCE_WEIGHTS
@@ -173,7 +174,7 @@ def pdf(lights, e, d):
     return pdf_uv / (2.0 * math.pi * math.pi * sin_theta)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def emission(lights, e, d, n):
     """(L toward ``d``, density of :func:`sample`)."""
     return radiance(lights, e, d), pdf(lights, e, d)
@@ -202,7 +203,7 @@ def sample_direction(lights, e, u1, u2):
     return _to_world(lights, e, local)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def sample(lights, e, n, u1, u2):
     """(ω_i, L, pdf) of a direction sampled ∝ luminance × sin θ."""
     wi = sample_direction(lights, e, u1, u2)

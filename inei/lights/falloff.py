@@ -26,6 +26,7 @@ from numba import njit, vectorize
 
 from ..errors import InputError
 from ..vecmath import FASTMATH, as_vector
+from ..inlined import inlined
 
 # Smallest attenuation denominator s_c + s_l r + s_q r²: keeps d finite at r = 0.
 ATTENUATION_DENOMINATOR_FLOOR = 1e-12
@@ -82,7 +83,7 @@ windowed_attenuation = njit(fastmath=FASTMATH, cache=True)(_windowed_attenuation
 smooth_cone_factor = njit(fastmath=FASTMATH, cache=True)(_smooth_cone_factor)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def attenuation_of(lights, e, r):
     """d of light ``e`` of a light table at distance r, by its ``distance_model``."""
     if lights.distance_model[e] == WINDOWED:
@@ -90,7 +91,7 @@ def attenuation_of(lights, e, r):
     return distance_attenuation(lights.attenuation[e, 0], lights.attenuation[e, 1], lights.attenuation[e, 2], r)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def cone_factor_of(lights, e, cos_to_axis):
     """C_spot of spot light ``e`` of a light table at −L·L_dir = ``cos_to_axis``, by its ``cone_model``."""
     if lights.cone_model[e] == SMOOTH:

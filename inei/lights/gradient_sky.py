@@ -13,6 +13,7 @@ from ..sampling import square_to_cosine_hemisphere
 from ..vecmath import FASTMATH, INV_PI, add, dot, row3, scale, sub, to_world
 from .area import radiance_of, unit_normal
 from .kinds import GRADIENT_SKY
+from ..inlined import inlined
 
 
 @dataclass(frozen=True)
@@ -55,13 +56,13 @@ def radiance(lights, e, d):
     return add(horizon, scale(sub(zenith, horizon), s))
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def emission(lights, e, d, n):
     """(L toward ``d``, density of :func:`sample` for a point of normal ``n``)."""
     return radiance(lights, e, d), max(dot(d, n), 0.0) * INV_PI
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def sample(lights, e, n, u1, u2):
     """(ω_i, L, pdf): a cosine-distributed direction about ``n``."""
     wi = to_world(square_to_cosine_hemisphere(u1, u2), n)

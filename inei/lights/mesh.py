@@ -8,12 +8,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from ..sampling import rescale_in_step, search_cdf, square_to_triangle
 from ..vecmath import FASTMATH, dot, row3, sub
 from .area import area_sample
 from .kinds import MESH
+from ..inlined import inlined
 
 
 @dataclass(frozen=True)
@@ -52,7 +52,7 @@ def pack(light: MeshEmitter, rows, e: int) -> None:
     rows.mesh_runs.append((np.asarray(light.triangles, np.int64), cdf))
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def pdf(lights, e, ref, x, d, n_light):
     """Solid-angle density of :func:`sample` at ``x`` (normal ``n_light``): d² / (A_total |cos θ_l|)."""
     to_x = sub(x, ref)
@@ -62,7 +62,7 @@ def pdf(lights, e, ref, x, d, n_light):
     return dot(to_x, to_x) / (cos_light * lights.area[e])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def sample(lights, triangles, triangle_normals, e, ref, u1, u2):
     """(ω_i, distance, L, pdf): a triangle ∝ area, then a uniform point on it.
 

@@ -5,13 +5,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from numba import njit
 
 from ..vecmath import RGB, FASTMATH, as_vector, length, normalize, row3, scale, sub
 from .colours import bridged, check_colours, pack_colours
 from .falloff import (ATTENUATION_PRESETS, DISTANCE_MODELS, as_attenuation, as_model, as_range, attenuation_of,
                       inverse_range)
 from .kinds import POINT
+from ..inlined import inlined
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ def pack(light: PointLight, rows, e: int) -> None:
     rows.intensity[e] = bridged(light.diffuse)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def incidence(lights, e, p):
     """(L, r, d, C_spot) at point ``p``: unit L toward the light (zero at r = 0), its distance, d, and C_spot = 1."""
     offset = sub(row3(lights.position, e), p)
@@ -58,7 +58,7 @@ def incidence(lights, e, p):
     return normalize(offset), r, d, 1.0
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def sample(lights, e, p):
     """(ω_i, r, I d): toward the light, its distance and the intensity (W/sr) after attenuation."""
     L, r, d, C_spot = incidence(lights, e, p)

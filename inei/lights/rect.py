@@ -7,12 +7,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from ..errors import InputError
 from ..vecmath import FASTMATH, add, dot, row3, scale
 from .area import area_pdf, area_sample, plane_hit, positive_length, radiance_of, unit_normal
 from .kinds import RECT
+from ..inlined import inlined
 
 
 def rect_axes(normal) -> tuple[np.ndarray, np.ndarray]:
@@ -69,7 +69,7 @@ def pack(light: RectLight, rows, e: int) -> None:
     rows.radiance[e] = light.radiance
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def intersect(lights, e, o, d, t_min, t_max):
     """Distance along the ray to the rectangle in (t_min, t_max), else inf."""
     t, q = plane_hit(row3(lights.position, e), row3(lights.direction, e), o, d, t_min, t_max)
@@ -82,7 +82,7 @@ def intersect(lights, e, o, d, t_min, t_max):
     return np.inf
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def emission(lights, e, x, d):
     """Radiance leaving the rectangle at ``x`` back along the ray direction ``d``."""
     cos_light = -dot(d, row3(lights.direction, e))
@@ -91,13 +91,13 @@ def emission(lights, e, x, d):
     return (0.0, 0.0, 0.0)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def pdf(lights, e, ref, x, d):
     """Solid-angle density of :func:`sample` for the point ``x`` hit from ``ref`` along ``d``."""
     return area_pdf(ref, x, d, row3(lights.direction, e), lights.area[e])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def sample(lights, e, ref, u1, u2):
     """(ω_i, distance, L, pdf) of a uniform point on the rectangle, seen from ``ref``."""
     y = add(row3(lights.position, e), add(scale(row3(lights.half_u, e), 2.0 * u1 - 1.0),

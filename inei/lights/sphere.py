@@ -11,6 +11,7 @@ from ..sampling import square_to_uniform_cone, uniform_cone_pdf
 from ..vecmath import FASTMATH, dot, normalize, row3, scale, sub, to_world
 from .area import positive_length, radiance_of
 from .kinds import SPHERE
+from ..inlined import inlined
 
 
 @dataclass(frozen=True)
@@ -57,14 +58,14 @@ def first_hit(centre, radius, o, d, t_min):
     return np.inf
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def intersect(lights, e, o, d, t_min, t_max):
     """Distance along the ray to the sphere in (t_min, t_max), else inf."""
     t = first_hit(row3(lights.position, e), lights.radius[e], o, d, t_min)
     return t if t < t_max else np.inf
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def emission(lights, e, x, d):
     """Radiance leaving the sphere at ``x`` back along the ray direction ``d`` (outward only)."""
     if -dot(d, normalize(sub(x, row3(lights.position, e)))) > 0.0:
@@ -72,7 +73,7 @@ def emission(lights, e, x, d):
     return (0.0, 0.0, 0.0)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def pdf(lights, e, ref, x, d):
     """Solid-angle density of :func:`sample` from ``ref``: uniform in the subtended cone (0 inside)."""
     to_centre = sub(row3(lights.position, e), ref)
@@ -83,7 +84,7 @@ def pdf(lights, e, ref, x, d):
     return 0.0
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def sample(lights, e, ref, u1, u2):
     """(ω_i, distance, L, pdf) of a uniform direction in the cone the sphere subtends at ``ref``."""
     c = row3(lights.position, e)

@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from numba import njit
 
 from ..errors import InputError
 from ..limits import MAX_EXPONENT, bounded_number
@@ -18,6 +17,7 @@ from ..vecmath import RGB, FASTMATH, as_vector, dot, row3, scale
 from . import point
 from .falloff import ATTENUATION_PRESETS, CONE_MODELS, NO_CONE, as_model, cone_factor_of
 from .kinds import SPOT
+from ..inlined import inlined
 
 NO_CUTOFF_DEGREES = 180.0
 MAX_CONE_DEGREES = 90.0
@@ -86,7 +86,7 @@ def pack(light: SpotLight, rows, e: int) -> None:
     rows.cos_inner[e] = light.cos_inner
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def incidence(lights, e, p):
     """(L, r, d, C_spot) at point ``p``: as a point light's, with C_spot of its cone model."""
     L, r, d, _ = point.incidence(lights, e, p)
@@ -94,7 +94,7 @@ def incidence(lights, e, p):
     return L, r, d, C_spot
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def sample(lights, e, p):
     """(ω_i, r, I d C_spot): toward the light, its distance and the intensity (W/sr) after both factors."""
     L, r, d, C_spot = incidence(lights, e, p)

@@ -9,7 +9,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from ..errors import InputError
 from ..limits import MIN_SUN_DIAMETER
@@ -17,6 +16,7 @@ from ..sampling import square_to_uniform_cone, uniform_cone_pdf
 from ..vecmath import FASTMATH, dot, neg, row3, to_world
 from .area import radiance_of, unit_normal
 from .kinds import SUN
+from ..inlined import inlined
 
 
 def _disk_factor(angular_diameter: float) -> float:
@@ -63,7 +63,7 @@ def pack(light: SunLight, rows, e: int) -> None:
     rows.radiance[e] = light.radiance
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def emission(lights, e, d, n):
     """(L toward ``d``, density of :func:`sample`): the disk's radiance inside its cone, else 0."""
     cos_max = lights.cos_half_angle[e]
@@ -72,7 +72,7 @@ def emission(lights, e, d, n):
     return (0.0, 0.0, 0.0), 0.0
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def sample(lights, e, n, u1, u2):
     """(ω_i, L, pdf): a uniform direction in the sun's cone."""
     cos_max = lights.cos_half_angle[e]

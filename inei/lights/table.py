@@ -8,12 +8,12 @@ write its row.
 """
 from __future__ import annotations
 
-from typing import NamedTuple, Sequence
+from typing import NamedTuple, Optional, Sequence
 
 import numpy as np
 
 from . import directional, disk, envmap, gradient_sky, mesh, point, rect, sphere, spot, sun, uniform_sky
-from .kinds import INFINITE_KINDS, SHAPE_KINDS
+from .kinds import INFINITE_KINDS, LOCAL_KINDS, SHAPE_KINDS
 
 
 class LightTable(NamedTuple):
@@ -68,10 +68,15 @@ class LightTable(NamedTuple):
         Environment map: the total sampling weight of its texels (0: black, never sampled).
     first_triangle, triangle_count : (E,) int64
         Emissive mesh: its run of rows in ``mesh_triangle`` and ``mesh_cdf``.
-    shapes : (S,) int64
+    shapes : (S,) int64 or None
         Rows of the lights with an analytic shape (rect, disk, sphere), which rays can hit.
-    infinite : (I,) int64
+    infinite : (I,) int64 or None
         Rows of the lights at infinity (skies, sun, environment map), seen by escaping rays.
+    local : (D,) int64 or None
+        Rows of the lecture's lights (directional, point, spot).
+
+    ``shapes``, ``infinite`` and ``local`` are None where the scene has no such light: the
+    kernels then compile none of that family's code (:mod:`.dispatch`).
     mesh_triangle : (K,) int64
         Every emissive mesh's triangles (rows of the scene's triangle arrays), run by run.
     mesh_cdf : (K,) float64
@@ -115,8 +120,9 @@ class LightTable(NamedTuple):
     envmap_weight: np.ndarray
     first_triangle: np.ndarray
     triangle_count: np.ndarray
-    shapes: np.ndarray
-    infinite: np.ndarray
+    shapes: Optional[np.ndarray]
+    infinite: Optional[np.ndarray]
+    local: Optional[np.ndarray]
     mesh_triangle: np.ndarray
     mesh_cdf: np.ndarray
     envmap_texels: np.ndarray
@@ -192,8 +198,15 @@ def pack_lights(lights: Sequence, dtype=np.float64) -> LightTable:
     else:
         mesh_triangle, mesh_cdf = np.zeros(0, np.int64), np.zeros(0, np.float64)
     texels, cdf = rows.envmap_tables if rows.envmap_tables is not None else envmap.NO_MAP
-    fields = {name: getattr(rows, name) for name in LightTable._fields if hasattr(rows, name)}
-    fields.update(shapes=np.flatnonzero(np.isin(kinds, SHAPE_KINDS)).astype(np.int64),
-                  infinite=np.flatnonzero(np.isin(kinds, INFINITE_KINDS)).astype(np.int64),
-                  mesh_triangle=mesh_triangle, mesh_cdf=mesh_cdf, envmap_texels=texels, envmap_cdf=cdf)
-    return LightTable(**{name: np.ascontiguousarray(array) for name, array in fields.items()})
+    fields = {name: np.ascontiguousarray(getattr(rows, name)) for name in LightTable._fields if hasattr(rows, name)}
+    fields.update(shapes=_rows_of(kinds, SHAPE_KINDS), infinite=_rows_of(kinds, INFINITE_KINDS),
+                  local=_rows_of(kinds, LOCAL_KINDS), mesh_triangle=np.ascontiguousarray(mesh_triangle),
+                  mesh_cdf=np.ascontiguousarray(mesh_cdf), envmap_texels=np.ascontiguousarray(texels),
+                  envmap_cdf=np.ascontiguousarray(cdf))
+    return LightTable(**fields)
+
+
+def _rows_of(kinds: np.ndarray, family) -> Optional[np.ndarray]:
+    """The rows of the lights whose kind is in ``family``, None if there are none."""
+    rows = np.flatnonzero(np.isin(kinds, family)).astype(np.int64)
+    return rows if len(rows) else None

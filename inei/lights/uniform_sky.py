@@ -6,12 +6,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from numba import njit
 
 from ..sampling import square_to_cosine_hemisphere
 from ..vecmath import FASTMATH, INV_PI, dot, row3, to_world
 from .area import radiance_of
 from .kinds import UNIFORM_SKY
+from ..inlined import inlined
 
 
 @dataclass(frozen=True)
@@ -29,13 +29,13 @@ def pack(light: UniformSky, rows, e: int) -> None:
     rows.radiance[e] = light.radiance
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def emission(lights, e, d, n):
     """(L toward ``d``, density of :func:`sample` for a point of normal ``n``)."""
     return row3(lights.radiance, e), max(dot(d, n), 0.0) * INV_PI
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@inlined(fastmath=FASTMATH)
 def sample(lights, e, n, u1, u2):
     """(ω_i, L, pdf): a cosine-distributed direction about ``n``."""
     wi = to_world(square_to_cosine_hemisphere(u1, u2), n)

@@ -72,6 +72,7 @@ from numba import njit
 from ..sampling import cosine_hemisphere_pdf, power_cosine_pdf, square_to_cosine_hemisphere, square_to_power_cosine
 from .metallic_roughness import DIELECTRIC_F0
 from ..vecmath import FASTMATH, INV_PI, add, cross, dot, neg, normalize, orthonormal_basis, reflect, scale, to_world
+from ..inlined import inlined
 
 # Sampled component kinds
 ABSORBED = 0
@@ -119,7 +120,7 @@ def fresnel_dielectric(cos_theta_i, eta):
     return 0.5 * (r_parl * r_parl + r_perp * r_perp), cos_t
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def refract(wo, n, eta, cos_o, cos_t):
     """Refracted direction of ω_o (n on ω_o's side, η = η_t/η_i): −ω_o/η + (cos θ_o/η − cos θ_t) n."""
     return normalize(add(scale(wo, -1.0 / eta), scale(n, cos_o / eta - cos_t)))
@@ -127,7 +128,7 @@ def refract(wo, n, eta, cos_o, cos_t):
 
 # --- the non-delta lobes ----------------------------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _glossy_lobe(mats, m, n, wo, wi):
     """(lobe value without K_spec, pdf of the lobe's own sampling) for ω_i."""
     exponent = mats.shininess[m]
@@ -146,7 +147,7 @@ def _glossy_lobe(mats, m, n, wo, wi):
             power_cosine_pdf(N_dot_H, exponent) / (4.0 * wo_dot_h))
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def facing(n, ng, wo):
     """Shading and geometric normals flipped to the side of ω_o (two-sided surfaces)."""
     if dot(wo, ng) < 0.0:
@@ -156,14 +157,14 @@ def facing(n, ng, wo):
 
 # --- GGX microfacets (glTF metallic-roughness) ------------------------------------------------
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def to_local(w, n):
     """``w`` in the frame (s, t, n) of :func:`~inei.vecmath.orthonormal_basis` (the inverse of ``to_world``)."""
     s, t = orthonormal_basis(n)
     return dot(w, s), dot(w, t), dot(w, n)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def ggx_distribution(N_dot_H, alpha):
     """D(h) = α² / (π ((n·h)² (α² − 1) + 1)²), the GGX density of microfacet normals (1/sr, projected)."""
     if N_dot_H <= 0.0:
@@ -173,7 +174,7 @@ def ggx_distribution(N_dot_H, alpha):
     return a2 / (math.pi * denominator * denominator)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def smith_masking(cos_theta, alpha):
     """G_1(ω) = 2 / (1 + √(1 + α² tan² θ)): the GGX microfacets seen from a direction at cos θ."""
     if cos_theta <= 0.0:
@@ -183,7 +184,7 @@ def smith_masking(cos_theta, alpha):
     return 2.0 / (1.0 + math.sqrt(1.0 + alpha * alpha * tan2))
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def schlick_weight(cos_theta):
     """(1 − cos θ)^5, Schlick's weight of the white grazing reflection: F = F0 + (1 − F0)(1 − cos θ)^5."""
     x = min(max(1.0 - cos_theta, 0.0), 1.0)
@@ -191,7 +192,7 @@ def schlick_weight(cos_theta):
     return x2 * x2 * x
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def sample_visible_normal(wo_local, alpha, u1, u2):
     """A GGX normal h (local frame) with density G_1(ω_o) max(ω_o·h, 0) D(h) / cos θ_o (Heitz 2018, listing 1)."""
     # Stretch ω_o to the hemisphere configuration (α = 1)
@@ -216,7 +217,7 @@ def sample_visible_normal(wo_local, alpha, u1, u2):
     return normalize((alpha * Nh[0], alpha * Nh[1], max(Nh[2], 0.0)))
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def eval_metallic_roughness(mats, m, n, ng, wo, wi):
     """f_r, its diffuse base's share and the sampling density of the glTF BRDF (module docstring).
 
@@ -245,7 +246,7 @@ def eval_metallic_roughness(mats, m, n, ng, wo, wi):
     return f, f_diffuse, pdf
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def _metallic_F0(mats, m):
     """F0 = (1 − m) 0.04 + m c: the reflectance at normal incidence of a metallic-roughness row."""
     metallic = mats.metallic[m]
@@ -254,7 +255,7 @@ def _metallic_F0(mats, m):
             k + metallic * mats.base_color[m, 2])
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def sample_metallic_roughness(mats, m, n, ng, wo, u_component, u1, u2):
     """ω_i for ω_o from the glTF BRDF: the GGX lobe by its visible normals, or the cosine-sampled base.
 
@@ -276,7 +277,7 @@ def sample_metallic_roughness(mats, m, n, ng, wo, u_component, u1, u2):
     return wi, scale(f, k), scale(f_diffuse, k), pdf, kind
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def eval_bsdf(mats, m, n, ng, wo, wi):
     """The non-delta part of f_r(ω_o, ω_i) and the density with which :func:`sample_bsdf` picks ω_i.
 
@@ -299,8 +300,14 @@ def eval_bsdf(mats, m, n, ng, wo, wi):
     pdf : float
         Solid-angle density of sampling ω_i (p_diff pdf_diff + p_glossy pdf_glossy).
     """
-    if mats.microfacet[m]:
-        return eval_metallic_roughness(mats, m, n, ng, wo, wi)
+    return _eval_bsdf(mats.any_microfacet, mats, m, n, ng, wo, wi)
+
+
+@inlined(fastmath=FASTMATH)
+def _eval_bsdf(any_microfacet, mats, m, n, ng, wo, wi):
+    if any_microfacet is not None:   # the GGX BRDF is compiled for tables that have such rows only
+        if mats.microfacet[m]:
+            return eval_metallic_roughness(mats, m, n, ng, wo, wi)
     p_diffuse, p_glossy = mats.p_diffuse[m], mats.p_glossy[m]
     zero = (0.0, 0.0, 0.0)
     if p_diffuse + p_glossy <= 0.0:
@@ -321,7 +328,7 @@ def eval_bsdf(mats, m, n, ng, wo, wi):
     return f, f_diffuse, pdf
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def sample_bsdf(mats, m, n, ng, wo, u_component, u1, u2):
     """Sample ω_i for ω_o.
 
@@ -349,10 +356,17 @@ def sample_bsdf(mats, m, n, ng, wo, u_component, u1, u2):
     eta : float
         η_t/η_i of a refraction, else 1.
     """
+    return _sample_bsdf(mats.any_microfacet, mats, m, n, ng, wo, u_component, u1, u2)
+
+
+@inlined(fastmath=FASTMATH)
+def _sample_bsdf(any_microfacet, mats, m, n, ng, wo, u_component, u1, u2):
     zero = (0.0, 0.0, 0.0)
-    if mats.microfacet[m]:
-        wi, weight, weight_diffuse, pdf, kind = sample_metallic_roughness(mats, m, n, ng, wo, u_component, u1, u2)
-        return wi, weight, weight_diffuse, pdf, False, kind, 1.0
+    if any_microfacet is not None:
+        if mats.microfacet[m]:
+            wi, weight, weight_diffuse, pdf, kind = sample_metallic_roughness(mats, m, n, ng, wo, u_component,
+                                                                              u1, u2)
+            return wi, weight, weight_diffuse, pdf, False, kind, 1.0
     p_diffuse, p_glossy = mats.p_diffuse[m], mats.p_glossy[m]
     p_mirror, p_dielectric = mats.p_mirror[m], mats.p_dielectric[m]
     if p_diffuse == 1.0:
@@ -415,7 +429,7 @@ def sample_bsdf(mats, m, n, ng, wo, u_component, u1, u2):
             p_dielectric * (1.0 - F), True, DIELECTRIC_TRANSMISSION, eta)
 
 
-@njit(fastmath=FASTMATH, cache=True, forceinline=True)
+@inlined(fastmath=FASTMATH)
 def has_smooth_component(mats, m):
     """Whether next-event estimation can see the material (it has a diffuse or glossy lobe)."""
     return mats.p_diffuse[m] + mats.p_glossy[m] > 0.0

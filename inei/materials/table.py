@@ -29,6 +29,9 @@ NO_SPECULAR_MODEL = -1
 SPECULAR_CODES = {"blinn": BLINN, "phong": PHONG}
 
 
+FLAG_FIELDS = ("any_microfacet", "any_medium")   # the table's, not per row
+
+
 class MaterialTable(NamedTuple):
     """Materials (2M rows: fronts, then backs), packed for numba.
 
@@ -73,6 +76,9 @@ class MaterialTable(NamedTuple):
         m, the metalness.
     alpha : (2M,)
         The GGX roughness α = max(ρ², ``MIN_GGX_ALPHA``).
+    any_microfacet, any_medium : (1,) bool or None
+        Flags in the table's type: None where no row is a metallic-roughness row (has a
+        medium), so that the kernels, which test ``is None``, compile none of that code.
     """
 
     ambient: np.ndarray
@@ -99,6 +105,8 @@ class MaterialTable(NamedTuple):
     base_color: np.ndarray
     metallic: np.ndarray
     alpha: np.ndarray
+    any_microfacet: Optional[np.ndarray]
+    any_medium: Optional[np.ndarray]
 
     @property
     def material_count(self) -> int:
@@ -195,4 +203,11 @@ def pack_materials(materials: Sequence[Material], specular: Optional[str] = None
             fields["alpha"][row] = max(description.roughness ** 2, MIN_GGX_ALPHA)
         p = component_probabilities(material)
         fields["p_diffuse"][row], fields["p_glossy"][row], fields["p_mirror"][row], fields["p_dielectric"][row] = p
-    return MaterialTable(**{name: np.ascontiguousarray(fields[name]) for name in MaterialTable._fields})
+    fields = {name: np.ascontiguousarray(fields[name]) for name in MaterialTable._fields if name not in FLAG_FIELDS}
+    return MaterialTable(**fields, any_microfacet=_flag(fields["microfacet"].any()),
+                         any_medium=_flag(fields["has_medium"].any()))
+
+
+def _flag(present: bool) -> Optional[np.ndarray]:
+    """A presence flag that numba sees in the type: a (1,) True array, or None."""
+    return np.ones(1, np.bool_) if present else None

@@ -46,6 +46,7 @@ from numba.extending import intrinsic
 from ..lights import LOCAL_LIGHT_TYPES, LightTable, LocalLight, pack_lights
 from ..lights.kinds import DIRECTIONAL, POINT, SPOT  # noqa: F401
 from ..materials import Material, MaterialTable, pack_materials
+from ..inlined import inlined
 from ..lights.falloff import ATTENUATION_DENOMINATOR_FLOOR, SMOOTH, SMOOTH_CONE_MIN_WIDTH, WINDOWED
 from ..unowned import unowned, unowned_fields
 from ..workers import run_workers
@@ -64,13 +65,9 @@ _FLOOR = _f32(ATTENUATION_DENOMINATOR_FLOOR)
 _SMOOTH_CONE_MIN_WIDTH = _f32(SMOOTH_CONE_MIN_WIDTH)
 
 KERNEL_OPTIONS = dict(fastmath=True, cache=True, nogil=True, error_model="numpy")
-# Helpers are compiled once each and inlined by LLVM into the kernel (``forceinline``), so that
-# the per-light loop still vectorises; numba's own inlining (``inline="always"``) would copy
-# and type their code again at every call site, three times the compile time. Those that
-# only compiled code calls get no CPython wrapper: unboxing a bundle costs more to compile
-# than most of these functions do (calling one from Python would crash).
-INLINE_OPTIONS = dict(fastmath=True, cache=True, forceinline=True, error_model="numpy")
-INTERNAL_OPTIONS = dict(INLINE_OPTIONS, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+# Helpers are compiled once each and inlined by LLVM into the kernel (inei.inlined), so that
+# the per-light loop still vectorises.
+HELPER_OPTIONS = dict(fastmath=True, error_model="numpy")
 
 
 # --- packed tables --------------------------------------------------------------------
@@ -380,7 +377,7 @@ def _power_of_two(typingctx, n):
     return types.float32(types.float32), codegen
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _log2(x):
     """log2(x) for a normal positive float32 (Cephes logf polynomial, about 1 ulp)."""
     exponent = _exponent(x)
@@ -403,7 +400,7 @@ def _log2(x):
     return log_mantissa * _f32(1.4426950408889634) + exponent
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _exp2(y):
     """2^y for y <= 127 (Cephes exp2f polynomial, about 1 ulp); 0 below 2^-126."""
     if y < EXP2_UNDERFLOW:
@@ -419,7 +416,7 @@ def _exp2(y):
     return (_f32(1.0) + f * p) * _power_of_two(whole)
 
 
-@njit(**INLINE_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def positive_power(base, exponent):
     """max(base, 0)^exponent with 0^0 = 1, in float32 (the lecture's max(x, 0)^K_shi)."""
     if base > _f32(0.0):
@@ -427,21 +424,21 @@ def positive_power(base, exponent):
     return _f32(1.0) if exponent == _f32(0.0) else _f32(0.0)
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _inverse_length(x, y, z):
     """1/|v|, and 0 for the zero vector (so normalising it leaves it zero)."""
     length = np.sqrt(x * x + y * y + z * z)
     return _f32(1.0) / length if length > _f32(0.0) else _f32(0.0)
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _clamp01(x):
     return min(max(x, _f32(0.0)), _f32(1.0))
 
 
 # --- the per-point, per-light terms -----------------------------------------------------
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _light_constants(lights, k):
     """Row ``k`` of the light table as :class:`LightConstants`."""
     position, direction, attenuation = lights.position, lights.direction, lights.attenuation
@@ -455,7 +452,7 @@ def _light_constants(lights, k):
         smooth_cone=lights.cone_model[k] == SMOOTH, cos_inner=lights.cos_inner[k])
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _light_factors(P, N, V, K_shi, is_phong, light, opengl, is_local, is_spot):
     """One light at one point: (C_spot, d, max(N·L, 0), specular factor), all scalars.
 
@@ -527,7 +524,7 @@ SCRATCH_ROWS = 24
 # interleaved loads; a 2-D array's run-time row stride would not.
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _gather_block(scratch, rows, start, count, shaded, materials, settings):
     """Fill a block's scratch rows with P, N (flipped on back faces), V, K_shi and the model,
     and zero the sums; ``rows`` gets each point's material row (back rows on back faces).
@@ -603,7 +600,7 @@ def _gather_block(scratch, rows, start, count, shaded, materials, settings):
     return uniform_row
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _point_factors(scratch, i, light, opengl, is_local, is_spot):
     """:func:`_light_factors` at the block's point ``i``, read from its scratch rows."""
     return _light_factors(
@@ -613,7 +610,7 @@ def _point_factors(scratch, i, light, opengl, is_local, is_spot):
         scratch[_SHININESS + i], scratch[_IS_PHONG + i] > _f32(0.0), light, opengl, is_local, is_spot)
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _accumulate_light(scratch, count, lights, k, opengl, is_local, is_spot):
     """Add light ``k``'s weighted colours to a block's sums (the vectorised loop)."""
     light = _light_constants(lights, k)
@@ -637,7 +634,7 @@ def _accumulate_light(scratch, count, lights, k, opengl, is_local, is_spot):
         scratch[_SPECULAR_B + i] += specular_weight * L_spec_b
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _light_factor_rows(scratch, count, lights, k, opengl):
     """Light ``k``'s factors at a block's points into the _C_SPOT, _D, _N_DOT_L and
     _SPECULAR_FACTOR rows (the vectorised loop of the AOV kernel; one copy for every kind)."""
@@ -652,14 +649,14 @@ def _light_factor_rows(scratch, count, lights, k, opengl):
         scratch[_SPECULAR_FACTOR + i] = specular
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _has_spot_factor(kind, cos_cutoff, opengl):
     """Whether C_spot is computed: spot lights, except OpenGL's 180° cutoff (C_spot = 1 there;
     a smooth cone's outer cutoff is at most 90°)."""
     return kind == SPOT and not (opengl and cos_cutoff <= _f32(-1.0))
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _accumulate_lights(scratch, count, lights, opengl, spot_lights):
     """Σ_k over every light. Lights with a spot factor get their own copy of the loop (its
     power function would cost every other light as much again); ``spot_lights`` None (no
@@ -673,7 +670,7 @@ def _accumulate_lights(scratch, count, lights, opengl, spot_lights):
         _accumulate_light(scratch, count, lights, k, opengl, kind[k] != DIRECTIONAL, False)
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _total(primary, secondary, clamp, separate_specular):
     """I_tot from the primary (all but specular) and secondary (specular) sums, clamped as asked."""
     if not clamp:
@@ -683,7 +680,7 @@ def _total(primary, secondary, clamp, separate_specular):
     return _clamp01(primary + secondary)
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _write_totals(scratch, rows, uniform_row, count, start, materials, settings, out):
     """I_tot = L_emi + K_amb ⊗ (L_glob + Σ ambient) + K_diff ⊗ Σ diffuse + K_spec ⊗ Σ specular,
     into the block's slice of the flat ``out``."""
@@ -719,7 +716,7 @@ def _write_totals(scratch, rows, uniform_row, count, start, materials, settings,
                 block_out[3 * i + c] = _total(primary, secondary, clamp, separate_specular)
 
 
-@njit(**INTERNAL_OPTIONS)
+@inlined(**HELPER_OPTIONS)
 def _unowned_inputs(shaded, lights, materials, settings):
     """The input bundles rebuilt from :func:`~inei.unowned.unowned` views (the kernel's caller
     keeps the arrays alive).

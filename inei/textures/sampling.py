@@ -26,14 +26,15 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..inlined import inlined
 from .table import CLAMP_TO_EDGE, LINEAR, LINEAR_MIPMAP_LINEAR, LINEAR_MIPMAP_NEAREST, NEAREST, \
     NEAREST_MIPMAP_LINEAR, REPEAT
 
-OPTIONS = dict(cache=True, forceinline=True, error_model="numpy")
+OPTIONS = dict(error_model="numpy")
 NO_FOOTPRINT_LOD = -np.inf  # the level of detail of a lookup with no footprint: magnification
 
 
-@njit(**OPTIONS)
+@inlined(**OPTIONS)
 def wrap(i, n, mode):
     """Texel index ``i`` of a level ``n`` texels wide, wrapped by ``mode``."""
     if mode == REPEAT:
@@ -44,7 +45,7 @@ def wrap(i, n, mode):
     return m if m < n else 2 * n - 1 - m
 
 
-@njit(**OPTIONS)
+@inlined(**OPTIONS)
 def fetch(table, level, i, j, wrap_s, wrap_t):
     """Texel (i, j) of ``level`` (a row of the level arrays), wrapped: (r, g, b, a)."""
     width, height = table.level_width[level], table.level_height[level]
@@ -54,14 +55,14 @@ def fetch(table, level, i, j, wrap_s, wrap_t):
             np.float64(texels[row, 3]))
 
 
-@njit(**OPTIONS)
+@inlined(**OPTIONS)
 def nearest(table, level, s, t, wrap_s, wrap_t):
     """The nearest texel to (s, t) on ``level``."""
     u, v = s * table.level_width[level], t * table.level_height[level]
     return fetch(table, level, np.int64(np.floor(u)), np.int64(np.floor(v)), wrap_s, wrap_t)
 
 
-@njit(**OPTIONS)
+@inlined(**OPTIONS)
 def bilinear(table, level, s, t, wrap_s, wrap_t):
     """The four texels around (s, t) on ``level``, weighted bilinearly."""
     u = s * table.level_width[level] - 0.5
@@ -78,14 +79,14 @@ def bilinear(table, level, s, t, wrap_s, wrap_t):
             w00 * b00 + w10 * b10 + w01 * b01 + w11 * b11, w00 * a00 + w10 * a10 + w01 * a01 + w11 * a11)
 
 
-@njit(**OPTIONS)
+@inlined(**OPTIONS)
 def _filtered(table, level, s, t, wrap_s, wrap_t, linear):
     if linear:
         return bilinear(table, level, s, t, wrap_s, wrap_t)
     return nearest(table, level, s, t, wrap_s, wrap_t)
 
 
-@njit(**OPTIONS)
+@inlined(**OPTIONS)
 def level_of_detail(table, texture, ds_dx, dt_dx, ds_dy, dt_dy):
     """λ = log₂ ρ of ``texture`` for the screen derivatives of (s, t) (−inf for no footprint)."""
     level = table.first_level[texture]
@@ -96,7 +97,7 @@ def level_of_detail(table, texture, ds_dx, dt_dx, ds_dy, dt_dy):
     return np.log2(rho) if rho > 0.0 else NO_FOOTPRINT_LOD
 
 
-@njit(**OPTIONS)
+@inlined(**OPTIONS)
 def sample(table, texture, s, t, lod):
     """Texture ``texture`` at (s, t) for level of detail ``lod`` (λ): (r, g, b, a), linear."""
     first = table.first_level[texture]
