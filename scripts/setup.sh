@@ -29,7 +29,7 @@ python3 -m pip install -q --disable-pip-version-check -e '.[test]'
 # Warm the kernel cache: small renders of the README's scenes compile the same kernels as full ones.
 warm="$(mktemp -d)"
 trap 'rm -rf "$warm"' EXIT
-echo "setup: compiling the kernels (once; about a minute on 2 cores)"
+echo "setup: compiling the kernels (once; about half a minute on 2 cores)"
 python3 -m inei render examples/phong_vs_blinn.toml -o "$warm/local.png" --size 64x32
 python3 -m inei render examples/cornell_box.toml -o "$warm/path.png" --size 16x16
 echo "setup: done"

@@ -76,6 +76,8 @@ from ..inlined import inlined
 RR_DEPTH = 5                   # Russian roulette from this many bounces on (Mitsuba's rr_depth)
 QMC_BOUNCES = 1                # the first bounce draws Owen-scrambled Sobol' numbers, later ones PCG32
 DIMENSIONS_PER_BOUNCE = 4      # light choice, light point (2D), component choice, direction (2D)
+# Their slots, int64 rather than int: numba would compile the samplers once for each Literal[int]
+LIGHT_CHOICE, LIGHT_POINT, COMPONENT_CHOICE, DIRECTION = (np.int64(slot) for slot in range(4))
 RR_MAX_SURVIVAL = 0.95
 AOV_NAMES = ("emission", "direct", "indirect", "diffuse", "specular", "albedo", "normal")
 # What free flight in a medium ends with
@@ -240,8 +242,8 @@ def _next_event(scene, mats, here, throughput, share, depth, selection, state, r
     lights = scene.lights
     light_total = light_count(lights)
     zero = (0.0, 0.0, 0.0)
-    e = min(int(_uniform_1d(state, depth, 0) * light_total), light_total - 1)
-    u1, u2 = _uniform_2d(state, depth, 1)
+    e = min(int(_uniform_1d(state, depth, LIGHT_CHOICE) * light_total), light_total - 1)
+    u1, u2 = _uniform_2d(state, depth, LIGHT_POINT)
     wi, distance, Li, pdf_light, delta_light = sample_light(lights, scene.triangles,
                                                             scene.surfaces.geometric_normals, e, here.p, here.nf,
                                                             u1, u2)
@@ -345,7 +347,7 @@ def trace_path(settings, scene, o, d, state, rays, scratch):
             sums = _add(sums, c, depth + 1, nee_share)
 
         # BSDF sampling: the next direction
-        uc, (u1, u2) = _uniform_1d(state, depth, 2), _uniform_2d(state, depth, 3)
+        uc, (u1, u2) = _uniform_1d(state, depth, COMPONENT_CHOICE), _uniform_2d(state, depth, DIRECTION)
         wi, weight, weight_diffuse, pdf, delta, kind, eta = sample_bsdf(shading, row, ns, ng, wo, uc, u1, u2)
         if kind == ABSORBED or max3(weight) <= 0.0:
             break

@@ -66,6 +66,7 @@ textures : HitTextures or None
     The materials' textures (:mod:`inei.integrators.hit_textures`); None without any.
 """
 
+PIXEL_JITTER = np.int64(0)   # the sampler dimension of the pixel jitter (int64: no Literal[int] compile)
 _WORKERS: dict = {}     # settings NamedTuple class → (its integrator's tile worker, its new_scratch)
 
 
@@ -119,7 +120,7 @@ def run_tile_worker(trace, next_tile, tiles, samples, tracer, triangles, surface
                 pixel_terms[:] = 0.0
                 for s in range(sample_start, sample_start + sample_count):
                     seed_state(state, seed, pixel, s)
-                    jitter_x, jitter_y = qmc_2d(state, 0)
+                    jitter_x, jitter_y = qmc_2d(state, PIXEL_JITTER)
                     o, d = camera_ray(scene.camera, x, y, jitter_x, jitter_y, width, height)
                     L, sample_terms = trace(settings, scene, o, d, state, (stack, words, floats), trace_scratch)
                     if not _all_finite(L, sample_terms):
