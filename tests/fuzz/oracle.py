@@ -9,7 +9,9 @@ API cases). The worker answers with the exit status, everything written to stder
 and the C libraries' own file descriptor 2), the uncaught exception if any and whether the
 image's pixels are finite. A case that outlives its alarm inside compiled code, or that kills
 the worker (a segmentation fault, the address-space limit), is judged from outside and the
-worker is started again.
+worker is started again. numba compiles the kernels of a family of scenes (lights, materials,
+textures) the first time a case needs them; that time does not count against the case's alarm,
+and the worker is given :data:`COMPILE_SECONDS` more before it is judged hung.
 
 :func:`defects` holds the classes every case must pass: one line, exit status 2 or a
 successful render with finite pixels, no output file left on refusal, no traceback, no hang
@@ -36,6 +38,7 @@ from tests.paths import EXAMPLES, ROOT
 
 CASE_SECONDS = 5.0                # the alarm each case runs under (a tiny render takes milliseconds)
 KILL_GRACE_SECONDS = 5.0          # then the worker is killed: the case hangs in compiled code
+COMPILE_SECONDS = 180.0           # ... or later, if numba compiled kernels the case was the first to need
 BUDGET_BYTES = 256 * 2**20        # inei's memory budget (inei.budget.memory_limit) in the worker: a
                                   # case big enough to be slow is big enough to be refused
 ADDRESS_SPACE_HEADROOM = 3 * 2**30  # RLIMIT_AS: the warm worker's size plus this
@@ -259,7 +262,8 @@ class Worker:
         started = time.perf_counter()
         _send(self.process.stdin, {"folder": str(folder), "args": case.args, "api": case.api,
                                    "output": case.output, "seconds": self.case_seconds})
-        reply = _receive(self.process.stdout, timeout=self.case_seconds + min(KILL_GRACE_SECONDS, self.case_seconds))
+        reply = _receive(self.process.stdout,
+                         timeout=self.case_seconds + min(KILL_GRACE_SECONDS, self.case_seconds) + COMPILE_SECONDS)
         seconds = time.perf_counter() - started
         if reply is None:  # hung in compiled code, or died
             died = self.process.poll()
@@ -402,6 +406,7 @@ def _run_case(request: dict, entry) -> dict:
 
     import numpy as np
 
+    from inei._numba_cache import watching_compiles
     from inei.budget import memory_limit
     from inei.errors import InputError
 
@@ -411,8 +416,12 @@ def _run_case(request: dict, entry) -> dict:
     fd_capture = open(os.path.join(os.path.dirname(folder), ".stderr"), "w+b")
     saved_fd, saved_streams, saved_argv = os.dup(2), (sys.stdout, sys.stderr), sys.argv
     timed_out = []
+    compiling = []      # numba compiling a kernel this case is the first to need: not the case's time
 
     def alarm(signum, frame):
+        if compiling:
+            signal.setitimer(signal.ITIMER_REAL, request["seconds"])
+            return
         timed_out.append(True)
         raise CaseTimeout()
 
@@ -422,7 +431,8 @@ def _run_case(request: dict, entry) -> dict:
     signal.signal(signal.SIGALRM, alarm)
     signal.setitimer(signal.ITIMER_REAL, request["seconds"])
     try:
-        with warnings.catch_warnings(), memory_limit(BUDGET_BYTES):
+        with warnings.catch_warnings(), memory_limit(BUDGET_BYTES), \
+                watching_compiles(lambda: compiling.append(True), lambda seconds: compiling.clear()):
             warnings.simplefilter("always")
             if request["api"] is not None:
                 import inei
