@@ -19,6 +19,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from machine import describe   # bench/machine.py, beside this script
+
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "inei" / "examples"
 CASES = {    # the README's first local render, and the path-traced Cornell box at its own settings
@@ -51,7 +53,7 @@ def main() -> None:
     parser.add_argument("--cases", default=",".join(CASES), help="Comma-separated: " + ", ".join(CASES))
     parser.add_argument("--repeats", type=int, default=1, help="Cold and warm runs per case.")
     arguments = parser.parse_args()
-    print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    print(f"{describe()}; load average before: {os.getloadavg()[0]:.2f}")
     print(f"{'case':<6} {'cache':<6} {'wall s':>8} {'cpu s':>8}  target (cold)   render")
     for case in arguments.cases.split(","):
         scene = CASES[case]

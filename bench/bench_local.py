@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from machine import describe  # noqa: E402
 from peers.moderngl_blinn import benchmark_scene, peer_for, time_frames  # noqa: E402
 
 from inei.geometry.mesh import TriangleMesh  # noqa: E402
@@ -115,7 +116,7 @@ def main(argv=None) -> int:
     parser.add_argument("--scaling", action="store_true", help="also sweep triangles, lights and resolution")
     parser.add_argument("--cold-start", action="store_true", help="also time a fresh process")
     args = parser.parse_args(argv)
-    print(f"load average before: {os.getloadavg()[0]:.2f}, {os.cpu_count()} cores")
+    print(f"{describe()}; load average before: {os.getloadavg()[0]:.2f}")
     row = measure(frames=args.frames, check=True)
     print_row(row)
     print(f"largest interior pixel difference inei vs llvmpipe: {row['max_difference']:.2e}")

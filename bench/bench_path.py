@@ -45,6 +45,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from machine import describe  # noqa: E402  (bench/machine.py, beside this script)
 from tests.oracles.mitsuba import mitsuba_oracle as oracle  # noqa: E402
 
 SCENES_FOLDER = ROOT / "tests" / "oracles" / "mitsuba" / "scenes"
@@ -380,8 +381,8 @@ def main(argv=None) -> None:
         drjit.set_thread_count(args.threads)                  # DrJit's pool: llvm kernels and scalar rendering
     import mitsuba
 
-    print(f"inei path tracer benchmark on {platform.processor() or platform.machine()} "
-          f"({os.cpu_count()} cores, {args.threads or 'all'} threads, load average {os.getloadavg()[0]:.2f}), "
+    print(f"inei path tracer benchmark on {describe()} "
+          f"({args.threads or 'all'} threads, load average {os.getloadavg()[0]:.2f}), "
           f"Python {platform.python_version()}, Mitsuba {mitsuba.__version__}; "
           f"inei render_path {'found' if inei_available() else 'NOT AVAILABLE: Mitsuba only'}", flush=True)
     results = dict(scenes={name: bench_equal_error(name, repeats) for name in args.scenes})
