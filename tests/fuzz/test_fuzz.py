@@ -126,5 +126,8 @@ def test_ctrl_c_a_second_in_is_one_line_and_status_130(tmp_path):
     status, err = run_inei(tmp_path, "render", scene, "-o", tmp_path / "out.png", "--integrator", "path",
                            "--spp", "4096", "--size", "64x64", interrupt_after=1.0)
     messages = [line for line in err.strip().splitlines() if not line.startswith("wrote ")]
-    assert status == 130 and len(messages) <= 1, err[-2000:]
+    # 130, or death by SIGINT, which a shell reports as 130 too: when the KeyboardInterrupt passed
+    # through code that a C extension ran while it was imported, CPython ends the process with
+    # SIGINT at exit even though inei handled the interrupt (its "unhandled KeyboardInterrupt" note)
+    assert status in (130, -signal.SIGINT) and len(messages) <= 1, err[-2000:]
     assert not [p.name for p in tmp_path.iterdir() if ".tmp" in p.name]
