@@ -16,8 +16,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .vecmath import FASTMATH, INV_FOUR_PI, INV_PI, INV_TWO_PI, TWO_PI
 from .inlined import inlined
+from .vecmath import FASTMATH, INV_FOUR_PI, INV_PI, INV_TWO_PI, TWO_PI
 
 # PCG32 constants (O'Neill's reference implementation)
 PCG_MULTIPLIER = np.uint64(6364136223846793005)

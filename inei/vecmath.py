@@ -18,8 +18,8 @@ import numpy as np
 
 from . import _numba_cache  # noqa: F401  (cache stamps cover the whole package: import before any @njit)
 from .errors import InputError
-from .limits import finite_rgb
 from .inlined import inlined
+from .limits import finite_rgb
 
 # LLVM fast-math flags of every kernel: no signed zeros, reciprocals, contraction into FMA,
 # approximate functions and reassociation; never "nnan"/"ninf": the BVH's slab test relies on

@@ -29,8 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from ..vecmath import FASTMATH  # without "nnan"/"ninf": the slab test relies on IEEE infinities (1/0)
 from ..inlined import inlined
+from ..vecmath import FASTMATH  # without "nnan"/"ninf": the slab test relies on IEEE infinities (1/0)
 
 SAH_BINS = 16
 TRAVERSAL_COST = 1.0          # C_trav, relative to one triangle test

@@ -24,8 +24,8 @@ from typing import Optional
 import numpy as np
 from numba import njit
 
-from ..vecmath import FASTMATH
 from ..inlined import inlined
+from ..vecmath import FASTMATH
 
 RAY_WORDS = 32                 # RTCRayHit is 80 bytes; room to spare
 RAY_ALIGNMENT_WORDS = 4        # 16 bytes

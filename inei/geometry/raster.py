@@ -38,6 +38,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..inlined import inlined
 from ..workers import run_workers, share
 
 # Raster positions are snapped to 1/SUBPIXEL pixel (8 bits of sub-pixel precision).
@@ -53,11 +54,11 @@ BAND_ROWS = 32
 MAX_CLIPPED_VERTICES = 8
 
 KERNEL_OPTIONS = dict(fastmath=False, cache=True, nogil=True, error_model="numpy")
-# Helpers that only compiled code calls have no CPython wrapper (see inei.vecmath); those in
-# inner loops are compiled once and inlined by LLVM. The kernels are workers run on threads
+# Helpers that only compiled code calls have no CPython wrapper; those in inner loops are
+# @inlined (inei.inlined): compiled once and inlined by LLVM. The kernels are workers run on threads
 # (inei.workers): a prange would compile each of them twice.
 HELPER_OPTIONS = dict(KERNEL_OPTIONS, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-INLINE_OPTIONS = dict(HELPER_OPTIONS, forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+INLINE_OPTIONS = dict(error_model="numpy")   # of the @inlined helpers (KERNEL_OPTIONS' maths)
 
 # The kernels read their bundles' arrays into locals, one plain assignment per field
 # (``x = bundle.x``): inside a prange loop, numba (0.68) loses writes to an array reached
@@ -193,7 +194,7 @@ class HitBuffers(NamedTuple):
 
 # --- clipping and projection --------------------------------------------------------------
 
-@njit(**INLINE_OPTIONS)
+@inlined(**INLINE_OPTIONS)
 def _plane_distance(plane, x, y, w, near, guard_x, guard_y):
     """Signed distance-like value of eye point (x, y, w) to clip plane ``plane``; >= 0 is inside."""
     if plane == 0:
@@ -238,7 +239,7 @@ def _clip_polygon(polygon, count, scratch, near, guard_x, guard_y):
     return count
 
 
-@njit(**INLINE_OPTIONS)
+@inlined(**INLINE_OPTIONS)
 def _project(x, y, w, tan_x, tan_y, width, height):
     """Eye point (x, y, w) to snapped raster coordinates (X, Y) in 1/SUBPIXEL pixels, and 1/w."""
     raster_x = (x / (w * tan_x) + 1.0) * 0.5 * width
@@ -247,7 +248,7 @@ def _project(x, y, w, tan_x, tan_y, width, height):
             1.0 / w)
 
 
-@njit(**INLINE_OPTIONS)
+@inlined(**INLINE_OPTIONS)
 def _outcode(x, y, w, near, guard_x, guard_y):
     """Bit p set where eye point (x, y, w) lies outside clip plane p (0: inside all five)."""
     code = 0
@@ -473,7 +474,7 @@ def _owns_edge(dx, dy):
     return dy < 0 or (dy == 0 and dx > 0)
 
 
-@njit(**INLINE_OPTIONS)
+@inlined(**INLINE_OPTIONS)
 def _rasterize_triangle(t, triangles, offset_x, offset_y, row_lo, row_hi, width, inverse_depth, nearest):
     """Depth-test screen triangle ``t`` of ``triangles`` (:class:`ScreenTriangles`) into one
     band's buffers (rows row_lo..row_hi; ``inverse_depth`` and ``nearest`` are

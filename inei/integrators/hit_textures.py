@@ -37,6 +37,7 @@ import numpy as np
 from numba import types
 from numba.extending import overload
 
+from ..inlined import inlined
 from ..materials.bsdf import blinn_phong_normalisation, phong_normalisation
 from ..materials.metallic_roughness import DIELECTRIC_F0, MIN_GGX_ALPHA
 from ..materials.table import FLAG_FIELDS, MaterialTable, ggx_probability
@@ -47,13 +48,12 @@ from ..vecmath import FASTMATH, add, cross, dot, luminance, normalize, row3, sca
 from .kernels import intersect_scene, occluded, offset_origin
 from .texturing import MAX_ALPHA_LAYERS, METALLIC_CHANNEL, ROUGHNESS_CHANNEL, metallic_roughness_factors, \
     pack_material_textures
-from ..inlined import inlined
 
 MAX_CUT_OUTS = MAX_ALPHA_LAYERS   # surfaces a ray may pass through in a row, as in the local model
 # Slots as int64, not int: numba would compile texel() once for each slot's Literal[int]
 AMBIENT, DIFFUSE, SPECULAR, SHININESS, EMISSION, ALPHA, NORMAL, BUMP, METALLIC_ROUGHNESS = (
-    np.int64(TEXTURE_SLOTS.index(slot)) for slot in ("ambient", "diffuse", "specular", "shininess", "emission", "alpha",
-                                           "normal", "bump", "metallic_roughness"))
+    np.int64(TEXTURE_SLOTS.index(slot)) for slot in ("ambient", "diffuse", "specular", "shininess", "emission",
+                                                     "alpha", "normal", "bump", "metallic_roughness"))
 
 
 class HitTextures(NamedTuple):

@@ -15,9 +15,9 @@ from numba.extending import overload
 
 from ..geometry.bvh import NO_HIT, TRAVERSAL_STACK_SIZE, any_hit, closest_hit
 from ..geometry.embree import embree_any_hit, embree_closest_hit, new_ray_record
+from ..inlined import inlined
 from ..lights.dispatch import NO_SHAPE, any_shape, nearest_shape
 from ..vecmath import FASTMATH, add, dot, neg, normalize, scale
-from ..inlined import inlined
 
 EmbreeTracer = namedtuple("EmbreeTracer", ["scene", "intersect", "occlude"])
 EmbreeTracer.__doc__ = """Triangle queries by Embree: the RTCScene address, rtcIntersect1 and rtcOccluded1.

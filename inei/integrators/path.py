@@ -62,6 +62,7 @@ from typing import Callable, Optional
 import numpy as np
 from numba import njit
 
+from ..inlined import inlined
 from ..materials.bsdf import ABSORBED, DIELECTRIC_TRANSMISSION, eval_bsdf, has_smooth_component, sample_bsdf
 from ..lights.dispatch import (SHADOW_RAY_SHRINK, infinite_emission, light_count, mesh_pdf, sample_light,
                                shape_emission, shape_pdf)
@@ -71,7 +72,6 @@ from .hit_textures import MAX_CUT_OUTS, new_material_row, shadow_blocked, textur
 from .kernels import flip_to, intersect_scene, offset_origin, surface_at
 from .result import IntegratorResult
 from .tiles import register_integrator, render_progressive, run_tile_worker
-from ..inlined import inlined
 
 RR_DEPTH = 5                   # Russian roulette from this many bounces on (Mitsuba's rr_depth)
 QMC_BOUNCES = 1                # the first bounce draws Owen-scrambled Sobol' numbers, later ones PCG32
@@ -292,7 +292,7 @@ def trace_path(settings, scene, o, d, state, rays, scratch):
         # Inside a medium: free flight to a scattering event or to the boundary
         if medium >= 0:
             event, o, d, throughput = _free_flight(mats.any_medium, mats, medium, o, d, t, throughput, depth,
-                                                       max_depth, state)
+                                                   max_depth, state)
             if event == PATH_ENDS:
                 break
             if event == SCATTERED:

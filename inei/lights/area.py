@@ -10,9 +10,9 @@ import math
 import numpy as np
 
 from ..errors import InputError
+from ..inlined import inlined
 from ..limits import MAX_COORDINATE, MAX_LIGHT_COLOUR, bounded_rgb
 from ..vecmath import FASTMATH, add, as_vector, dot, scale, sub
-from ..inlined import inlined
 
 
 def radiance_of(value, name: str = "radiance") -> tuple[float, float, float]:

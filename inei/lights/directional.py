@@ -5,10 +5,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..inlined import inlined
 from ..vecmath import RGB, FASTMATH, as_vector, neg, row3
 from .colours import bridged, check_colours, pack_colours
 from .kinds import DIRECTIONAL
-from ..inlined import inlined
 
 
 @dataclass(frozen=True)

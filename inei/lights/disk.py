@@ -6,11 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..inlined import inlined
 from ..sampling import square_to_uniform_disk_concentric
 from ..vecmath import FASTMATH, add, dot, row3, to_world
 from .area import area_pdf, area_sample, plane_hit, positive_length, radiance_of, unit_normal
 from .kinds import DISK
-from ..inlined import inlined
 
 
 @dataclass(frozen=True)

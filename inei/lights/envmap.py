@@ -18,11 +18,11 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError
+from ..inlined import inlined
 from ..limits import MAX_COORDINATE, MAX_INTENSITY, bounded_number
 from ..sampling import bilinear_pdf, rescale_in_step, search_cdf, square_to_bilinear
 from ..vecmath import FASTMATH, LUMINANCE_WEIGHTS, TWO_PI
 from .kinds import ENVMAP
-from ..inlined import inlined
 
 # The texel and CDF tables of a scene without an environment map (never read).
 NO_MAP = (np.zeros((2, 3, 3), np.float32), np.ones((1, 3)))

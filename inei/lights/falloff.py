@@ -25,8 +25,8 @@ import math
 from numba import njit, vectorize
 
 from ..errors import InputError
-from ..vecmath import FASTMATH, as_vector
 from ..inlined import inlined
+from ..vecmath import FASTMATH, as_vector
 
 # Smallest attenuation denominator s_c + s_l r + s_q r²: keeps d finite at r = 0.
 ATTENUATION_DENOMINATOR_FLOOR = 1e-12

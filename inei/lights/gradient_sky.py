@@ -9,11 +9,11 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..inlined import inlined
 from ..sampling import square_to_cosine_hemisphere
 from ..vecmath import FASTMATH, INV_PI, add, dot, row3, scale, sub, to_world
 from .area import radiance_of, unit_normal
 from .kinds import GRADIENT_SKY
-from ..inlined import inlined
 
 
 @dataclass(frozen=True)

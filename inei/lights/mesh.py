@@ -9,11 +9,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..inlined import inlined
 from ..sampling import rescale_in_step, search_cdf, square_to_triangle
 from ..vecmath import FASTMATH, dot, row3, sub
 from .area import area_sample
 from .kinds import MESH
-from ..inlined import inlined
 
 
 @dataclass(frozen=True)

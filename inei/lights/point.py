@@ -6,12 +6,12 @@ import math
 from dataclasses import dataclass
 
 
+from ..inlined import inlined
 from ..vecmath import RGB, FASTMATH, as_vector, length, normalize, row3, scale, sub
 from .colours import bridged, check_colours, pack_colours
 from .falloff import (ATTENUATION_PRESETS, DISTANCE_MODELS, as_attenuation, as_model, as_range, attenuation_of,
                       inverse_range)
 from .kinds import POINT
-from ..inlined import inlined
 
 
 @dataclass(frozen=True)

@@ -9,10 +9,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..inlined import inlined
 from ..vecmath import FASTMATH, add, dot, row3, scale
 from .area import area_pdf, area_sample, plane_hit, positive_length, radiance_of, unit_normal
 from .kinds import RECT
-from ..inlined import inlined
 
 
 def rect_axes(normal) -> tuple[np.ndarray, np.ndarray]:

@@ -7,11 +7,11 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..inlined import inlined
 from ..sampling import square_to_uniform_cone, uniform_cone_pdf
 from ..vecmath import FASTMATH, dot, normalize, row3, scale, sub, to_world
 from .area import positive_length, radiance_of
 from .kinds import SPHERE
-from ..inlined import inlined
 
 
 @dataclass(frozen=True)

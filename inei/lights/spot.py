@@ -12,12 +12,12 @@ from dataclasses import dataclass
 
 
 from ..errors import InputError
+from ..inlined import inlined
 from ..limits import MAX_EXPONENT, bounded_number
 from ..vecmath import RGB, FASTMATH, as_vector, dot, row3, scale
 from . import point
 from .falloff import ATTENUATION_PRESETS, CONE_MODELS, NO_CONE, as_model, cone_factor_of
 from .kinds import SPOT
-from ..inlined import inlined
 
 NO_CUTOFF_DEGREES = 180.0
 MAX_CONE_DEGREES = 90.0

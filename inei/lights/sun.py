@@ -11,12 +11,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..inlined import inlined
 from ..limits import MIN_SUN_DIAMETER
 from ..sampling import square_to_uniform_cone, uniform_cone_pdf
 from ..vecmath import FASTMATH, dot, neg, row3, to_world
 from .area import radiance_of, unit_normal
 from .kinds import SUN
-from ..inlined import inlined
 
 
 def _disk_factor(angular_diameter: float) -> float:

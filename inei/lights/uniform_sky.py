@@ -7,11 +7,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 
+from ..inlined import inlined
 from ..sampling import square_to_cosine_hemisphere
 from ..vecmath import FASTMATH, INV_PI, dot, row3, to_world
 from .area import radiance_of
 from .kinds import UNIFORM_SKY
-from ..inlined import inlined
 
 
 @dataclass(frozen=True)

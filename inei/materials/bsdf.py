@@ -69,10 +69,10 @@ import math
 
 from numba import njit
 
+from ..inlined import inlined
 from ..sampling import cosine_hemisphere_pdf, power_cosine_pdf, square_to_cosine_hemisphere, square_to_power_cosine
 from .metallic_roughness import DIELECTRIC_F0
 from ..vecmath import FASTMATH, INV_PI, add, cross, dot, neg, normalize, orthonormal_basis, reflect, scale, to_world
-from ..inlined import inlined
 
 # Sampled component kinds
 ABSORBED = 0

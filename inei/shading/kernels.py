@@ -43,10 +43,10 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
+from ..inlined import inlined
 from ..lights import LOCAL_LIGHT_TYPES, LightTable, LocalLight, pack_lights
 from ..lights.kinds import DIRECTIONAL, POINT, SPOT  # noqa: F401
 from ..materials import Material, MaterialTable, pack_materials
-from ..inlined import inlined
 from ..lights.falloff import ATTENUATION_DENOMINATOR_FLOOR, SMOOTH, SMOOTH_CONE_MIN_WIDTH, WINDOWED
 from ..unowned import unowned, unowned_fields
 from ..workers import run_workers
