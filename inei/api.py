@@ -258,6 +258,10 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     given = scene.given_settings | {k for k, v in overrides.items() if v is not None and k not in ("width", "height")}
     warn_unused_settings(settings.integrator, given, str(scene.path) if scene.path else None)
     warn_unread_textures(scene.objects, settings.integrator, str(scene.path) if scene.path else None)
+    if settings.integrator == "local":
+        from .integrators.local import compile_shading_aside
+
+        compile_shading_aside(scene)   # first, so that the kernels compile on two cores
     warn_scene_problems(scene)
     started = time.perf_counter()
     if settings.integrator == "local":

@@ -309,7 +309,7 @@ class DelayedProgress:
             if self._progress not in (None, True):
                 self._progress.stop()
             self._progress = True  # never show after the end
-        if self.compile_seconds > 0:
+        if self.compile_seconds > 0 and exc[0] is None and not interrupts.requested():
             say(f"compiled kernels in {self.compile_seconds:.1f} s (first run only: they are kept for later runs)")
 
 
@@ -423,6 +423,8 @@ def render(
             result = render_split(loaded, scheduler=scheduler, aovs=want_aovs)
         else:
             result = api.render(loaded, aovs=want_aovs, time_budget=time_budget, progress=progress, denoise=denoise)
+    if result.interrupted and result.spp == 0:
+        raise KeyboardInterrupt      # stopped before its first sample: no partial image to keep
     result.exposure, result.tonemap = exposure, tonemap.value
     saved(lambda: result.save(output), output, "-o")
     note = " (interrupted)" if result.interrupted else ""

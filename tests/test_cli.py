@@ -147,6 +147,18 @@ def test_an_interrupted_render_writes_its_image_and_exits_130(tmp_path, monkeypa
     assert read_image(output).shape == (16, 16, 3)
 
 
+
+def test_a_render_interrupted_before_its_first_sample_writes_nothing(tmp_path, monkeypatch):
+    """A Ctrl-C swallowed while the kernels compiled stops the render at 0 samples: no black image."""
+    def stopped_at_once(scene, **kwargs):
+        return RenderResult(image=np.zeros((16, 16, 3), np.float32), spp=0, interrupted=True)
+
+    monkeypatch.setattr(api, "render", stopped_at_once)
+    output = tmp_path / "out.png"
+    result = run("render", small_scene(tmp_path), "-o", output)
+    assert result.exit_code == 130 and one_line(result) == "inei: interrupted"
+    assert not output.exists()
+
 def test_warnings_are_one_line_each(tmp_path):
     (tmp_path / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nfrobnicate 1\nf 1 2 3\n")
     scene = small_scene(tmp_path, GOOD.replace('primitive = "sphere"', 'mesh = "tri.obj"') + "\n[render]\nseed = 3\n")

@@ -53,11 +53,12 @@ BAND_ROWS = 32
 # Most vertices a triangle clipped by 5 planes can have.
 MAX_CLIPPED_VERTICES = 8
 
-KERNEL_OPTIONS = dict(fastmath=False, cache=True, nogil=True, error_model="numpy")
-# Helpers that only compiled code calls have no CPython wrapper; those in inner loops are
+KERNEL_OPTIONS = dict(fastmath=False, cache=True, nogil=True, error_model="numpy", no_cfunc_wrapper=True)
+# Kernels are called from Python only (no C callback wrapper); helpers that only compiled code
+# calls have no CPython wrapper either; those in inner loops are
 # @inlined (inei.inlined): compiled once and inlined by LLVM. The kernels are workers run on threads
 # (inei.workers): a prange would compile each of them twice.
-HELPER_OPTIONS = dict(KERNEL_OPTIONS, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+HELPER_OPTIONS = dict(KERNEL_OPTIONS, no_cpython_wrapper=True)
 INLINE_OPTIONS = dict(error_model="numpy")   # of the @inlined helpers (KERNEL_OPTIONS' maths)
 
 # The kernels read their bundles' arrays into locals, one plain assignment per field
@@ -240,6 +241,18 @@ def _clip_polygon(polygon, count, scratch, near, guard_x, guard_y):
 
 
 @inlined(**INLINE_OPTIONS)
+def _smaller(a, b):
+    """min(a, b). numba compiles its own min and max once per arity and argument types."""
+    return b if b < a else a
+
+
+@inlined(**INLINE_OPTIONS)
+def _larger(a, b):
+    """max(a, b)."""
+    return b if b > a else a
+
+
+@inlined(**INLINE_OPTIONS)
 def _project(x, y, w, tan_x, tan_y, width, height):
     """Eye point (x, y, w) to snapped raster coordinates (X, Y) in 1/SUBPIXEL pixels, and 1/w."""
     raster_x = (x / (w * tan_x) + 1.0) * 0.5 * width
@@ -258,20 +271,17 @@ def _outcode(x, y, w, near, guard_x, guard_y):
     return code
 
 
-@njit(**KERNEL_OPTIONS)
-def _to_eye_space(positions, view):
-    """Eye-space positions (V, 3) under the 4×4 ``view``, and the largest distance from the eye."""
+def _to_eye_space(positions: np.ndarray, view: np.ndarray) -> tuple[np.ndarray, float]:
+    """Eye-space positions (V, 3) under the 4×4 ``view``, and the largest distance from the eye.
+
+    Each coordinate is one sum in a fixed order (a matrix product's order may vary).
+    """
+    x, y, z = positions[:, 0], positions[:, 1], positions[:, 2]
     eye_positions = np.empty_like(positions)
-    farthest_squared = 0.0
-    for i in range(positions.shape[0]):
-        squared = 0.0
-        for r in range(3):
-            value = (view[r, 0] * positions[i, 0] + view[r, 1] * positions[i, 1] + view[r, 2] * positions[i, 2]
-                     + view[r, 3])
-            eye_positions[i, r] = value
-            squared += value * value
-        farthest_squared = max(farthest_squared, squared)
-    return eye_positions, np.sqrt(farthest_squared)
+    for r in range(3):
+        eye_positions[:, r] = view[r, 0] * x + view[r, 1] * y + view[r, 2] * z + view[r, 3]
+    squared = eye_positions[:, 0] ** 2 + eye_positions[:, 1] ** 2 + eye_positions[:, 2] ** 2
+    return eye_positions, float(np.sqrt(squared.max()))
 
 
 @njit(**KERNEL_OPTIONS)
@@ -368,7 +378,7 @@ def _setup_clipped(worker, worker_count, eye_positions, faces, crossing, view, c
         f = crossing[n]
         count, projected_x, projected_y, inverse_w = _clipped_fan(eye_positions, faces[f], view)
         if counts_only:
-            counts[f] = max(count - 2, 0)
+            counts[f] = _larger(count - 2, 0)
             continue
         for t in range(count - 2):
             slot = offsets[f] + t
@@ -411,16 +421,16 @@ def _bin_by_band(triangles, width, height, band_count):
     last_band = np.empty(triangle_count, np.int64)
     counts = np.zeros(band_count + 1, np.int64)
     for t in range(triangle_count):
-        min_x = min(tri_x[t, 0], tri_x[t, 1], tri_x[t, 2])
-        max_x = max(tri_x[t, 0], tri_x[t, 1], tri_x[t, 2])
-        min_y = min(tri_y[t, 0], tri_y[t, 1], tri_y[t, 2])
-        max_y = max(tri_y[t, 0], tri_y[t, 1], tri_y[t, 2])
+        min_x = _smaller(_smaller(tri_x[t, 0], tri_x[t, 1]), tri_x[t, 2])
+        max_x = _larger(_larger(tri_x[t, 0], tri_x[t, 1]), tri_x[t, 2])
+        min_y = _smaller(_smaller(tri_y[t, 0], tri_y[t, 1]), tri_y[t, 2])
+        max_y = _larger(_larger(tri_y[t, 0], tri_y[t, 1]), tri_y[t, 2])
         # Conservative in pixels (samples lie within their pixel); off-screen: no band.
         if max_x < 0 or min_x >= width * SUBPIXEL or max_y < 0 or min_y >= height * SUBPIXEL:
             first_band[t], last_band[t] = 0, -1
             continue
-        row_lo = max(min_y // SUBPIXEL - 1, 0)
-        row_hi = min(max_y // SUBPIXEL + 1, height - 1)
+        row_lo = _larger(min_y // SUBPIXEL - 1, 0)
+        row_hi = _smaller(max_y // SUBPIXEL + 1, height - 1)
         first_band[t], last_band[t] = row_lo // BAND_ROWS, row_hi // BAND_ROWS
         for b in range(first_band[t], last_band[t] + 1):
             counts[b + 1] += 1
@@ -455,7 +465,7 @@ def _rasterize_bands(worker, worker_count, triangles, bands, samples, width, hei
     nearest = np.empty((BAND_ROWS, width), np.int32)
     for band in range(worker, band_count, worker_count):
         row_lo = band * BAND_ROWS
-        row_hi = min(row_lo + BAND_ROWS, height) - 1
+        row_hi = _smaller(row_lo + BAND_ROWS, height) - 1
         for s in range(sample_count):
             offset_x, offset_y = sample_x[s], sample_y[s]
             inverse_depth[:, :] = 0.0  # 1/w = 0: infinitely far
@@ -490,10 +500,10 @@ def _rasterize_triangle(t, triangles, offset_x, offset_y, row_lo, row_hi, width,
         x1, y1, x2, y2, w1, w2 = x2, y2, x1, y1, w2, w1
         area = -area
     # Pixels whose sample can lie inside the bounding box.
-    px_lo = max(_ceil_div(min(x0, x1, x2) - offset_x, SUBPIXEL), 0)
-    px_hi = min((max(x0, x1, x2) - offset_x) // SUBPIXEL, width - 1)
-    py_lo = max(_ceil_div(min(y0, y1, y2) - offset_y, SUBPIXEL), row_lo)
-    py_hi = min((max(y0, y1, y2) - offset_y) // SUBPIXEL, row_hi)
+    px_lo = _larger(_ceil_div(_smaller(_smaller(x0, x1), x2) - offset_x, SUBPIXEL), 0)
+    px_hi = _smaller((_larger(_larger(x0, x1), x2) - offset_x) // SUBPIXEL, width - 1)
+    py_lo = _larger(_ceil_div(_smaller(_smaller(y0, y1), y2) - offset_y, SUBPIXEL), row_lo)
+    py_hi = _smaller((_larger(_larger(y0, y1), y2) - offset_y) // SUBPIXEL, row_hi)
     if px_lo > px_hi or py_lo > py_hi:
         return
     # Edge function of the edge opposite each vertex: E_i(P) = A_i P_x + B_i P_y + C_i, with
@@ -567,7 +577,7 @@ def moller_trumbore(o, d, a, b, c):
     return t, u, v, True
 
 
-@njit(fastmath=True, cache=True, nogil=True, error_model="numpy")
+@njit(fastmath=True, cache=True, nogil=True, error_model="numpy", no_cfunc_wrapper=True)
 def _exact_hits(worker, worker_count, face_id, positions, faces, rays, samples, hits):
     """Into ``hits`` (:class:`HitBuffers`), one worker's share (every worker_count-th row):
     t, u, v of each covered sample's ray (``rays``, :class:`RayBasis`, at the float

@@ -105,7 +105,7 @@ def primary_hits(positions, faces, camera, sample_offsets=((0.5, 0.5),), method:
 
 # --- per-sample surface data ---------------------------------------------------------------
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", no_cfunc_wrapper=True)
 def _interpolate(worker, worker_count, values, faces, face_id, u, v, index, out):
     """out[m] = (1 − u − v) values[a] + u values[b] + v values[c] at sample index[m] (one worker's share)."""
     start, stop = share(worker, worker_count, index.shape[0])
@@ -120,7 +120,7 @@ def _interpolate(worker, worker_count, values, faces, face_id, u, v, index, out)
         out[m, 2] = w_n * values[a, 2] + u_n * values[b, 2] + v_n * values[c, 2]
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", no_cfunc_wrapper=True)
 def _seen_from_behind(worker, worker_count, positions, faces, face_id, points, index, eye, out):
     """out[m]: the face's geometric (counter-clockwise) normal points away from the eye (one worker's share)."""
     start, stop = share(worker, worker_count, index.shape[0])
@@ -173,6 +173,19 @@ def back_facing(hits: Hits, positions, faces, points, eye, index=None) -> np.nda
                 readonly(faces, np.int32).reshape(-1, 3), readonly(hits.face_id, np.int32).reshape(-1),
                 readonly(points, np.float32).reshape(-1, 3), index, readonly(eye, np.float64), out)
     return out
+
+
+def seen_from_behind(positions, faces, face_ids, points, eye) -> np.ndarray:
+    """``(C,)`` bool, in NumPy: whether each face ``face_ids[m]``'s geometric (counter-clockwise)
+    normal points away from ``eye`` at ``points[m]``.
+
+    The rule of :func:`back_facing`'s kernel, for a few thousand samples (the one-sided
+    lighting check's coarse image), where compiling the kernel would cost more than it saves.
+    """
+    corners = np.asarray(positions, np.float64)[np.asarray(faces)[np.asarray(face_ids)]]    # (C, 3, 3)
+    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    to_eye = np.asarray(eye, np.float64) - np.asarray(points, np.float64)
+    return np.einsum("mc,mc->m", normals, to_eye) < 0.0
 
 
 # --- Embree ------------------------------------------------------------------------------

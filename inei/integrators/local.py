@@ -170,7 +170,7 @@ def gather(values: np.ndarray, geometry: MergedGeometry, samples: Visibility, mo
 
 
 # The helpers' workers run on threads (inei.workers), each on its contiguous share.
-WORKER_OPTIONS = dict(cache=True, nogil=True)
+WORKER_OPTIONS = dict(cache=True, nogil=True, no_cfunc_wrapper=True)   # called from Python only
 
 
 @njit(**WORKER_OPTIONS)
@@ -220,6 +220,24 @@ def resolve(values: np.ndarray, samples: Visibility, fill) -> np.ndarray:
     else:
         run_workers(_resolve_kernel, len(out), samples.slots, flat, sample_count, fill, out)
     return out.reshape((height, width) + channels)
+
+
+def shading_settings(camera, settings) -> kernels.ShadingSettings:
+    """The shading kernels' settings of a render's settings, seen by ``camera``."""
+    return kernels.ShadingSettings(
+        # An orthographic camera has one viewing direction: V is constant.
+        specular=settings.specular, convention=settings.convention,
+        local_viewer=settings.local_viewer and not camera.orthographic,
+        viewer_direction=tuple(camera.basis()[2]), global_ambient=settings.global_ambient,
+        two_sided=settings.two_sided, clamp=settings.clamp, separate_specular=settings.separate_specular)
+
+
+def compile_shading_aside(scene) -> None:
+    """On an empty cache, compile ``scene``'s shading kernel on another core (:mod:`inei.compile_aside`)
+    while this process compiles the visibility's: a first render takes about half the time."""
+    materials = [material for o in scene.objects for material in o.mesh.materials][:1]  # one row has the types
+    kernels.compile_shading_aside(kernels.light_table(scene.lights), kernels.material_table(materials),
+                                  shading_settings(scene.camera, scene.settings))
 
 
 class LocalRenderer:
@@ -280,12 +298,7 @@ class LocalRenderer:
                 shading.materials, shading)
 
     def shading_settings(self, settings) -> kernels.ShadingSettings:
-        return kernels.ShadingSettings(
-            # An orthographic camera has one viewing direction: V is constant.
-            specular=settings.specular, convention=settings.convention,
-            local_viewer=settings.local_viewer and not self.scene.camera.orthographic,
-            viewer_direction=tuple(self.scene.camera.basis()[2]), global_ambient=settings.global_ambient,
-            two_sided=settings.two_sided, clamp=settings.clamp, separate_specular=settings.separate_specular)
+        return shading_settings(self.scene.camera, settings)
 
     def render(self, *, lights=None, materials=None, settings=None, aovs: bool = False) -> IntegratorResult:
         """Shade the cached G-buffer; ``lights``, ``materials`` (list, same order as

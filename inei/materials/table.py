@@ -185,8 +185,8 @@ def pack_materials(materials: Sequence[Material], specular: Optional[str] = None
             fields[name][row] = getattr(material, name)
         fields["shininess"][row] = material.shininess
         fields["phong"][row] = phong
-        fields["lobe_normalisation"][row] = (phong_normalisation if phong else blinn_phong_normalisation)(
-            material.shininess)
+        normalisation = phong_normalisation if phong else blinn_phong_normalisation
+        fields["lobe_normalisation"][row] = normalisation.py_func(material.shininess)   # the formula, not compiled
         # Fresnel and Snell divide by η²: whatever a Material holds, the kernels see η in [MIN_IOR, MAX_IOR]
         fields["ior"][row] = np.clip(np.nan_to_num(material.ior, nan=1.0), MIN_IOR, MAX_IOR)
         if material.subsurface is not None:

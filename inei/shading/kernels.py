@@ -43,6 +43,7 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
+from ..compile_aside import compile_aside, finish_side_compile
 from ..inlined import inlined
 from ..lights import LOCAL_LIGHT_TYPES, LightTable, LocalLight, pack_lights
 from ..lights.kinds import DIRECTIONAL, POINT, SPOT  # noqa: F401
@@ -64,7 +65,7 @@ _f32 = np.float32
 _FLOOR = _f32(ATTENUATION_DENOMINATOR_FLOOR)
 _SMOOTH_CONE_MIN_WIDTH = _f32(SMOOTH_CONE_MIN_WIDTH)
 
-KERNEL_OPTIONS = dict(fastmath=True, cache=True, nogil=True, error_model="numpy")
+KERNEL_OPTIONS = dict(fastmath=True, cache=True, nogil=True, error_model="numpy", no_cfunc_wrapper=True)
 # Helpers are compiled once each and inlined by LLVM into the kernel (inei.inlined), so that
 # the per-light loop still vectorises.
 HELPER_OPTIONS = dict(fastmath=True, error_model="numpy")
@@ -728,18 +729,18 @@ def _unowned_inputs(shaded, lights, materials, settings):
 
 
 @njit(**KERNEL_OPTIONS)
-def _shade_worker(worker, worker_count, shaded, lights, materials, settings, out, spot_lights):
+def _shade_worker(worker, worker_count, shaded, lights, materials, settings, out, spot_lights, own):
     """One worker's share of the beauty kernel: every worker_count-th block, from ``worker``.
 
     ``spot_lights``: True where the table holds a spot light, else None. numba removes a
     branch on ``is None`` as it compiles, so a scene without spot lights compiles a kernel
-    without their loop (a bool would be known only when the kernel runs)."""
+    without their loop (a bool would be known only when the kernel runs). ``own``: the
+    worker's :class:`BlockScratch`."""
     shaded, lights, materials, settings = _unowned_inputs(shaded, lights, materials, settings)
     out = unowned(out)
+    scratch, rows = own.values, own.rows
     point_count = shaded.material_ids.shape[0]
     block_count = (point_count + BLOCK_SIZE - 1) // BLOCK_SIZE
-    scratch = np.empty(SCRATCH_ROWS * BLOCK_SIZE, np.float32)
-    rows = np.empty(BLOCK_SIZE, np.int32)
     for block in range(worker, block_count, worker_count):
         start = block * BLOCK_SIZE
         count = min(BLOCK_SIZE, point_count - start)
@@ -923,9 +924,38 @@ def shade_points(points, normals, material_ids, back_facing, eye, lights: LightT
         out = np.empty((count, 3), np.float32)
     elif out.shape != (count, 3) or out.dtype != np.float32 or not out.flags.c_contiguous:
         raise ValueError(f"out must be a contiguous ({count}, 3) float32 array")
-    run_workers(_shade_worker, _block_count(count), shaded, lights, materials, switches, out.reshape(-1),
-                True if np.any(lights.kind == SPOT) else None)
+    finish_side_compile(_shade_worker)
+    run_workers(_shade_worker, _block_count(count), *_shade_arguments(shaded, lights, materials, switches, out),
+                scratch=_block_scratch)
     return out
+
+
+class BlockScratch(NamedTuple):
+    """A shading worker's own memory: a block's scratch rows, and its points' material rows."""
+    values: np.ndarray     # (SCRATCH_ROWS × BLOCK_SIZE,) float32
+    rows: np.ndarray       # (BLOCK_SIZE,) int32
+
+
+def _block_scratch() -> BlockScratch:
+    return BlockScratch(np.empty(SCRATCH_ROWS * BLOCK_SIZE, np.float32), np.empty(BLOCK_SIZE, np.int32))
+
+
+def _shade_arguments(shaded: ShadedPoints, lights: ShadedLights, materials: ShadedMaterials,
+                     switches: KernelSettings, out: np.ndarray) -> tuple:
+    """The shading worker's arguments after (w, W); the last one compiles the spot factor in or out."""
+    return shaded, lights, materials, switches, out.reshape(-1), True if np.any(lights.kind == SPOT) else None
+
+
+def compile_shading_aside(lights: LightTable, materials: MaterialTable, settings: ShadingSettings) -> None:
+    """On an empty cache, start compiling the shading kernel for these tables in another process.
+
+    :func:`shade_points` waits for it before its first call (:mod:`inei.compile_aside`).
+    The kernel's types do not depend on the points, so none are needed here.
+    """
+    none = np.empty((0, 3), np.float32)
+    inputs = _kernel_inputs(none, none, np.empty(0, np.int32), np.empty(0, np.bool_), np.zeros(3), lights,
+                            materials, settings)
+    compile_aside(_shade_worker, (np.int64(0), 1, *_shade_arguments(*inputs, none), _block_scratch()))
 
 
 def shade_gbuffer(gbuffer: GBuffer, eye, lights: LightTable, materials: MaterialTable,

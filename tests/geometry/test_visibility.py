@@ -57,6 +57,22 @@ def test_interpolated_normals_and_facing(sphere, camera):
     assert back_facing(hits, sphere.positions, sphere.faces[:, ::-1], points, camera.position).all()
 
 
+
+def test_the_numpy_back_face_rule_is_the_kernels(sphere, camera):
+    """visibility.seen_from_behind (NumPy, for the one-sided lighting check) agrees with back_facing's
+    kernel sample for sample, on a mesh wound half one way and half the other, seen from inside and out."""
+    faces = sphere.faces.copy()
+    faces[::2] = faces[::2, ::-1]
+    for eye in (camera.position, (0.1, -0.2, 0.3)):
+        inside = Camera(position=eye, look_at=(0, 0, -1) if eye != camera.position else (0, 0, 0), fov=70,
+                        width=60, height=40)
+        hits = primary_hits(sphere.positions, faces, inside)
+        points = hit_points(hits, sphere.positions, faces)
+        compiled = back_facing(hits, sphere.positions, faces, points, inside.position)
+        readable = visibility.seen_from_behind(sphere.positions, faces, hits.face_id.reshape(-1)[hits.covered()],
+                                               points, inside.position)
+        assert 0.2 < compiled.mean() < 0.8 and np.array_equal(readable, compiled)
+
 def test_ray_caster_intersect_and_occluded(sphere):
     caster = RayCaster(sphere.positions, sphere.faces)
     origins = np.array([[0.0, 0.0, 3.0], [0.0, 0.0, 3.0], [0.0, 0.0, 0.0]])

@@ -225,7 +225,8 @@ def test_the_kernel_without_spot_lights_shades_as_the_general_one():
         chosen = kernels.shade_points(points, normals, ids, back, eye, table, material_table, settings)
         inputs = kernels._kernel_inputs(points, normals, ids, back, eye, table, material_table, settings)
         general = np.empty(chosen.size, np.float32)
-        run_workers(kernels._shade_worker, kernels._block_count(len(points)), *inputs, general, True)
+        run_workers(kernels._shade_worker, kernels._block_count(len(points)), *inputs, general, True,
+                    scratch=kernels._block_scratch)
         assert np.array_equal(chosen.reshape(-1), general)
 
 

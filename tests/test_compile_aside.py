@@ -1,0 +1,134 @@
+"""inei.compile_aside: a kernel compiled in another process is loaded here from numba's cache.
+
+Each test runs in a new interpreter with an empty cache folder (``NUMBA_CACHE_DIR``), as a
+first run does; the script prints what numba's dispatcher saw, as JSON.
+"""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PROBE = """
+import json, sys
+from inei import compile_aside
+from tests.compile_aside_probe import polynomial
+"""
+
+
+def run(script: str, cache: Path) -> dict:
+    """The JSON that ``script`` prints, run in a new interpreter whose numba cache is ``cache``."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), PYTHONPATH=str(ROOT))
+    done = subprocess.run([sys.executable, "-c", script], env=env, cwd=ROOT, capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def stats(dispatcher_name: str = "polynomial") -> str:
+    """Python that prints the dispatcher's cache hits and misses and this module's pending side compiles."""
+    return (f"print(json.dumps({{'hits': sum({dispatcher_name}.stats.cache_hits.values()), "
+            f"'misses': sum({dispatcher_name}.stats.cache_misses.values()), "
+            f"'pending': len(compile_aside._started), 'value': value, 'finished': finished}}))")
+
+
+@pytest.mark.parametrize("fork", [True, False], ids=["fork", "new interpreter"])
+def test_the_kernel_compiled_aside_is_loaded_from_the_cache(tmp_path, fork):
+    if fork and not compile_aside_forks():
+        pytest.skip("fork is used on Linux only")
+    result = run(PROBE + f"""
+compile_aside.compile_aside(polynomial, (2.0,), fork={fork})
+started = len(compile_aside._started)
+side = compile_aside._started[polynomial]
+finished = side.wait()
+compile_aside._started.clear()
+value = polynomial(2.0)
+assert started == 1
+""" + stats(), tmp_path)
+    assert result == {"hits": 1, "misses": 0, "pending": 0, "value": 17.0, "finished": True}
+
+
+def test_nothing_is_started_when_the_cache_holds_the_kernel(tmp_path):
+    run(PROBE + "value, finished = polynomial(2.0), None\n" + stats(), tmp_path)     # fills the cache
+    result = run(PROBE + """
+compile_aside.compile_aside(polynomial, (2.0,))
+pending = len(compile_aside._started)
+value, finished = polynomial(2.0), None
+""" + stats(), tmp_path)
+    assert result["pending"] == 0 and result["hits"] == 1 and result["misses"] == 0
+
+
+def test_nothing_is_started_for_a_signature_this_process_compiled(tmp_path):
+    result = run(PROBE + """
+value, finished = polynomial(2.0), None
+compile_aside.compile_aside(polynomial, (5.0,))
+""" + stats(), tmp_path)
+    assert result["pending"] == 0 and result["misses"] == 1
+
+
+def test_a_killed_side_process_means_this_one_compiles_the_kernel(tmp_path):
+    result = run(PROBE + """
+compile_aside.compile_aside(polynomial, (2.0,))
+side = compile_aside._started[polynomial]
+side.process.kill()
+finished = side.wait()
+compile_aside._started.clear()
+value = polynomial(2.0)
+""" + stats(), tmp_path)
+    assert result == {"hits": 0, "misses": 1, "pending": 0, "value": 17.0, "finished": False}
+
+
+def test_a_wait_that_runs_out_of_time_stops_the_side_process(tmp_path):
+    result = run(PROBE + """
+compile_aside.compile_aside(polynomial, (2.0,))
+side = compile_aside._started.pop(polynomial)
+finished = side.wait(seconds=0.0)
+assert side.process.poll() is not None      # it was killed and reaped
+value = polynomial(2.0)
+""" + stats(), tmp_path)
+    assert result["finished"] is False and result["value"] == 17.0 and result["pending"] == 0
+
+
+def test_the_wait_is_reported_as_a_compile(tmp_path):
+    """The CLI's progress display says "compiling kernels" while this process waits."""
+    result = run(PROBE + """
+from inei._numba_cache import watching_compiles
+reports = []
+compile_aside.compile_aside(polynomial, (2.0,))
+with watching_compiles(lambda: reports.append("started"), lambda seconds: reports.append("finished")):
+    compile_aside.finish_side_compile(polynomial)
+value, finished = polynomial(2.0), reports == ["started", "finished"]
+""" + stats(), tmp_path)
+    assert result["finished"] is True and result["hits"] == 1
+
+
+@pytest.mark.slow
+def test_a_first_local_render_loads_the_shading_kernel_compiled_aside(tmp_path):
+    """On an empty cache, the shading kernel comes from the side process, and the image is the one
+    a render with every kernel compiled here gives."""
+    result = run(f"""
+import json
+import numpy as np
+import inei
+from inei.shading.kernels import _shade_worker
+image = inei.render(inei.load_scene("inei/examples/phong_vs_blinn.toml"), width=96, height=48).image
+np.save({str(tmp_path / "image.npy")!r}, image)
+print(json.dumps({{"hits": sum(_shade_worker.stats.cache_hits.values()),
+                  "misses": sum(_shade_worker.stats.cache_misses.values())}}))
+""", tmp_path / "cache")
+    assert result == {"hits": 1, "misses": 0}       # an empty cache, and no compile here: it came from aside
+    import inei
+
+    here = inei.render(inei.load_scene(ROOT / "inei/examples/phong_vs_blinn.toml"), width=96, height=48).image
+    assert np.array_equal(np.load(tmp_path / "image.npy"), here)
+
+
+def compile_aside_forks() -> bool:
+    from inei.compile_aside import FORK
+
+    return FORK
