@@ -43,30 +43,58 @@ _started: dict = {}    # dispatcher -> SideCompile, until finish_side_compile
 
 
 class SideCompile:
-    """A kernel being compiled in another process (``process``: a ``subprocess.Popen`` or a
-    :class:`Fork`, either with ``poll()``, ``kill()`` and ``wait()``)."""
+    """Kernels, ``[(dispatcher, signature), …]``, being compiled in that order by another process
+    (``process``: a ``subprocess.Popen`` or a :class:`Fork`, either with ``poll()``, ``kill()``
+    and ``wait()``), which writes one byte to a pipe as it finishes each: ``finished`` is the
+    pipe's reading end (a file descriptor, closed here once the process has ended)."""
 
-    def __init__(self, dispatcher, signature, process):
-        self.dispatcher, self.signature, self.process = dispatcher, signature, process
+    def __init__(self, kernels, process, finished: int):
+        self.kernels, self.process, self.finished = kernels, process, finished
+        self.compiled = 0           # how many kernels the other process has reported
+        os.set_blocking(finished, False)
 
-    def wait(self, seconds: float = SIDE_COMPILE_SECONDS) -> bool:
-        """Block until the other process has finished; True if it compiled the kernel.
+    def _read_reports(self) -> None:
+        if self.finished is None:
+            return
+        try:
+            while report := os.read(self.finished, 64):
+                self.compiled += len(report)
+        except BlockingIOError:
+            return                  # nothing more for now
+        os.close(self.finished)     # the other end is closed: the process has ended
+        self.finished = None
+
+    def wait(self, dispatcher=None, seconds: float = SIDE_COMPILE_SECONDS) -> bool:
+        """Block until the other process has compiled ``dispatcher`` (default: every kernel)
+        or has ended; True if the kernel is in the cache.
 
         The wait is reported as a ``numba:compile`` event, so that a progress display says
-        "compiling" while it lasts, as it would if this process compiled the kernel.
+        "compiling" while it lasts, as it would if this process compiled the kernels.
         After ``seconds``, or on an exception here (Ctrl-C), the other process is killed.
         """
-        data = {"dispatcher": self.dispatcher, "args": self.signature, "return_type": None}
-        with event.trigger_event("numba:compile", data=data):
-            deadline = time.monotonic() + seconds
-            try:
-                while self.process.poll() is None and time.monotonic() < deadline:
-                    time.sleep(POLL_SECONDS)
-            finally:
-                if self.process.poll() is None:
-                    self.process.kill()
-                    self.process.wait()
-        return self.process.poll() == 0
+        wanted = len(self.kernels) if dispatcher is None else \
+            1 + [d for d, _ in self.kernels].index(dispatcher)
+
+        def waiting() -> bool:
+            self._read_reports()
+            return self.compiled < wanted and self.process.poll() is None
+
+        if waiting():
+            data = {"dispatcher": self.kernels[wanted - 1][0], "args": self.kernels[wanted - 1][1], "return_type": None}
+            with event.trigger_event("numba:compile", data=data):
+                deadline = time.monotonic() + seconds
+                try:
+                    while waiting() and time.monotonic() < deadline:
+                        time.sleep(POLL_SECONDS)
+                finally:
+                    if waiting():
+                        self.process.kill()
+                        self.process.wait()
+        self._read_reports()
+        if self.compiled == len(self.kernels) or self.process.poll() is not None:
+            self.process.wait()     # it leaves right after its last report: reap it, close the pipe
+            self._read_reports()
+        return self.compiled >= wanted
 
 
 class Fork:
@@ -109,50 +137,65 @@ def cached_on_disk(dispatcher, signature) -> bool:
         return True
 
 
-def compile_aside(dispatcher, arguments, fork: bool = FORK) -> None:
-    """Start compiling ``dispatcher`` for the types of ``arguments`` in another process,
-    unless that would not help (see the module's docstring). ``fork`` False starts a new
-    interpreter instead of a fork, as on systems other than Linux.
-
-    Call :func:`finish_side_compile` before the dispatcher's first call with such arguments.
-    """
-    if dispatcher in _started:
-        return
+def needs_compiling(dispatcher, arguments) -> bool:
+    """Whether a call of ``dispatcher`` with ``arguments`` would compile it: neither this process
+    nor the on-disk cache has it for their types."""
     signature = signature_of(dispatcher, arguments)
-    if signature in dispatcher.overloads or cached_on_disk(dispatcher, signature):
+    return signature not in dispatcher.overloads and not cached_on_disk(dispatcher, signature)
+
+
+def compile_aside(*calls, fork: bool = FORK) -> None:
+    """Start compiling each ``(dispatcher, arguments)`` of ``calls``, in order, in one other
+    process, for the types of the arguments; those that this process or the cache already
+    has are left out, and nothing is started if none is left (see the module's docstring).
+    ``fork`` False starts a new interpreter instead of a fork, as on systems other than Linux.
+
+    Call :func:`finish_side_compile` before a dispatcher's first call with such arguments
+    (``@inlined`` helpers do so themselves, as they compile).
+    """
+    kernels = [(dispatcher, signature_of(dispatcher, arguments)) for dispatcher, arguments in calls
+               if dispatcher not in _started]
+    kernels = [(dispatcher, signature) for dispatcher, signature in kernels
+               if signature not in dispatcher.overloads and not cached_on_disk(dispatcher, signature)]
+    if not kernels:
         return
     try:
-        side = _forked(dispatcher, signature) if fork else _spawned(dispatcher, signature)
+        side = _forked(kernels) if fork else _spawned(kernels)
     except (OSError, ValueError, pickle.PicklingError):
         return                     # compiled here instead
-    _started[dispatcher] = side
+    for dispatcher, _ in kernels:
+        _started[dispatcher] = side
 
 
 def finish_side_compile(dispatcher) -> None:
     """Wait for the other process compiling ``dispatcher``, if one was started (at once otherwise)."""
     side = _started.pop(dispatcher, None)
     if side is not None:
-        side.wait()
+        side.wait(dispatcher)
 
 
-def _forked(dispatcher, signature) -> SideCompile:
+def _forked(kernels) -> SideCompile:
     # numba loads its typing and lowering registries on its first compile (most of a second):
     # done here, before the fork, this process and the child both start with them loaded.
+    dispatcher = kernels[0][0]
     dispatcher.typingctx.refresh()
     dispatcher.targetctx.refresh()
     # Holding numba's lock, no other thread of this process is compiling as it forks: the
     # child gets the compiler in a usable state (the threads themselves do not follow).
+    finished, report = os.pipe()
     with global_compiler_lock, warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)   # Python 3.12+: a fork with threads running
         pid = os.fork()
     if pid == 0:
-        _compile_in_child(dispatcher, signature)
-    return SideCompile(dispatcher, signature, Fork(pid))
+        os.close(finished)
+        _compile_in_child(kernels, report)
+    os.close(report)
+    return SideCompile(kernels, Fork(pid), finished)
 
 
-def _compile_in_child(dispatcher, signature) -> None:
-    """The forked process: compile into the cache and leave, running none of the parent's
-    exit handlers and writing nothing to its streams."""
+def _compile_in_child(kernels, report: int) -> None:
+    """The forked process: compile into the cache, one byte to ``report`` after each kernel, and
+    leave, running none of the parent's exit handlers and writing nothing to its streams."""
     status = 1
     try:
         signal.signal(signal.SIGINT, signal.SIG_DFL)        # Ctrl-C ends it with the parent
@@ -160,30 +203,43 @@ def _compile_in_child(dispatcher, signature) -> None:
         os.dup2(quiet, 1)
         os.dup2(quiet, 2)
         sys.stdout = sys.stderr = open(os.devnull, "w")    # not the parent's stream objects and their locks
-        dispatcher.compile(signature)
+        for dispatcher, signature in kernels:
+            dispatcher.compile(signature)
+            os.write(report, b".")
         status = 0
     finally:
         os._exit(status)
 
 
-def _spawned(dispatcher, signature) -> SideCompile:
-    function = dispatcher.py_func
+def _spawned(kernels) -> SideCompile:
+    names = [(d.py_func.__module__, d.py_func.__qualname__, signature) for d, signature in kernels]
     environment = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [PACKAGE_PARENT] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
-    process = subprocess.Popen([sys.executable, "-m", __name__], stdin=subprocess.PIPE,
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=environment)
+    finished, report = os.pipe()
+    try:
+        process = subprocess.Popen([sys.executable, "-m", __name__, str(report)], stdin=subprocess.PIPE,
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=environment,
+                                   pass_fds=(report,))
+    except BaseException:
+        os.close(finished)
+        raise
+    finally:
+        os.close(report)
     with process.stdin:
-        pickle.dump((function.__module__, function.__qualname__, signature), process.stdin)
-    return SideCompile(dispatcher, signature, process)
+        pickle.dump(names, process.stdin)
+    return SideCompile(kernels, process, finished)
 
 
 def main() -> None:
-    """A new interpreter's side: compile the kernel named on stdin into the cache, then exit."""
-    module, name, signature = pickle.load(sys.stdin.buffer)
-    dispatcher = import_module(module)
-    for part in name.split("."):
-        dispatcher = getattr(dispatcher, part)
-    dispatcher.compile(signature)
+    """A new interpreter's side: compile the kernels named on stdin into the cache, with one
+    byte to the file descriptor named by the first argument after each, then exit."""
+    report = int(sys.argv[1])
+    for module, name, signature in pickle.load(sys.stdin.buffer):
+        dispatcher = import_module(module)
+        for part in name.split("."):
+            dispatcher = getattr(dispatcher, part)
+        dispatcher.compile(signature)
+        os.write(report, b".")
 
 
 if __name__ == "__main__":

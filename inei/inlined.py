@@ -21,12 +21,21 @@ from numba import njit
 from numba.core.registry import CPUDispatcher
 
 from . import _numba_cache  # noqa: F401  (cache stamps cover the whole package: import before any @njit)
+from .compile_aside import finish_side_compile
 
 _HELPER_OPTIONS = dict(forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 
 class InlinedDispatcher(CPUDispatcher):
-    """A dispatcher compiled without CPython wrapper; a call from Python runs a callable copy."""
+    """A dispatcher compiled without CPython wrapper; a call from Python runs a callable copy.
+
+    Before it compiles, it waits for another process that may be compiling it into the cache
+    (:mod:`inei.compile_aside`), so that the kernel being typed here loads it instead.
+    """
+
+    def compile(self, sig):
+        finish_side_compile(self)
+        return super().compile(sig)
 
     def __call__(self, *args, **kwargs):
         copy = self.__dict__.get("_callable_copy")

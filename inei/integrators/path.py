@@ -383,7 +383,20 @@ def _path_worker(worker, worker_count, next_tile, tiles, samples, tracer, triang
                     view, settings, out, scratch)
 
 
-register_integrator(PathSettings, _path_worker, new_path_scratch)
+def helpers_to_compile_aside(settings, arrays, scratch) -> list:
+    """The trace's next-event estimation and BSDF sampling, each with arguments of the types the
+    trace gives them (:func:`register_integrator`): about a third of the path tracer's compile time."""
+    (state, stack, words, floats, _), _ = scratch
+    materials = arrays.materials
+    # textured_hit's material row: the hit's int32 id, or with textures also 0 (its one-row table)
+    row = np.int32(0) if arrays.textures is None else np.int64(0)
+    vector, geometric_normal = (0.0, 0.0, 1.0), (np.float32(0.0), np.float32(0.0), np.float32(1.0))
+    here = ShadingPoint(vector, geometric_normal, vector, vector, vector, row)
+    return [(_next_event, (arrays, materials, here, vector, vector, np.int64(0), 1.0, state, (stack, words, floats))),
+            (sample_bsdf, (materials, row, vector, geometric_normal, vector, 0.5, 0.5, 0.5))]
+
+
+register_integrator(PathSettings, _path_worker, new_path_scratch, helpers_to_compile_aside)
 
 
 def path_settings(settings) -> PathSettings:

@@ -35,6 +35,7 @@ from typing import Callable, Optional
 import numpy as np
 from numba import njit
 
+from ..compile_aside import compile_aside, needs_compiling
 from ..geometry.bvh import TRAVERSAL_STACK_SIZE
 from ..geometry.embree import new_ray_record
 from ..sampling import SAMPLER_STATE, qmc_2d, seed_state
@@ -67,13 +68,19 @@ textures : HitTextures or None
 """
 
 PIXEL_JITTER = np.int64(0)   # the sampler dimension of the pixel jitter (int64: no Literal[int] compile)
-_WORKERS: dict = {}     # settings NamedTuple class → (its integrator's tile worker, its new_scratch)
+_WORKERS: dict = {}     # settings NamedTuple class → (tile worker, new_scratch, helpers to compile aside)
 
 
-def register_integrator(settings_class, worker, new_scratch) -> None:
+def register_integrator(settings_class, worker, new_scratch, helpers_to_compile_aside=None) -> None:
     """Make :func:`render_tiles` run ``worker`` (a tile worker, module docstring), each thread with
-    its own ``new_scratch(settings, arrays)``, for settings of the NamedTuple type ``settings_class``."""
-    _WORKERS[settings_class] = (worker, new_scratch)
+    its own ``new_scratch(settings, arrays)``, for settings of the NamedTuple type ``settings_class``.
+
+    ``helpers_to_compile_aside(settings, arrays, scratch)``, if given, names some of the trace's
+    helpers as ``(dispatcher, arguments)`` pairs with arguments of the types the trace calls
+    them with; before the worker's first compile they are compiled by another process
+    (:mod:`inei.compile_aside`) while this one compiles the rest of the worker.
+    """
+    _WORKERS[settings_class] = (worker, new_scratch, helpers_to_compile_aside)
 
 
 def new_tile_scratch(term_channels: int) -> tuple:
@@ -154,12 +161,17 @@ def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, texture
     ``new_scratch``), and every array is kept alive by this call. A sample that fails
     numerically (a non-finite value anywhere) counts as black.
     """
-    worker, new_scratch = _WORKERS[type(settings)]
+    worker, new_scratch, helpers_to_compile_aside = _WORKERS[type(settings)]
     arrays = SceneArrays(tracer, triangles, surfaces, materials, lights, view[0], view[3], textures)
     term_channels = out[1].shape[2]
-    run_workers(worker, len(tiles), np.zeros(1, np.int64), tiles, samples, tracer, triangles, surfaces, materials,
-                textures, lights, view, settings, out,
-                scratch=lambda: (new_tile_scratch(term_channels), new_scratch(settings, arrays)))
+    arguments = (np.zeros(1, np.int64), tiles, samples, tracer, triangles, surfaces, materials, textures, lights,
+                 view, settings, out)
+    scratch = lambda: (new_tile_scratch(term_channels), new_scratch(settings, arrays))  # noqa: E731
+    if helpers_to_compile_aside is not None and not worker.overloads:   # this process's first render
+        own = scratch()
+        if needs_compiling(worker, (np.int64(0), 1, *arguments, own)):
+            compile_aside(*helpers_to_compile_aside(settings, arrays, own))
+    run_workers(worker, len(tiles), *arguments, scratch=scratch)
 
 
 def scene_arrays(packed) -> SceneArrays:

@@ -955,7 +955,7 @@ def compile_shading_aside(lights: LightTable, materials: MaterialTable, settings
     none = np.empty((0, 3), np.float32)
     inputs = _kernel_inputs(none, none, np.empty(0, np.int32), np.empty(0, np.bool_), np.zeros(3), lights,
                             materials, settings)
-    compile_aside(_shade_worker, (np.int64(0), 1, *_shade_arguments(*inputs, none), _block_scratch()))
+    compile_aside((_shade_worker, (np.int64(0), 1, *_shade_arguments(*inputs, none), _block_scratch())))
 
 
 def shade_gbuffer(gbuffer: GBuffer, eye, lights: LightTable, materials: MaterialTable,
