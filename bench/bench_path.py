@@ -70,7 +70,9 @@ VARIANTS = ("llvm_ad_rgb", "scalar_rgb")
 # Mitsuba's default sampler in both variants (as in mi.cornell_box()), then its low-discrepancy ones
 MITSUBA_CONFIGURATIONS = (("llvm_ad_rgb", "independent"), ("scalar_rgb", "independent"),
                           ("llvm_ad_rgb", "ldsampler"), ("llvm_ad_rgb", "multijitter"))
-EQUAL_ERROR_SPP = (4, 8, 16, 32, 48, 96, 128)   # inei's extra runs for the time to reach each Mitsuba row's error
+# inei's extra runs for the time to reach each Mitsuba row's error; the steps near 64 spp keep the
+# cheapest measured one close to the error's own (RMSE goes as about 1/sqrt(spp))
+EQUAL_ERROR_SPP = (4, 8, 16, 32, 48, 56, 72, 80, 96, 128)
 
 
 # --- scenes ------------------------------------------------------------------------------------

@@ -135,12 +135,10 @@ def _corner_luminances(texels, ix, iy):
             r * texels[iy + 1, ix + 1, 0] + g * texels[iy + 1, ix + 1, 1] + b * texels[iy + 1, ix + 1, 2])
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False)
-def radiance(lights, e, d):
-    """Bilinearly interpolated radiance of the map toward world direction ``d``."""
+@inlined(fastmath=FASTMATH)
+def _patch_radiance(lights, e, ix, iy, fx, fy):
+    """The radiance at (fx, fy) inside patch (ix, iy), interpolated bilinearly between its corners."""
     g = lights.envmap_texels
-    u, v = _uv(_to_map(lights, e, d))
-    ix, iy, fx, fy = _patch(g, u, v)
     k = lights.radiance_scale[e]
     w00, w10, w01, w11 = (1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy
     out0 = k * (w00 * g[iy, ix, 0] + w10 * g[iy, ix + 1, 0] + w01 * g[iy + 1, ix, 0] + w11 * g[iy + 1, ix + 1, 0])
@@ -149,23 +147,17 @@ def radiance(lights, e, d):
     return (out0, out1, out2)
 
 
-@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def pdf(lights, e, d):
-    """Solid-angle density of :func:`sample` toward world direction ``d``.
+@inlined(fastmath=FASTMATH)
+def _patch_pdf(lights, e, ix, iy, fx, fy, sin_theta):
+    """Solid-angle density of :func:`sample` at (fx, fy) inside patch (ix, iy), sin θ of that direction.
 
     p(ω) = p(u, v) / (2π² sin θ) with p(u, v) = P(row) P(column | row) W (H − 1) p_bilinear:
     the probability of the patch over its area 1 / (W (H − 1)) in the unit square, times the
     bilinear density inside it.
     """
-    if lights.envmap_weight[e] <= 0.0:
+    if lights.envmap_weight[e] <= 0.0 or sin_theta <= 0.0:
         return 0.0
     cdf = lights.envmap_cdf
-    local = _to_map(lights, e, d)
-    u, v = _uv(local)
-    ix, iy, fx, fy = _patch(lights.envmap_texels, u, v)
-    sin_theta = math.sqrt(max(0.0, 1.0 - local[1] * local[1]))
-    if sin_theta <= 0.0:
-        return 0.0
     p_row = cdf[iy, 0] - (cdf[iy - 1, 0] if iy > 0 else 0.0)
     p_column = cdf[iy, 1 + ix] - (cdf[iy, ix] if ix > 0 else 0.0)
     width, height = float(lights.envmap_texels.shape[1] - 1), float(lights.envmap_texels.shape[0])
@@ -175,14 +167,41 @@ def pdf(lights, e, d):
 
 
 @inlined(fastmath=FASTMATH)
-def emission(lights, e, d, n):
-    """(L toward ``d``, density of :func:`sample`)."""
-    return radiance(lights, e, d), pdf(lights, e, d)
+def _lookup(lights, e, d):
+    """(patch column, row, fx, fy, sin θ) of world direction ``d`` on the map."""
+    local = _to_map(lights, e, d)
+    u, v = _uv(local)
+    ix, iy, fx, fy = _patch(lights.envmap_texels, u, v)
+    return ix, iy, fx, fy, math.sqrt(max(0.0, 1.0 - local[1] * local[1]))
+
+
+@njit(fastmath=FASTMATH, cache=True, _nrt=False)
+def radiance(lights, e, d):
+    """Bilinearly interpolated radiance of the map toward world direction ``d``."""
+    ix, iy, fx, fy, _ = _lookup(lights, e, d)
+    return _patch_radiance(lights, e, ix, iy, fx, fy)
 
 
 @njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def sample_direction(lights, e, u1, u2):
-    """A direction toward the map ∝ luminance × sin θ: a patch by the row then column CDF, bilinear inside it."""
+def pdf(lights, e, d):
+    """Solid-angle density of :func:`sample` toward world direction ``d`` (see :func:`_patch_pdf`)."""
+    if lights.envmap_weight[e] <= 0.0:
+        return 0.0
+    ix, iy, fx, fy, sin_theta = _lookup(lights, e, d)
+    return _patch_pdf(lights, e, ix, iy, fx, fy, sin_theta)
+
+
+@inlined(fastmath=FASTMATH)
+def emission(lights, e, d, n):
+    """(L toward ``d``, density of :func:`sample`), from one lookup of ``d`` on the map."""
+    ix, iy, fx, fy, sin_theta = _lookup(lights, e, d)
+    return _patch_radiance(lights, e, ix, iy, fx, fy), _patch_pdf(lights, e, ix, iy, fx, fy, sin_theta)
+
+
+@njit(fastmath=FASTMATH, cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def sample_patch(lights, e, u1, u2):
+    """A direction toward the map ∝ luminance × sin θ: a patch by the row then column CDF, bilinear
+    inside it. Returns (ω_i, patch column, row, fx, fy, sin θ)."""
     cdf = lights.envmap_cdf
     width = lights.envmap_texels.shape[1] - 1
     rows = lights.envmap_texels.shape[0] - 1
@@ -200,12 +219,12 @@ def sample_direction(lights, e, u1, u2):
     phi = TWO_PI * u
     sin_theta = math.sin(theta)
     local = (sin_theta * math.sin(phi), math.cos(theta), -sin_theta * math.cos(phi))
-    return _to_world(lights, e, local)
+    return _to_world(lights, e, local), ix, iy, fx, fy, sin_theta
 
 
 @inlined(fastmath=FASTMATH)
 def sample(lights, e, n, u1, u2):
-    """(ω_i, L, pdf) of a direction sampled ∝ luminance × sin θ."""
-    wi = sample_direction(lights, e, u1, u2)
-    L, pdf_light = emission(lights, e, wi, n)
-    return wi, L, pdf_light
+    """(ω_i, L, pdf) of a direction sampled ∝ luminance × sin θ, L and the pdf taken from the
+    sampled patch itself (no lookup of ω_i on the map)."""
+    wi, ix, iy, fx, fy, sin_theta = sample_patch(lights, e, u1, u2)
+    return wi, _patch_radiance(lights, e, ix, iy, fx, fy), _patch_pdf(lights, e, ix, iy, fx, fy, sin_theta)
