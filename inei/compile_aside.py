@@ -1,12 +1,16 @@
-"""Compiling a kernel in another process while this one goes on: a first run on two cores.
+"""Compiling kernels in another process while this one goes on: a first run on two cores.
 
-numba compiles on one thread, behind a lock that the whole process shares. On an empty
-cache, a first local render spends most of its time compiling two sets of kernels that do
-not depend on each other: the visibility's and the shading's. :func:`compile_aside` starts
-another process that compiles one kernel, for the types of the arguments it will be called
-with, into numba's on-disk cache. This process goes on with the other kernels;
-:func:`finish_side_compile`, before the kernel's first call, waits for the other process,
-so that the call loads the kernel from the cache instead of compiling it.
+numba compiles on one thread, behind a lock that the whole process shares, so on an empty
+cache a first render used one core of two. :func:`compile_aside` starts another process that
+compiles some kernels, for the types of the arguments they will be called with, into numba's
+on-disk cache, reporting each one it finishes through a pipe. This process goes on with the
+other kernels; :func:`finish_side_compile`, before a kernel's first call, waits until the
+other process has finished that kernel, so that the call loads it from the cache instead of
+compiling it. ``@inlined`` helpers wait so themselves, as they are about to compile.
+
+The local model compiles its shading kernel aside while this process compiles the
+rasteriser's; the path tracer its next-event estimation and BSDF sampling while this process
+compiles the rest of its tile worker (docs/performance.md, "The first run").
 
 On Linux the other process is a fork of this one, which starts at once. Elsewhere (fork is
 unsafe on macOS and absent on Windows) it is a new interpreter that imports inei first.
@@ -140,7 +144,10 @@ def cached_on_disk(dispatcher, signature) -> bool:
 def needs_compiling(dispatcher, arguments) -> bool:
     """Whether a call of ``dispatcher`` with ``arguments`` would compile it: neither this process
     nor the on-disk cache has it for their types."""
-    signature = signature_of(dispatcher, arguments)
+    return _uncompiled(dispatcher, signature_of(dispatcher, arguments))
+
+
+def _uncompiled(dispatcher, signature) -> bool:
     return signature not in dispatcher.overloads and not cached_on_disk(dispatcher, signature)
 
 
@@ -155,8 +162,7 @@ def compile_aside(*calls, fork: bool = FORK) -> None:
     """
     kernels = [(dispatcher, signature_of(dispatcher, arguments)) for dispatcher, arguments in calls
                if dispatcher not in _started]
-    kernels = [(dispatcher, signature) for dispatcher, signature in kernels
-               if signature not in dispatcher.overloads and not cached_on_disk(dispatcher, signature)]
+    kernels = [(dispatcher, signature) for dispatcher, signature in kernels if _uncompiled(dispatcher, signature)]
     if not kernels:
         return
     try:
