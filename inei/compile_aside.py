@@ -6,7 +6,8 @@ compiles some kernels, for the types of the arguments they will be called with, 
 on-disk cache, reporting each one it finishes through a pipe. This process goes on with the
 other kernels; :func:`finish_side_compile`, before a kernel's first call, waits until the
 other process has finished that kernel, so that the call loads it from the cache instead of
-compiling it. ``@inlined`` helpers wait so themselves, as they are about to compile.
+compiling it. :func:`~inei.workers.run_workers` waits so for the kernels it runs, and
+``@inlined`` helpers for themselves, as they are about to compile.
 
 The local model compiles its shading kernel aside while this process compiles the
 rasteriser's; the path tracer its next-event estimation and BSDF sampling while this process
@@ -158,7 +159,7 @@ def compile_aside(*calls, fork: bool = FORK) -> None:
     ``fork`` False starts a new interpreter instead of a fork, as on systems other than Linux.
 
     Call :func:`finish_side_compile` before a dispatcher's first call with such arguments
-    (``@inlined`` helpers do so themselves, as they compile).
+    (``run_workers`` does so for its workers, ``@inlined`` helpers for themselves).
     """
     kernels = [(dispatcher, signature_of(dispatcher, arguments)) for dispatcher, arguments in calls
                if dispatcher not in _started]

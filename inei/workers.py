@@ -19,6 +19,8 @@ import numpy as np
 from numba import get_num_threads, njit, types
 from numba.extending import intrinsic
 
+from .compile_aside import finish_side_compile
+
 _pools: dict[int, ThreadPoolExecutor] = {}     # by the number of extra threads
 
 
@@ -27,15 +29,18 @@ def worker_count(pieces: int) -> int:
     return max(1, min(get_num_threads(), pieces))
 
 
-def run_workers(worker: Callable, pieces: int, *arguments, scratch: Optional[Callable[[], tuple]] = None) -> None:
+def run_workers(worker: Callable, pieces: int, *arguments,
+                scratch: Optional[Callable[[], tuple]] = None) -> None:
     """Call ``worker(w, W, *arguments)`` for w = 0 … W − 1 at once (W = :func:`worker_count`).
 
     With ``scratch``, each worker gets ``scratch()`` as one more, last argument: its own
     scratch space, allocated here so that the compiled worker allocates nothing.
     Worker 0 runs on the calling thread (so that a first call compiles there), the others
-    on a pool of threads kept for the next call. An exception in any worker is raised here
+    on a pool of threads kept for the next call; a worker being compiled by another process
+    (:mod:`inei.compile_aside`) is waited for first, and then loaded from the cache. An exception in any worker is raised here
     once all of them have finished.
     """
+    finish_side_compile(worker)
     count = worker_count(pieces)
     if count > 1 and count - 1 not in _pools:
         _pools[count - 1] = ThreadPoolExecutor(count - 1, thread_name_prefix="inei-worker")

@@ -55,9 +55,9 @@ MAX_CLIPPED_VERTICES = 8
 
 KERNEL_OPTIONS = dict(fastmath=False, cache=True, nogil=True, error_model="numpy", no_cfunc_wrapper=True)
 # Kernels are called from Python only (no C callback wrapper); helpers that only compiled code
-# calls have no CPython wrapper either; those in inner loops are
-# @inlined (inei.inlined): compiled once and inlined by LLVM. The kernels are workers run on threads
-# (inei.workers): a prange would compile each of them twice.
+# calls have no CPython wrapper either, and those in inner loops are @inlined (inei.inlined):
+# compiled once and inlined by LLVM. The kernels are workers run on threads (inei.workers): a
+# prange would compile each of them twice.
 HELPER_OPTIONS = dict(KERNEL_OPTIONS, no_cpython_wrapper=True)
 INLINE_OPTIONS = dict(error_model="numpy")   # of the @inlined helpers (KERNEL_OPTIONS' maths)
 
@@ -253,6 +253,18 @@ def _larger(a, b):
 
 
 @inlined(**INLINE_OPTIONS)
+def _smallest(a, b, c):
+    """min(a, b, c)."""
+    return _smaller(_smaller(a, b), c)
+
+
+@inlined(**INLINE_OPTIONS)
+def _largest(a, b, c):
+    """max(a, b, c)."""
+    return _larger(_larger(a, b), c)
+
+
+@inlined(**INLINE_OPTIONS)
 def _project(x, y, w, tan_x, tan_y, width, height):
     """Eye point (x, y, w) to snapped raster coordinates (X, Y) in 1/SUBPIXEL pixels, and 1/w."""
     raster_x = (x / (w * tan_x) + 1.0) * 0.5 * width
@@ -421,10 +433,10 @@ def _bin_by_band(triangles, width, height, band_count):
     last_band = np.empty(triangle_count, np.int64)
     counts = np.zeros(band_count + 1, np.int64)
     for t in range(triangle_count):
-        min_x = _smaller(_smaller(tri_x[t, 0], tri_x[t, 1]), tri_x[t, 2])
-        max_x = _larger(_larger(tri_x[t, 0], tri_x[t, 1]), tri_x[t, 2])
-        min_y = _smaller(_smaller(tri_y[t, 0], tri_y[t, 1]), tri_y[t, 2])
-        max_y = _larger(_larger(tri_y[t, 0], tri_y[t, 1]), tri_y[t, 2])
+        min_x = _smallest(tri_x[t, 0], tri_x[t, 1], tri_x[t, 2])
+        max_x = _largest(tri_x[t, 0], tri_x[t, 1], tri_x[t, 2])
+        min_y = _smallest(tri_y[t, 0], tri_y[t, 1], tri_y[t, 2])
+        max_y = _largest(tri_y[t, 0], tri_y[t, 1], tri_y[t, 2])
         # Conservative in pixels (samples lie within their pixel); off-screen: no band.
         if max_x < 0 or min_x >= width * SUBPIXEL or max_y < 0 or min_y >= height * SUBPIXEL:
             first_band[t], last_band[t] = 0, -1
@@ -500,10 +512,10 @@ def _rasterize_triangle(t, triangles, offset_x, offset_y, row_lo, row_hi, width,
         x1, y1, x2, y2, w1, w2 = x2, y2, x1, y1, w2, w1
         area = -area
     # Pixels whose sample can lie inside the bounding box.
-    px_lo = _larger(_ceil_div(_smaller(_smaller(x0, x1), x2) - offset_x, SUBPIXEL), 0)
-    px_hi = _smaller((_larger(_larger(x0, x1), x2) - offset_x) // SUBPIXEL, width - 1)
-    py_lo = _larger(_ceil_div(_smaller(_smaller(y0, y1), y2) - offset_y, SUBPIXEL), row_lo)
-    py_hi = _smaller((_larger(_larger(y0, y1), y2) - offset_y) // SUBPIXEL, row_hi)
+    px_lo = _larger(_ceil_div(_smallest(x0, x1, x2) - offset_x, SUBPIXEL), 0)
+    px_hi = _smaller((_largest(x0, x1, x2) - offset_x) // SUBPIXEL, width - 1)
+    py_lo = _larger(_ceil_div(_smallest(y0, y1, y2) - offset_y, SUBPIXEL), row_lo)
+    py_hi = _smaller((_largest(y0, y1, y2) - offset_y) // SUBPIXEL, row_hi)
     if px_lo > px_hi or py_lo > py_hi:
         return
     # Edge function of the edge opposite each vertex: E_i(P) = A_i P_x + B_i P_y + C_i, with

@@ -81,7 +81,7 @@ def back_facing_fraction(scene, pixels: int = BACK_FACE_PROBE_PIXELS) -> float:
     covered = hits.covered()
     if len(covered) == 0:
         return 0.0
-    points = visibility.hit_points(hits, geometry.positions, geometry.faces, covered)   # float32, as back_facing takes them
+    points = visibility.hit_points(hits, geometry.positions, geometry.faces, covered)   # float32, as the renderer's
     behind = visibility.seen_from_behind(geometry.positions, geometry.faces, hits.face_id.reshape(-1)[covered],
                                          points, camera.position)
     return float(np.mean(behind))

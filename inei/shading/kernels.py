@@ -43,7 +43,7 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
-from ..compile_aside import compile_aside, finish_side_compile
+from ..compile_aside import compile_aside
 from ..inlined import inlined
 from ..lights import LOCAL_LIGHT_TYPES, LightTable, LocalLight, pack_lights
 from ..lights.kinds import DIRECTIONAL, POINT, SPOT  # noqa: F401
@@ -924,7 +924,6 @@ def shade_points(points, normals, material_ids, back_facing, eye, lights: LightT
         out = np.empty((count, 3), np.float32)
     elif out.shape != (count, 3) or out.dtype != np.float32 or not out.flags.c_contiguous:
         raise ValueError(f"out must be a contiguous ({count}, 3) float32 array")
-    finish_side_compile(_shade_worker)
     run_workers(_shade_worker, _block_count(count), *_shade_arguments(shaded, lights, materials, switches, out),
                 scratch=_block_scratch)
     return out
@@ -949,13 +948,13 @@ def _shade_arguments(shaded: ShadedPoints, lights: ShadedLights, materials: Shad
 def compile_shading_aside(lights: LightTable, materials: MaterialTable, settings: ShadingSettings) -> None:
     """On an empty cache, start compiling the shading kernel for these tables in another process.
 
-    :func:`shade_points` waits for it before its first call (:mod:`inei.compile_aside`).
+    :func:`shade_points` waits for it before its first call (in :func:`~inei.workers.run_workers`).
     The kernel's types do not depend on the points, so none are needed here.
     """
-    none = np.empty((0, 3), np.float32)
-    inputs = _kernel_inputs(none, none, np.empty(0, np.int32), np.empty(0, np.bool_), np.zeros(3), lights,
+    no_points = np.empty((0, 3), np.float32)
+    inputs = _kernel_inputs(no_points, no_points, np.empty(0, np.int32), np.empty(0, np.bool_), np.zeros(3), lights,
                             materials, settings)
-    compile_aside((_shade_worker, (np.int64(0), 1, *_shade_arguments(*inputs, none), _block_scratch())))
+    compile_aside((_shade_worker, (np.int64(0), 1, *_shade_arguments(*inputs, no_points), _block_scratch())))
 
 
 def shade_gbuffer(gbuffer: GBuffer, eye, lights: LightTable, materials: MaterialTable,
