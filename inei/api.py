@@ -261,7 +261,7 @@ def render(scene: Union[Scene, str, Path], *, aovs: bool = False, time_budget: O
     if settings.integrator == "local":
         from .integrators.local import compile_shading_aside
 
-        compile_shading_aside(scene)   # first, so that the kernels compile on two cores
+        compile_shading_aside(scene)   # before the back-face check below rasterises (LocalRenderer does it too)
     warn_scene_problems(scene)
     started = time.perf_counter()
     if settings.integrator == "local":

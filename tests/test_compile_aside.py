@@ -145,15 +145,22 @@ value, finished = polynomial(2.0), reports == ["started", "finished"]
 
 
 @pytest.mark.slow
-def test_a_first_local_render_loads_the_shading_kernel_compiled_aside(tmp_path):
+@pytest.mark.parametrize("entry", ["inei.render", "LocalRenderer"])
+def test_a_first_local_render_loads_the_shading_kernel_compiled_aside(tmp_path, entry):
     """On an empty cache, the shading kernel comes from the side process, and the image is the one
-    a render with every kernel compiled here gives."""
+    a render with every kernel compiled here gives; through the API and through the LocalRenderer
+    that the explorer and ``inei explain`` build themselves."""
+    render = ("inei.render(scene).image" if entry == "inei.render" else
+              "LocalRenderer(scene).render().image")
     result = run(f"""
 import json
 import numpy as np
 import inei
+from inei.api import apply_overrides
+from inei.integrators.local import LocalRenderer
 from inei.shading.kernels import _shade_worker
-image = inei.render(inei.load_scene("inei/examples/phong_vs_blinn.toml"), width=96, height=48).image
+scene = apply_overrides(inei.load_scene("inei/examples/phong_vs_blinn.toml"), width=96, height=48)
+image = {render}
 np.save({str(tmp_path / "image.npy")!r}, image)
 print(json.dumps({{"hits": sum(_shade_worker.stats.cache_hits.values()),
                   "misses": sum(_shade_worker.stats.cache_misses.values())}}))
@@ -163,7 +170,6 @@ print(json.dumps({{"hits": sum(_shade_worker.stats.cache_hits.values()),
 
     here = inei.render(inei.load_scene(ROOT / "inei/examples/phong_vs_blinn.toml"), width=96, height=48).image
     assert np.array_equal(np.load(tmp_path / "image.npy"), here)
-
 
 
 @pytest.mark.slow

@@ -254,6 +254,7 @@ class LocalRenderer:
         require(camera.width * camera.height * spp * LOCAL_BYTES_PER_SAMPLE,
                 f"{spp} samples per pixel of a {camera.width} x {camera.height} image", scene.path, "render.spp")
         self.geometry = merge_objects(scene.objects)
+        compile_shading_aside(scene)   # while the visibility compiles here (nothing when already compiled)
         self.textures = texturing.pack_material_textures(self.geometry.materials)
         if self.textures is not None:
             texturing.ensure_uvs(self.geometry)
