@@ -345,6 +345,29 @@ def search_cdf(cdf, start, count, u):
     return lo
 
 
+def cdf_guide(cdf: np.ndarray, buckets: int) -> np.ndarray:
+    """The guide table of a CDF run (Chen's cutpoints) with ``buckets`` entries, for :func:`guided_search_cdf`.
+
+    ``guide[b]`` is the smallest i with cdf[i] > b / buckets: where the search for a u in
+    [b / buckets, (b + 1) / buckets) starts. Int32.
+    """
+    cdf = np.asarray(cdf, np.float64)
+    cuts = np.arange(buckets) / buckets
+    return np.minimum(np.searchsorted(cdf, cuts, side="right"), len(cdf) - 1).astype(np.int32)
+
+
+@inlined(fastmath=FASTMATH)
+def guided_search_cdf(cdf, guide, count, u):
+    """:func:`search_cdf` of a whole run of ``count`` entries, started from its guide table
+    (:func:`cdf_guide`) and continued by a linear scan: the same index, with fewer reads of
+    memory far apart (a table too big for the cache costs a miss per read)."""
+    buckets = guide.shape[0]
+    i = np.int64(guide[min(int(u * buckets), buckets - 1)])
+    while i < count - 1 and cdf[i] <= u:
+        i += 1
+    return i
+
+
 @inlined(fastmath=FASTMATH)
 def rescale_in_step(u, cdf, i, start):
     """Reuse the uniform number that picked ``i``: its position inside the CDF's step i, in [0, 1]."""

@@ -20,12 +20,13 @@ from numba import njit
 from ..errors import InputError
 from ..inlined import inlined
 from ..limits import MAX_COORDINATE, MAX_INTENSITY, bounded_number
-from ..sampling import bilinear_pdf, rescale_in_step, search_cdf, square_to_bilinear
+from ..sampling import bilinear_pdf, cdf_guide, guided_search_cdf, rescale_in_step, square_to_bilinear
 from ..vecmath import FASTMATH, LUMINANCE_WEIGHTS, TWO_PI
 from .kinds import ENVMAP
 
 # The texel and CDF tables of a scene without an environment map (never read).
-NO_MAP = (np.zeros((2, 3, 3), np.float32), np.ones((1, 3)))
+NO_MAP = (np.zeros((2, 3, 3), np.float32), np.ones((1, 3)), np.zeros((1, 2), np.int32))
+COLUMNS_PER_BUCKET = 16   # columns of a row CDF per entry of its guide table
 
 
 @dataclass(frozen=True)
@@ -50,7 +51,8 @@ class EnvironmentMap:
 
 
 def tables(image: np.ndarray):
-    """(texels, cdf, total weight): Mitsuba-style padded texels and the patch distribution of an (H, W, 3) image.
+    """(texels, cdf, guide, total weight): Mitsuba-style padded texels and the patch distribution of an (H, W, 3)
+    image; ``guide`` (int32) holds the guide tables of its row CDF and column CDFs (:func:`_guide`).
 
     A patch lies between four texel centres; its weight is the mean luminance of its
     corners times sin θ at its centre, so that sampling ∝ weight is ∝ L sin θ and every
@@ -68,27 +70,39 @@ def tables(image: np.ndarray):
     if total <= 0:
         cdf[:, 0] = np.linspace(1.0 / (height - 1), 1.0, height - 1)
         cdf[:, 1:] = np.linspace(1.0 / width, 1.0, width)
-        return texels, cdf, 0.0
+        return texels, cdf, _guide(cdf), 0.0
     cdf[:, 0] = np.cumsum(row_weight) / total
     safe = np.where(row_weight > 0, row_weight, 1.0)
     cdf[:, 1:] = np.cumsum(weights, axis=1) / safe[:, None]
     cdf[row_weight <= 0, 1:] = np.linspace(1.0 / width, 1.0, width)
     cdf[-1, 0] = 1.0
     cdf[:, -1] = 1.0
-    return texels, cdf, total
+    return texels, cdf, _guide(cdf), total
+
+
+def _guide(cdf: np.ndarray) -> np.ndarray:
+    """Column 0: the row CDF's guide, one bucket per row; columns 1 …: each row's column guide, one
+    bucket per COLUMNS_PER_BUCKET columns (small enough to stay in the cache)."""
+    rows, width = cdf.shape[0], cdf.shape[1] - 1
+    buckets = max(1, width // COLUMNS_PER_BUCKET)
+    guide = np.empty((rows, 1 + buckets), np.int32)
+    guide[:, 0] = cdf_guide(cdf[:, 0], rows)
+    for row in range(rows):
+        guide[row, 1:] = cdf_guide(cdf[row, 1:], buckets)
+    return guide
 
 
 def pack(light: EnvironmentMap, rows, e: int) -> None:
     if rows.envmap_tables is not None:
         raise InputError(None, "lights", "a scene may have one environment map")
-    texels, cdf, total = tables(light.image)
+    texels, cdf, guide, total = tables(light.image)
     rotation = math.radians(light.rotation)
     rows.kind[e] = ENVMAP
     rows.radiance_scale[e] = light.intensity
     rows.cos_rotation[e] = math.cos(rotation)
     rows.sin_rotation[e] = math.sin(rotation)
     rows.envmap_weight[e] = total
-    rows.envmap_tables = (texels, cdf)
+    rows.envmap_tables = (texels, cdf, guide)
 
 
 @inlined(fastmath=FASTMATH)
@@ -202,14 +216,14 @@ def emission(lights, e, d, n):
 def sample_patch(lights, e, u1, u2):
     """A direction toward the map ∝ luminance × sin θ: a patch by the row then column CDF, bilinear
     inside it. Returns (ω_i, patch column, row, fx, fy, sin θ)."""
-    cdf = lights.envmap_cdf
+    cdf, guide = lights.envmap_cdf, lights.envmap_guide
     width = lights.envmap_texels.shape[1] - 1
     rows = lights.envmap_texels.shape[0] - 1
     row_cdf = cdf[:, 0]
-    iy = search_cdf(row_cdf, 0, rows, u1)
+    iy = guided_search_cdf(row_cdf, guide[:, 0], rows, u1)
     fy = rescale_in_step(u1, row_cdf, iy, 0)
     column_cdf = cdf[iy, 1:]
-    ix = search_cdf(column_cdf, 0, width, u2)
+    ix = guided_search_cdf(column_cdf, guide[iy, 1:], width, u2)
     w00, w10, w01, w11 = _corner_luminances(lights.envmap_texels, ix, iy)
     fx, fy = square_to_bilinear(rescale_in_step(u2, column_cdf, ix, 0), fy, w00, w10, w01, w11)
     u = (ix + 0.5 + fx) / width

@@ -86,6 +86,9 @@ class LightTable(NamedTuple):
     envmap_cdf : (H − 1, W + 1) float64
         The patches between texel centres: column 0 the cumulative distribution of the
         rows, columns 1 … W the cumulative distribution within each row.
+    envmap_guide : (H − 1, 1 + W / 16) int32
+        The guide tables of those CDFs: column 0 the rows', the others each row's
+        (:func:`inei.lights.envmap._guide`).
     """
 
     kind: np.ndarray
@@ -127,6 +130,7 @@ class LightTable(NamedTuple):
     mesh_cdf: np.ndarray
     envmap_texels: np.ndarray
     envmap_cdf: np.ndarray
+    envmap_guide: np.ndarray
 
     def __len__(self) -> int:  # the number of lights, not of fields
         return len(self.kind)
@@ -172,7 +176,7 @@ class TableRows:
         self.attenuation[:, 0] = 1.0
         self.cos_cutoff[:] = -1.0
         self.mesh_runs: list[tuple[np.ndarray, np.ndarray]] = []   # (triangles, cdf) per mesh
-        self.envmap_tables = None                                 # (texels, cdf) of the one map
+        self.envmap_tables = None                                 # (texels, cdf, guide) of the one map
 
 
 def pack_lights(lights: Sequence, dtype=np.float64) -> LightTable:
@@ -197,12 +201,12 @@ def pack_lights(lights: Sequence, dtype=np.float64) -> LightTable:
         mesh_cdf = np.concatenate([cdf for _, cdf in rows.mesh_runs]).astype(np.float64)
     else:
         mesh_triangle, mesh_cdf = np.zeros(0, np.int64), np.zeros(0, np.float64)
-    texels, cdf = rows.envmap_tables if rows.envmap_tables is not None else envmap.NO_MAP
+    texels, cdf, guide = rows.envmap_tables if rows.envmap_tables is not None else envmap.NO_MAP
     fields = {name: np.ascontiguousarray(getattr(rows, name)) for name in LightTable._fields if hasattr(rows, name)}
     fields.update(shapes=_rows_of(kinds, SHAPE_KINDS), infinite=_rows_of(kinds, INFINITE_KINDS),
                   local=_rows_of(kinds, LOCAL_KINDS), mesh_triangle=np.ascontiguousarray(mesh_triangle),
                   mesh_cdf=np.ascontiguousarray(mesh_cdf), envmap_texels=np.ascontiguousarray(texels),
-                  envmap_cdf=np.ascontiguousarray(cdf))
+                  envmap_cdf=np.ascontiguousarray(cdf), envmap_guide=np.ascontiguousarray(guide))
     return LightTable(**fields)
 
 

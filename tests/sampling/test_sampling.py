@@ -114,3 +114,20 @@ def test_linear_warp_inverts_its_cdf():
         for u in (0.0, 0.1, 0.5, 0.9, 0.999):
             x = sample_linear(u, a, b)
             assert (a * x + (b - a) * x * x / 2) / ((a + b) / 2) == pytest.approx(u, abs=1e-12)
+
+
+@pytest.mark.parametrize("count, buckets", [(1, 1), (2, 1), (5, 3), (100, 6), (100, 100), (1000, 62), (1000, 1000)])
+def test_guided_search_finds_what_binary_search_finds(count, buckets):
+    from inei.sampling import cdf_guide, guided_search_cdf, search_cdf
+
+    rng = np.random.default_rng(count + buckets)
+    weights = rng.random(count) ** 8               # steep, as an environment map's sun makes them
+    weights[rng.random(count) < 0.3] = 0.0         # and empty steps
+    weights[0] += weights.sum() == 0
+    cdf = np.cumsum(weights) / weights.sum()
+    cdf[-1] = 1.0
+    guide = cdf_guide(cdf, buckets)
+    assert guide.dtype == np.int32 and guide.shape == (buckets,)
+    us = np.concatenate([rng.random(3000), cdf[:-1], np.nextafter(cdf[:-1], 0.0), [0.0, 1.0 - 2.0 ** -53]])
+    for u in us[us < 1.0]:
+        assert guided_search_cdf.py_func(cdf, guide, count, u) == search_cdf.py_func(cdf, 0, count, u)
