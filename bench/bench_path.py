@@ -14,7 +14,9 @@
    ``REFERENCE_SPP`` spp, cached in bench/.cache/. Mitsuba runs with its default
    ``independent`` sampler (the issue's and ``mi.cornell_box()``'s setting) and with its
    low-discrepancy ``ldsampler`` and ``multijitter``; inei also runs at 4–128 spp, so
-   that the time each renderer needs to reach a given error is measured, not extrapolated.
+   that the time each renderer needs to reach a given error is measured, not extrapolated,
+   with each of its ``sampling`` settings (``uniform``, and ``adaptive``, which shares the
+   same total of samples out by each pixel's noise and cost).
    The same on two more scenes of the Mitsuba validation set at 128²: ``glass`` (a glass and a
    mirror sphere under a uniform sky, max_depth 12) and ``envmap`` (two diffuse spheres under
    the Chinese Garden HDR, max_depth 8), each against its own 4096 spp reference.
@@ -73,6 +75,7 @@ MITSUBA_CONFIGURATIONS = (("llvm_ad_rgb", "independent"), ("scalar_rgb", "indepe
 # inei's extra runs for the time to reach each Mitsuba row's error; the steps near 64 spp keep the
 # cheapest measured one close to the error's own (RMSE goes as about 1/sqrt(spp))
 EQUAL_ERROR_SPP = (4, 8, 16, 32, 48, 56, 72, 80, 96, 128)
+INEI_SAMPLINGS = ("uniform", "adaptive")   # the render setting ``sampling``: both are swept
 
 
 # --- scenes ------------------------------------------------------------------------------------
@@ -197,12 +200,16 @@ def bench_equal_error(name: str, repeats: int) -> dict:
                                                      mean=float(image.mean()), spp=SPP)
     sweep = []
     if inei_available():
-        timing, image = time_renders(lambda seed: inei_render(scene, SPP, seed), repeats)
-        rows["inei render_path"] = dict(load=0.0, **timing, rmse=rmse(image, reference), mean=float(image.mean()),
-                                        spp=SPP)
-        for spp in EQUAL_ERROR_SPP:
-            timing, image = time_renders(lambda seed: inei_render(scene, spp, seed), repeats)
-            sweep.append(dict(spp=spp, **timing, rmse=rmse(image, reference)))
+        from inei.api import apply_overrides
+
+        for sampling in INEI_SAMPLINGS:
+            sampled = apply_overrides(scene, sampling=sampling)
+            timing, image = time_renders(lambda seed: inei_render(sampled, SPP, seed), repeats)
+            rows[inei_label(sampling)] = dict(load=0.0, **timing, rmse=rmse(image, reference),
+                                              mean=float(image.mean()), spp=SPP, sampling=sampling)
+            for spp in EQUAL_ERROR_SPP:
+                timing, image = time_renders(lambda seed: inei_render(sampled, spp, seed), repeats)
+                sweep.append(dict(spp=spp, sampling=sampling, **timing, rmse=rmse(image, reference)))
     print(f"  {name} done", flush=True)
     return dict(name=name, resolution=scene.camera.width, spp=SPP, max_depth=scene.settings.max_depth,
                 mitsuba_max_depth=oracle.mitsuba_max_depth(scene.settings.max_depth), reference_spp=REFERENCE_SPP,
@@ -214,10 +221,13 @@ def mitsuba_label(variant: str, sampler: str) -> str:
     return f"mitsuba {variant}" + ("" if sampler == "independent" else f" {sampler}")
 
 
+def inei_label(sampling: str) -> str:
+    return "inei render_path" + ("" if sampling == "uniform" else f" {sampling}")
+
+
 def equal_error_rows(cornell: dict) -> list[dict]:
     """For each Mitsuba row: inei's cheapest measured spp whose RMSE is at most that row's, and the wall ratio."""
-    runs = cornell["inei_spp_sweep"] + ([dict(cornell["rows"]["inei render_path"])]
-                                        if "inei render_path" in cornell["rows"] else [])
+    runs = cornell["inei_spp_sweep"] + [dict(row) for name, row in cornell["rows"].items() if name.startswith("inei")]
     result = []
     for name, row in cornell["rows"].items():
         if not name.startswith("mitsuba"):
@@ -323,15 +333,17 @@ def print_equal_error(cornell: dict) -> None:
               f"RMSE {row['rmse'] / llvm['rmse']:.2f}×   "
               f"time to equal error {efficiency:.2f}×")
     print("  equal error, measured: inei's fastest run (spp from "
-          f"{', '.join(str(r['spp']) for r in cornell['inei_spp_sweep'])}, {cornell['spp']}) with RMSE at most each "
-          "Mitsuba row's (time: wall; CPU: process CPU time):")
+          f"{', '.join(sorted({str(r['spp']) for r in cornell['inei_spp_sweep']}, key=int))}, {cornell['spp']}; "
+          f"sampling {' and '.join(INEI_SAMPLINGS)}) with RMSE at most each Mitsuba row's (time: wall; CPU: "
+          "process CPU time):")
     for row in equal_error_rows(cornell):
         if row["inei"] is None:
             print(f"    {row['name']:<34} RMSE {row['rmse']:.5f} {row['warm']:.3f} s | inei: no run reached it")
             continue
         inei = row["inei"]
-        print(f"    {row['name']:<34} RMSE {row['rmse']:.5f} {row['warm']:.3f} s | inei {inei['spp']:>3} spp "
-              f"RMSE {inei['rmse']:.5f} {inei['warm']:.3f} s | time {row['ratio']:.2f}×  CPU {row['cpu_ratio']:.2f}×")
+        print(f"    {row['name']:<34} RMSE {row['rmse']:.5f} {row['warm']:.3f} s | inei {inei['sampling']:<8} "
+              f"{inei['spp']:>3} spp RMSE {inei['rmse']:.5f} {inei['warm']:.3f} s | time {row['ratio']:.2f}×  "
+              f"CPU {row['cpu_ratio']:.2f}×")
 
 
 def print_report(results: dict) -> None:

@@ -127,6 +127,11 @@ class BlinnMatch(str, Enum):
     fit = "fit"
 
 
+class Sampling(str, Enum):
+    uniform = "uniform"
+    adaptive = "adaptive"
+
+
 class LobeMatch(str, Enum):
     rule = "rule"
     fit = "fit"
@@ -343,6 +348,8 @@ ConventionOption = choice("lecture (the lecture's equation) or opengl (OpenGL 2.
 ShadingOption = choice("phong (per pixel), gouraud (per vertex) or flat (per face).")
 IntegratorOption = choice("local (the lecture's model), whitted (shadows, mirrors, glass), path or ao.")
 BlinnMatchOption = choice("Blinn-Phong's exponent: none (as written), rule (4 K_shi) or fit.")
+SamplingOption = choice("uniform (spp in every pixel) or adaptive (the same total shared out by each pixel's "
+                        "noise; path, whitted, ao).")
 SizeOption = typer.Option(None, help="Image size WIDTHxHEIGHT, e.g. 640x480.")
 SppOption = typer.Option(None, help="Samples per pixel (antialiasing; path tracer samples).")
 MaxMemoryOption = typer.Option(None, "--max-memory", metavar="SIZE",
@@ -372,6 +379,7 @@ def render(
     integrator: Optional[Integrator] = IntegratorOption,
     time_budget: Optional[float] = typer.Option(None, "--time", help="Seconds a progressive render may take."),
     seed: Optional[int] = typer.Option(None, help="Random seed of the path tracer."),
+    sampling: Optional[Sampling] = SamplingOption,
     max_depth: Optional[int] = typer.Option(None, help="Maximum path depth (whitted, path)."),
     encoding: Optional[Encoding] = choice("8-bit encoding: clamp (OpenGL-like, no gamma), srgb, or auto "
                                           "(by the convention)."),
@@ -406,7 +414,8 @@ def render(
         loaded = api.apply_overrides(loaded, width=width, height=height, spp=spp, specular=value_of(specular),
                                      convention=value_of(convention), shading=value_of(shading),
                                      integrator=value_of(integrator), seed=seed, max_depth=max_depth,
-                                     encoding=value_of(encoding), blinn_match=value_of(blinn_match))
+                                     encoding=value_of(encoding), blinn_match=value_of(blinn_match),
+                                     sampling=value_of(sampling))
         # Outputs that cannot be written are found now, not after the render.
         check_output_file(output, "-o", inputs=[scene])
         if aov_dir is not None:

@@ -265,7 +265,8 @@ from inei import cli  # noqa: E402
 
 @pytest.mark.parametrize("setting, enum", [("specular", cli.Specular), ("convention", cli.Convention),
                                            ("shading", cli.Shading), ("integrator", cli.Integrator),
-                                           ("encoding", cli.Encoding), ("blinn_match", cli.BlinnMatch)])
+                                           ("encoding", cli.Encoding), ("blinn_match", cli.BlinnMatch),
+                                           ("sampling", cli.Sampling)])
 def test_the_cli_choices_are_the_schema_choices(setting, enum):
     """The CLI's enums list exactly the values the scene schema (and so the API) accepts."""
     from typing import Literal, get_args, get_origin

@@ -33,6 +33,7 @@ INVALID_ID = np.uint32(0xFFFFFFFF)
 ALL_MASK = np.uint32(0xFFFFFFFF)
 ORG, TNEAR, DIR, TIME, TFAR, MASK, RAY_ID, FLAGS = 0, 3, 4, 7, 8, 9, 10, 11
 HIT_U, HIT_V, PRIM_ID, GEOM_ID, INST_ID = 15, 16, 17, 18, 19
+QUERY_COUNT = RAY_WORDS - 1     # beyond RTCRayHit: ray queries counted for adaptive sampling's cost
 
 RTC_GEOMETRY_TYPE_TRIANGLE = 0
 RTC_BUFFER_TYPE_INDEX = 0

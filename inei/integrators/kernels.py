@@ -14,7 +14,7 @@ from numba import njit, types
 from numba.extending import overload
 
 from ..geometry.bvh import NO_HIT, TRAVERSAL_STACK_SIZE, any_hit, closest_hit
-from ..geometry.embree import embree_any_hit, embree_closest_hit, new_ray_record
+from ..geometry.embree import QUERY_COUNT, embree_any_hit, embree_closest_hit, new_ray_record
 from ..inlined import inlined
 from ..lights.dispatch import NO_SHAPE, any_shape, nearest_shape
 from ..vecmath import FASTMATH, add, dot, neg, normalize, scale
@@ -98,8 +98,9 @@ def intersect_scene(tracer, lights, o, d, t_max, stack, words, floats):
 
     ``triangle`` (a row of the kernel's ``triangles``) is NO_HIT unless a triangle is
     nearest; ``shape`` is the analytic light hit (its row in ``lights``), NO_SHAPE otherwise; t = inf when
-    nothing is hit.
+    nothing is hit. Counts the query in ``words[QUERY_COUNT]``.
     """
+    words[QUERY_COUNT] += 1
     t, tri, u, v = closest_triangle(tracer, o, d, t_max, stack, words, floats)
     t_shape, shape = nearest_shape(lights.shapes, lights, o, d, min(t, t_max))
     if shape != NO_SHAPE:
@@ -109,7 +110,9 @@ def intersect_scene(tracer, lights, o, d, t_max, stack, words, floats):
 
 @inlined(fastmath=FASTMATH)
 def occluded(tracer, lights, o, d, t_max, stack, words, floats):
-    """Whether anything lies on o + t d for t in (0, t_max): a triangle or an analytic light."""
+    """Whether anything lies on o + t d for t in (0, t_max): a triangle or an analytic light (counted as
+    :func:`intersect_scene`'s queries are)."""
+    words[QUERY_COUNT] += 1
     if any_shape(lights.shapes, lights, o, d, t_max):
         return True
     return any_triangle(tracer, o, d, t_max, stack, words, floats)

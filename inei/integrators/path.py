@@ -74,7 +74,7 @@ from .result import IntegratorResult
 from .tiles import register_integrator, render_progressive, run_tile_worker
 
 RR_DEPTH = 5                   # Russian roulette from this many bounces on (Mitsuba's rr_depth)
-QMC_BOUNCES = 1                # the first bounce draws Owen-scrambled Sobol' numbers, later ones PCG32
+QMC_BOUNCES = 3                # bounces that draw Owen-scrambled Sobol' numbers, deeper ones PCG32
 DIMENSIONS_PER_BOUNCE = 4      # light choice, light point (2D), component choice, direction (2D)
 # Their slots, int64 rather than int: numba would compile the samplers once for each Literal[int]
 LIGHT_CHOICE, LIGHT_POINT, COMPONENT_CHOICE, DIRECTION = (np.int64(slot) for slot in range(4))

@@ -22,8 +22,9 @@ import numpy as np
 
 from .. import interrupts
 from ..limits import finite_image
+from .adaptive import pilot_samples, sample_allocation, sample_spread
 
-TILE_SIZE = 32
+TILE_SIZE = 16
 PASS_SECONDS = 0.5
 CALL_SAMPLES = 1 << 19
 MAX_PASS_GROWTH = 8
@@ -59,14 +60,58 @@ class Progressive:
         self.accumulator = np.zeros((height, width, 3), np.float64)
         self.terms = np.zeros((height, width, term_channels) if term_channels else (1, 1, 1), np.float32)
         self.tile_samples = np.zeros(len(self.tiles), np.int64)
+        self.pixel_samples = None      # (H, W) int64 after adaptive sampling (then tile_samples is not used)
 
-    def _pass(self, start: int, count: int) -> None:
+    def _pass(self, start: int, count: int, statistics: Optional[np.ndarray] = None) -> None:
         pixels_per_tile = max(1, int(np.mean((self.tiles[:, 2] - self.tiles[:, 0]) * (self.tiles[:, 3] - self.tiles[:, 1]))))
         tiles_per_call = max(1, CALL_SAMPLES // (pixels_per_tile * count))
         for first in range(0, len(self.tiles), tiles_per_call):
             chunk = self.tiles[first:first + tiles_per_call]
-            self.kernel(chunk, start, count, self.accumulator, self.terms)
+            if statistics is None:
+                self.kernel(chunk, start, count, self.accumulator, self.terms)
+            else:
+                self.kernel(chunk, start, count, self.accumulator, self.terms, statistics)
             self.tile_samples[first:first + len(chunk)] += count
+
+    def _tile_sums(self, counts: np.ndarray) -> np.ndarray:
+        """The total of an (H, W) array over each tile."""
+        return np.array([counts[y0:y1, x0:x1].sum() for x0, y0, x1, y1 in self.tiles], np.int64)
+
+    def run_adaptive(self, spp: int, progress: Optional[Callable[[int, Optional[int]], None]] = None) -> bool:
+        """Render spp · W · H samples shared out by each pixel's noise (:mod:`.adaptive`); True if interrupted.
+
+        The pilot is one pass, and the rest one more, each split into calls of about
+        CALL_SAMPLES samples; ``progress`` hears the mean samples per pixel after each call.
+        """
+        pilot = pilot_samples(spp)
+        try:
+            statistics = np.zeros((self.height, self.width, 2))
+            self._pass(0, pilot, statistics)
+            self.pixel_samples = np.full((self.height, self.width), pilot, np.int64)
+            if progress is not None:
+                progress(pilot, spp)
+            if interrupts.requested():
+                return True
+            spread = sample_spread(self.accumulator, statistics[..., 0], pilot)
+            extra = sample_allocation(spread, statistics[..., 1] / pilot, pilot, spp)
+            del statistics
+            flat, per_tile = extra.reshape(-1), self._tile_sums(extra)
+            first, pixels = 0, self.width * self.height
+            while first < len(self.tiles):
+                last = first + 1
+                while last < len(self.tiles) and per_tile[first:last + 1].sum() <= CALL_SAMPLES:
+                    last += 1
+                self.kernel(self.tiles[first:last], pilot, flat, self.accumulator, self.terms)
+                for x0, y0, x1, y1 in self.tiles[first:last]:
+                    self.pixel_samples[y0:y1, x0:x1] += extra[y0:y1, x0:x1]
+                first = last
+                if progress is not None:
+                    progress(int(self.pixel_samples.sum() // pixels), spp)
+                if interrupts.requested():
+                    return True
+        except KeyboardInterrupt:
+            return True
+        return False
 
     def run(self, spp: Optional[int], time_budget: Optional[float] = None,
             progress: Optional[Callable[[int, Optional[int]], None]] = None, first_sample: int = 0) -> bool:
@@ -111,19 +156,27 @@ class Progressive:
 
     @property
     def samples_per_pixel(self) -> int:
-        """Samples every pixel has received."""
+        """Samples every pixel has received (after adaptive sampling: their mean, rounded down)."""
+        if self.pixel_samples is not None:
+            return int(self.pixel_samples.sum() // self.pixel_samples.size)
         return int(self.tile_samples.min()) if len(self.tile_samples) else 0
 
     def _normalise(self) -> None:
         """Divide the sums by each tile's sample count, in place (once): no second image in memory."""
         if getattr(self, "_normalised", False):
             return
+        self._normalised = True
+        if self.pixel_samples is not None:
+            scale = np.where(self.pixel_samples > 0, 1.0 / np.maximum(self.pixel_samples, 1), 0.0)
+            self.accumulator *= scale[..., None]
+            if self.terms.shape[:2] == self.accumulator.shape[:2]:
+                self.terms *= scale.astype(np.float32)[..., None]
+            return
         for (x0, y0, x1, y1), n in zip(self.tiles, self.tile_samples):
             scale = 1.0 / n if n > 0 else 0.0
             self.accumulator[y0:y1, x0:x1] *= scale
             if self.terms.shape[:2] == self.accumulator.shape[:2]:
                 self.terms[y0:y1, x0:x1] *= np.float32(scale)
-        self._normalised = True
 
     def image(self) -> np.ndarray:
         """The mean of the samples so far, (H, W, 3) float32 (tiles without samples are 0).

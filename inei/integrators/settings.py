@@ -18,10 +18,10 @@ from ..errors import InputWarning
 SETTINGS_USED: dict[str, tuple[str, ...]] = {
     "local": ("spp", "specular", "convention", "shading", "global_ambient", "background", "local_viewer",
               "two_sided", "clamp", "separate_specular", "blinn_match", "encoding"),
-    "whitted": ("spp", "seed", "max_depth", "specular", "global_ambient", "background", "two_sided", "blinn_match",
+    "whitted": ("spp", "seed", "sampling", "max_depth", "specular", "global_ambient", "background", "two_sided", "blinn_match",
                 "encoding"),
-    "path": ("spp", "seed", "max_depth", "specular", "background", "blinn_match", "encoding"),
-    "ao": ("spp", "seed", "ao_distance", "background", "encoding"),
+    "path": ("spp", "seed", "sampling", "max_depth", "specular", "background", "blinn_match", "encoding"),
+    "ao": ("spp", "seed", "sampling", "ao_distance", "background", "encoding"),
 }
 """The render settings each integrator reads (besides ``integrator`` itself)."""
 

@@ -36,8 +36,9 @@ import numpy as np
 from numba import njit
 
 from ..compile_aside import compile_aside, needs_compiling
+from ..errors import InputError
 from ..geometry.bvh import TRAVERSAL_STACK_SIZE
-from ..geometry.embree import new_ray_record
+from ..geometry.embree import QUERY_COUNT, new_ray_record
 from ..sampling import SAMPLER_STATE, qmc_2d, seed_state
 from ..unowned import unowned, unowned_fields
 from ..vecmath import FASTMATH, add
@@ -67,6 +68,7 @@ textures : HitTextures or None
     The materials' textures (:mod:`inei.integrators.hit_textures`); None without any.
 """
 
+NO_STATISTICS = np.zeros((1, 1, 2))   # the pixel statistics of a render that does not want them (never written)
 PIXEL_JITTER = np.int64(0)   # the sampler dimension of the pixel jitter (int64: no Literal[int] compile)
 _WORKERS: dict = {}     # settings NamedTuple class → (tile worker, new_scratch, helpers to compile aside)
 
@@ -107,8 +109,9 @@ def run_tile_worker(trace, next_tile, tiles, samples, tracer, triangles, surface
     none is left, every sample of every pixel of the tile, with ``trace`` (module docstring).
     ``scratch`` is the thread's (tile scratch, the integrator's scratch)."""
     camera, width, height, epsilon = view[0], view[1], view[2], view[3]
-    sample_start, sample_count, seed = samples
-    accumulator, terms, want_terms = out
+    sample_start, sample_counts, seed = samples
+    accumulator, terms, want_terms, statistics, want_statistics = out
+    per_pixel_counts = sample_counts.shape[0] > 1
     # Views without reference counts for the hot loop (see inei.unowned)
     scene = SceneArrays(unowned_fields(tracer), unowned(triangles), unowned_fields(surfaces),
                         unowned_fields(materials), unowned_fields(lights), unowned(camera), epsilon,
@@ -123,8 +126,10 @@ def run_tile_worker(trace, next_tile, tiles, samples, tracer, triangles, surface
         for y in range(y0, y1):
             for x in range(x0, x1):
                 pixel = y * width + x
-                total = (0.0, 0.0, 0.0)
+                total, square_sum = (0.0, 0.0, 0.0), 0.0
                 pixel_terms[:] = 0.0
+                sample_count = sample_counts[pixel] if per_pixel_counts else sample_counts[0]
+                words[QUERY_COUNT] = 0
                 for s in range(sample_start, sample_start + sample_count):
                     seed_state(state, seed, pixel, s)
                     jitter_x, jitter_y = qmc_2d(state, PIXEL_JITTER)
@@ -133,12 +138,16 @@ def run_tile_worker(trace, next_tile, tiles, samples, tracer, triangles, surface
                     if not _all_finite(L, sample_terms):
                         continue
                     total = add(total, L)
+                    square_sum += L[0] * L[0] + L[1] * L[1] + L[2] * L[2]
                     if want_terms:
                         for j in range(len(sample_terms)):
                             for c in range(3):
                                 pixel_terms[3 * j + c] += sample_terms[j][c]
                 for c in range(3):
                     accumulator[y, x, c] += total[c]
+                if want_statistics:
+                    statistics[y, x, 0] += square_sum
+                    statistics[y, x, 1] += words[QUERY_COUNT]
                 if want_terms:
                     for c in range(terms.shape[2]):
                         terms[y, x, c] += pixel_terms[c]
@@ -149,8 +158,11 @@ def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, texture
                  out) -> None:
     """Add samples ``start`` … ``start + count − 1`` of every pixel of ``tiles`` into ``out``, tiles in parallel.
 
-    ``samples`` is (start, count, seed), ``view`` (camera, width, height, epsilon) and ``out``
-    (accumulator, terms, want_terms). Worker threads (:mod:`inei.workers`) take the tiles
+    ``samples`` is (start, count, seed): ``count`` is one number for every pixel, or an (H·W,)
+    int64 array of each pixel's count (row-major). ``view`` is (camera, width, height, epsilon)
+    and ``out`` (accumulator, terms, want_terms[, statistics]): with ``statistics``, an (H, W, 2)
+    float64 array, each pixel's sum of |L|² over its samples and the number of ray queries they
+    made are added to it too (what adaptive sampling reads). Worker threads (:mod:`inei.workers`) take the tiles
     one at a time, because their costs differ across the image; a ``prange`` would compile
     the whole path tracer a second time inside its parallel region.
 
@@ -163,7 +175,11 @@ def render_tiles(tiles, samples, tracer, triangles, surfaces, materials, texture
     """
     worker, new_scratch, helpers_to_compile_aside = _WORKERS[type(settings)]
     arrays = SceneArrays(tracer, triangles, surfaces, materials, lights, view[0], view[3], textures)
-    term_channels = out[1].shape[2]
+    start, count, seed = samples
+    samples = (start, np.atleast_1d(np.asarray(count, np.int64)), seed)
+    accumulator, terms, want_terms, *statistics = out
+    out = (accumulator, terms, want_terms, statistics[0] if statistics else NO_STATISTICS, bool(statistics))
+    term_channels = terms.shape[2]
     arguments = (np.zeros(1, np.int64), tiles, samples, tracer, triangles, surfaces, materials, textures, lights,
                  view, settings, out)
     scratch = lambda: (new_tile_scratch(term_channels), new_scratch(settings, arrays))  # noqa: E731
@@ -182,6 +198,15 @@ def scene_arrays(packed) -> SceneArrays:
                        packed.camera, packed.scene_scale, textures)
 
 
+def _adaptive_budget(spp: Optional[int], time_budget: Optional[float], first_sample: int) -> int:
+    """The spp of an adaptive render, which shares out one whole sample budget."""
+    if time_budget is not None:
+        raise InputError(None, "sampling", "adaptive sampling shares out a number of samples (spp), not a time budget")
+    if first_sample != 0:
+        raise InputError(None, "sampling", "adaptive sampling renders a whole sample budget, not a range of samples")
+    return spp
+
+
 def render_progressive(scene, settings, aov_names, *, spp: Optional[int] = None,
                        time_budget: Optional[float] = None, seed: Optional[int] = None,
                        progress: Optional[Callable[[int, Optional[int]], None]] = None,
@@ -197,12 +222,15 @@ def render_progressive(scene, settings, aov_names, *, spp: Optional[int] = None,
     width, height = scene.camera.width, scene.camera.height
     view = (arrays.camera, width, height, arrays.epsilon)
 
-    def kernel(tiles, start, count, accumulator, terms):
+    def kernel(tiles, start, count, accumulator, terms, *statistics):
         render_tiles(tiles, (start, count, seed), arrays.tracer, arrays.triangles, arrays.surfaces, arrays.materials,
-                     arrays.textures, arrays.lights, view, settings, (accumulator, terms, aovs))
+                     arrays.textures, arrays.lights, view, settings, (accumulator, terms, aovs, *statistics))
 
     renderer = Progressive(kernel, width, height, 3 * len(aov_names) if aovs else 0)
-    interrupted = renderer.run(spp, time_budget, progress, first_sample)
+    if scene.settings.sampling == "adaptive":
+        interrupted = renderer.run_adaptive(_adaptive_budget(spp, time_budget, first_sample), progress)
+    else:
+        interrupted = renderer.run(spp, time_budget, progress, first_sample)
     buffers = {name: renderer.term(3 * k, 3) for k, name in enumerate(aov_names)} if aovs else {}
     return IntegratorResult(image=renderer.image(), aovs=buffers, spp=renderer.samples_per_pixel,
                             interrupted=interrupted)

@@ -50,6 +50,7 @@ class RenderSettings:
     encoding: str = "auto"
     max_depth: int = 8
     seed: int = 0
+    sampling: str = "uniform"   # "adaptive": the spp budget shared out by noise (inei.integrators.adaptive)
     ao_distance: float = 1.0
     blinn_match: str = "none"  # Blinn-Phong's K_shi as written, 4×, or fitted to Phong's (inei.shading.matching)
 
@@ -311,7 +312,7 @@ def build_settings(render: schema.RenderSpec) -> RenderSettings:
         shading=render.shading, spp=render.spp, global_ambient=_rgb(render.global_ambient),
         background=_rgb(render.background), local_viewer=render.local_viewer, two_sided=render.two_sided,
         clamp=render.clamp, separate_specular=render.separate_specular, encoding=render.encoding,
-        max_depth=render.max_depth, seed=render.seed, ao_distance=render.ao_distance,
+        max_depth=render.max_depth, seed=render.seed, sampling=render.sampling, ao_distance=render.ao_distance,
         blinn_match=render.blinn_match)
 
 

@@ -124,6 +124,7 @@ class RenderSpec(Strict):
     encoding: Literal["auto", "clamp", "srgb"] = "auto"
     max_depth: Annotated[int, StrictType()] = Field(8, ge=0, le=MAX_DEPTH)
     seed: Annotated[int, StrictType()] = Field(0, ge=0, le=MAX_SEED)
+    sampling: Literal["uniform", "adaptive"] = "uniform"
     ao_distance: Real = Field(1.0, gt=0)
     blinn_match: Literal["none", "rule", "fit"] = "none"
 
