@@ -27,7 +27,7 @@ SPLITMIX_GAMMA = np.uint64(0x9E3779B97F4A7C15)
 SPLITMIX_MUL_1 = np.uint64(0xBF58476D1CE4E5B9)
 SPLITMIX_MUL_2 = np.uint64(0x94D049BB133111EB)
 UINT32_TO_UNIT = 1.0 / 4294967296.0          # 2^-32
-SAMPLER_STATE = 3                              # uint64 words: PCG state, pixel key, sample index
+SAMPLER_STATE = 3                              # uint64 words: PCG state, pixel key, reversed sample index
 DIMENSION_STRIDE = np.uint64(0x9E3779B97F4A7C15)
 ONE_MINUS_EPSILON = 1.0 - 2.0 ** -53           # largest float64 below 1
 
@@ -47,12 +47,13 @@ def seed_state(state, seed, pixel, sample):
     """Start ``state`` on the stream of (seed, pixel index, sample index).
 
     ``state`` is uint64[SAMPLER_STATE]: the PCG32 state, the pixel's key for the
-    quasi-random dimensions (:func:`qmc_2d`) and the sample index.
+    quasi-random dimensions (:func:`qmc_2d`) and the sample index's 32-bit reversal (what
+    Owen scrambling starts from, reversed once here rather than at every draw).
     """
     key = splitmix64(splitmix64(np.uint64(seed)) ^ np.uint64(pixel))
     state[0] = splitmix64(key ^ np.uint64(sample))
     state[1] = key
-    state[2] = np.uint64(sample)
+    state[2] = reverse_bits32(np.uint64(sample) & MASK32)
 
 
 @inlined()
@@ -214,8 +215,6 @@ def power_heuristic(pdf_a, pdf_b):
 # keeps the benefit. Arithmetic is on 32-bit words held in uint64.
 MASK32 = np.uint64(0xFFFFFFFF)
 LAINE_KARRAS = (np.uint64(0x6C50B47C), np.uint64(0xB82F1E52), np.uint64(0xC7AFE638), np.uint64(0x8D22F6E6))
-HASH_MUL_1 = np.uint64(0x7FEB352D)       # Wellons' lowbias32
-HASH_MUL_2 = np.uint64(0x846CA68B)
 
 
 def _sobol_dimension_1() -> np.ndarray:
@@ -243,6 +242,9 @@ def _sobol_byte_tables() -> np.ndarray:
 
 
 SOBOL_DIMENSION_1_BYTES = _sobol_byte_tables()
+# The same tables bit-reversed (a XOR of reversals is the reversal of the XOR)
+SOBOL_DIMENSION_1_REVERSED_BYTES = np.array([[int(f"{int(v):032b}"[::-1], 2) for v in row]
+                                             for row in SOBOL_DIMENSION_1_BYTES], dtype=np.uint64)
 BYTE = np.uint64(0xFF)
 
 
@@ -268,30 +270,34 @@ def laine_karras(x, seed):
 
 @inlined()
 def nested_uniform_scramble(x, seed):
-    """Owen scrambling of a 32-bit fraction (bit reversal turns prefix dependence into suffix dependence)."""
+    """Owen scrambling of a 32-bit fraction (bit reversal turns prefix dependence into suffix dependence).
+
+    The readable form: the draws below apply it with the reversals that cancel left out."""
     return reverse_bits32(laine_karras(reverse_bits32(x), seed))
 
 
 @inlined()
-def hash32(x):
-    x &= MASK32
-    x ^= x >> np.uint64(16)
-    x = (x * HASH_MUL_1) & MASK32
-    x ^= x >> np.uint64(15)
-    x = (x * HASH_MUL_2) & MASK32
-    return x ^ (x >> np.uint64(16))
+def _scramble_seeds(seed):
+    """Three 32-bit seeds (index shuffle, dimension 0, dimension 1) from one 64-bit ``seed``, by one
+    64-bit mix (Stafford's variant 13 of the splitmix finaliser) and one more multiply."""
+    x = np.uint64(seed)
+    x = (x ^ (x >> np.uint64(30))) * SPLITMIX_MUL_1
+    x = (x ^ (x >> np.uint64(27))) * SPLITMIX_MUL_2
+    x ^= x >> np.uint64(31)
+    return x & MASK32, x >> np.uint64(32), ((x * SPLITMIX_GAMMA) >> np.uint64(32)) & MASK32
 
 
 @inlined()
-def _shuffled_index(index, seed):
-    """The sample index, Owen-scrambled per ``seed`` (decorrelates one pair of dimensions from another)."""
-    return nested_uniform_scramble(np.uint64(index) & MASK32, hash32(np.uint64(seed)))
+def _shuffled_index(reversed_index, seed):
+    """The sample index, Owen-scrambled per ``seed`` (decorrelates one pair of dimensions from another),
+    from the index's bit reversal (which the sampler's state keeps)."""
+    return reverse_bits32(laine_karras(reversed_index, seed))
 
 
 @inlined()
 def _scrambled_dimension_0(shuffled, seed):
     """Sobol' dimension 0 (the bit reversal of the index), Owen-scrambled: simplifies to this."""
-    return reverse_bits32(laine_karras(shuffled, hash32(np.uint64(seed) ^ np.uint64(0x68BC21EB))))
+    return reverse_bits32(laine_karras(shuffled, seed))
 
 
 @inlined()
@@ -300,34 +306,47 @@ def _unit_fraction(bits):
 
 
 @inlined()
+def _sobol_owen_2d(reversed_index, seed):
+    shuffle_seed, x_seed, y_seed = _scramble_seeds(seed)
+    shuffled = _shuffled_index(reversed_index, shuffle_seed)
+    x = _scrambled_dimension_0(shuffled, x_seed)
+    # Sobol' dimension 1, bit-reversed: the reversed direction numbers of the index's set bits, XORed
+    # a byte at a time; then Owen-scrambled (reverse, permute, reverse, of which the first is done)
+    tables = SOBOL_DIMENSION_1_REVERSED_BYTES
+    y_reversed = (tables[0, shuffled & BYTE] ^ tables[1, (shuffled >> np.uint64(8)) & BYTE]
+                  ^ tables[2, (shuffled >> np.uint64(16)) & BYTE] ^ tables[3, (shuffled >> np.uint64(24)) & BYTE])
+    y = reverse_bits32(laine_karras(y_reversed, y_seed))
+    return _unit_fraction(x), _unit_fraction(y)
+
+
+@inlined()
+def _sobol_owen_1d(reversed_index, seed):
+    shuffle_seed, x_seed, _ = _scramble_seeds(seed)
+    return _unit_fraction(_scrambled_dimension_0(_shuffled_index(reversed_index, shuffle_seed), x_seed))
+
+
+@inlined()
 def sobol_owen_2d(index, seed):
     """Point ``index`` of a per-``seed`` Owen-scrambled, index-shuffled 2D Sobol' sequence in [0, 1)²."""
-    shuffled = _shuffled_index(index, seed)
-    x = _scrambled_dimension_0(shuffled, seed)
-    # Sobol' dimension 1: the direction numbers of the index's set bits, XORed a byte at a time
-    tables = SOBOL_DIMENSION_1_BYTES
-    y = (tables[0, shuffled & BYTE] ^ tables[1, (shuffled >> np.uint64(8)) & BYTE]
-         ^ tables[2, (shuffled >> np.uint64(16)) & BYTE] ^ tables[3, (shuffled >> np.uint64(24)) & BYTE])
-    y = nested_uniform_scramble(y, hash32(np.uint64(seed) ^ np.uint64(0x02E5BE93)))
-    return _unit_fraction(x), _unit_fraction(y)
+    return _sobol_owen_2d(reverse_bits32(np.uint64(index) & MASK32), seed)
 
 
 @inlined()
 def sobol_owen_1d(index, seed):
     """Point ``index`` of a per-``seed`` Owen-scrambled, index-shuffled van der Corput sequence in [0, 1)."""
-    return _unit_fraction(_scrambled_dimension_0(_shuffled_index(index, seed), seed))
+    return _sobol_owen_1d(reverse_bits32(np.uint64(index) & MASK32), seed)
 
 
 @inlined()
 def qmc_2d(state, dimension):
     """Quasi-random pair number ``dimension`` of the current sample (see :func:`seed_state`)."""
-    return sobol_owen_2d(state[2], (state[1] ^ (np.uint64(dimension) * DIMENSION_STRIDE)) >> np.uint64(16))
+    return _sobol_owen_2d(state[2], state[1] ^ (np.uint64(dimension) * DIMENSION_STRIDE))
 
 
 @inlined()
 def qmc_1d(state, dimension):
     """Quasi-random number ``dimension`` of the current sample."""
-    return sobol_owen_1d(state[2], (state[1] ^ (np.uint64(dimension) * DIMENSION_STRIDE)) >> np.uint64(16))
+    return _sobol_owen_1d(state[2], state[1] ^ (np.uint64(dimension) * DIMENSION_STRIDE))
 
 
 # --- discrete distributions -----------------------------------------------------------------

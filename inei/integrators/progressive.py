@@ -73,9 +73,20 @@ class Progressive:
                 self.kernel(chunk, start, count, self.accumulator, self.terms, statistics)
             self.tile_samples[first:first + len(chunk)] += count
 
-    def _tile_sums(self, counts: np.ndarray) -> np.ndarray:
+    def _tile_sums(self, values: np.ndarray) -> np.ndarray:
         """The total of an (H, W) array over each tile."""
-        return np.array([counts[y0:y1, x0:x1].sum() for x0, y0, x1, y1 in self.tiles], np.int64)
+        return np.array([values[y0:y1, x0:x1].sum() for x0, y0, x1, y1 in self.tiles])
+
+    @staticmethod
+    def _calls(order: np.ndarray, samples: np.ndarray) -> list[np.ndarray]:
+        """``order`` (tile indices) cut into runs of about CALL_SAMPLES samples each (at least one tile)."""
+        calls, start, total = [], 0, 0
+        for k, tile in enumerate(order):
+            if k > start and total + samples[tile] > CALL_SAMPLES:
+                calls.append(order[start:k])
+                start, total = k, 0
+            total += samples[tile]
+        return calls + [order[start:]] if start < len(order) else calls
 
     def run_adaptive(self, spp: int, progress: Optional[Callable[[int, Optional[int]], None]] = None) -> bool:
         """Render spp · W · H samples shared out by each pixel's noise (:mod:`.adaptive`); True if interrupted.
@@ -92,19 +103,16 @@ class Progressive:
                 progress(pilot, spp)
             if interrupts.requested():
                 return True
-            spread = sample_spread(self.accumulator, statistics[..., 0], pilot)
-            extra = sample_allocation(spread, statistics[..., 1] / pilot, pilot, spp)
+            spread, cost = sample_spread(self.accumulator, statistics[..., 0], pilot), statistics[..., 1] / pilot
+            extra = sample_allocation(spread, cost, pilot, spp)
             del statistics
-            flat, per_tile = extra.reshape(-1), self._tile_sums(extra)
-            first, pixels = 0, self.width * self.height
-            while first < len(self.tiles):
-                last = first + 1
-                while last < len(self.tiles) and per_tile[first:last + 1].sum() <= CALL_SAMPLES:
-                    last += 1
-                self.kernel(self.tiles[first:last], pilot, flat, self.accumulator, self.terms)
-                for x0, y0, x1, y1 in self.tiles[first:last]:
+            # The dearest tiles first, so that the cheap ones fill the threads' last moments
+            order = np.argsort(-self._tile_sums(extra * np.maximum(cost, 1.0)), kind="stable")
+            flat, pixels = extra.reshape(-1), self.width * self.height
+            for chunk in self._calls(order, self._tile_sums(extra)):
+                self.kernel(self.tiles[chunk], pilot, flat, self.accumulator, self.terms)
+                for x0, y0, x1, y1 in self.tiles[chunk]:
                     self.pixel_samples[y0:y1, x0:x1] += extra[y0:y1, x0:x1]
-                first = last
                 if progress is not None:
                     progress(int(self.pixel_samples.sum() // pixels), spp)
                 if interrupts.requested():

@@ -83,12 +83,16 @@ class LightTable(NamedTuple):
         The cumulative area fraction of each triangle within its mesh's run (ending at 1).
     envmap_texels : (H, W + 1, 3) float32
         The environment map's texels, its first column repeated at the end (periodic in u).
+    envmap_luminance : (H, W + 1) float32
+        The luminance of those texels that sampling follows (MIS-compensated: :mod:`inei.lights.envmap`).
     envmap_cdf : (H − 1, W + 1) float64
         The patches between texel centres: column 0 the cumulative distribution of the
         rows, columns 1 … W the cumulative distribution within each row.
     envmap_guide : (H − 1, 1 + W / 16) int32
         The guide tables of those CDFs: column 0 the rows', the others each row's
         (:func:`inei.lights.envmap._guide`).
+    envmap_patch_density : (H − 1, W) float64
+        Each patch's P(row) P(column | row) W (H − 1) (:func:`inei.lights.envmap._patch_pdf`).
     """
 
     kind: np.ndarray
@@ -129,8 +133,10 @@ class LightTable(NamedTuple):
     mesh_triangle: np.ndarray
     mesh_cdf: np.ndarray
     envmap_texels: np.ndarray
+    envmap_luminance: np.ndarray
     envmap_cdf: np.ndarray
     envmap_guide: np.ndarray
+    envmap_patch_density: np.ndarray
 
     def __len__(self) -> int:  # the number of lights, not of fields
         return len(self.kind)
@@ -176,7 +182,7 @@ class TableRows:
         self.attenuation[:, 0] = 1.0
         self.cos_cutoff[:] = -1.0
         self.mesh_runs: list[tuple[np.ndarray, np.ndarray]] = []   # (triangles, cdf) per mesh
-        self.envmap_tables = None                                 # (texels, cdf, guide) of the one map
+        self.envmap_tables = None                                 # (texels, luminance, cdf, guide, patch density) of the one map
 
 
 def pack_lights(lights: Sequence, dtype=np.float64) -> LightTable:
@@ -201,12 +207,14 @@ def pack_lights(lights: Sequence, dtype=np.float64) -> LightTable:
         mesh_cdf = np.concatenate([cdf for _, cdf in rows.mesh_runs]).astype(np.float64)
     else:
         mesh_triangle, mesh_cdf = np.zeros(0, np.int64), np.zeros(0, np.float64)
-    texels, cdf, guide = rows.envmap_tables if rows.envmap_tables is not None else envmap.NO_MAP
+    texels, luminance, cdf, guide, density = rows.envmap_tables if rows.envmap_tables is not None else envmap.NO_MAP
     fields = {name: np.ascontiguousarray(getattr(rows, name)) for name in LightTable._fields if hasattr(rows, name)}
     fields.update(shapes=_rows_of(kinds, SHAPE_KINDS), infinite=_rows_of(kinds, INFINITE_KINDS),
                   local=_rows_of(kinds, LOCAL_KINDS), mesh_triangle=np.ascontiguousarray(mesh_triangle),
                   mesh_cdf=np.ascontiguousarray(mesh_cdf), envmap_texels=np.ascontiguousarray(texels),
-                  envmap_cdf=np.ascontiguousarray(cdf), envmap_guide=np.ascontiguousarray(guide))
+                  envmap_luminance=np.ascontiguousarray(luminance),
+                  envmap_cdf=np.ascontiguousarray(cdf), envmap_guide=np.ascontiguousarray(guide),
+                  envmap_patch_density=np.ascontiguousarray(density))
     return LightTable(**fields)
 
 

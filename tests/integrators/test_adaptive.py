@@ -143,9 +143,10 @@ def test_ctrl_c_during_adaptive_sampling_keeps_the_pilot(tmp_path):
     np.testing.assert_allclose(result.image, render_path(uniform, spp=8).image, rtol=1e-6, atol=1e-7)
 
 
-@pytest.mark.parametrize("depth, queries", [(1, {1}), (2, {1, 3})])
+@pytest.mark.parametrize("depth, queries", [(1, {1}), (2, {1, 2, 3})])
 def test_the_pilot_counts_each_pixels_ray_queries(tmp_path, depth, queries):
-    """max_depth 1: the camera ray only; 2: a hit adds a shadow ray and the bounce, an escape nothing."""
+    """max_depth 1: the camera ray only; 2: a hit adds a shadow ray and the bounce (either may be
+    skipped: a light sample of no density, an absorbed bounce), an escape nothing."""
     from inei.integrators.packed import pack_scene
     from inei.integrators.path import path_settings
     from inei.integrators.tiles import render_tiles, scene_arrays
@@ -156,5 +157,6 @@ def test_the_pilot_counts_each_pixels_ray_queries(tmp_path, depth, queries):
     render_tiles(progressive.tiles_of(8, 6), (0, 1, 0), arrays.tracer, arrays.triangles, arrays.surfaces,
                  arrays.materials, arrays.textures, arrays.lights, (arrays.camera, 8, 6, arrays.epsilon),
                  path_settings(s.settings), (accumulator, np.zeros((1, 1, 1), np.float32), False, statistics))
-    assert set(np.unique(statistics[..., 1])) == queries                      # one sample per pixel
+    counts = set(np.unique(statistics[..., 1]))                               # one sample per pixel
+    assert counts <= queries and min(queries) in counts and max(queries) in counts
     np.testing.assert_allclose(statistics[..., 0], np.sum(accumulator ** 2, axis=2))   # its |L|²

@@ -12,6 +12,7 @@ from inei.errors import InputError
 from inei.io.envmap import read_envmap
 from inei.lights import DirectionalLight, PointLight, SpotLight
 from inei.shading import reference
+from inei.vecmath import LUMINANCE_WEIGHTS
 
 from tests.paths import ASSETS
 from tests.sampling.sampling_harness import sample_emitter_batch
@@ -174,19 +175,62 @@ def test_envmap_rotation_turns_the_map_about_up():
 
 
 @pytest.mark.slow
-def test_envmap_importance_sampling_is_unbiased():
-    image = read_envmap(ASSETS / "mitsuba-data/docs/scenes/principled_blend_creation/envmap.hdr")
-    em = pack_lights([EnvironmentMap("envmap.hdr", intensity=0.5, rotation=20.0, image=image)])
-    estimate, error = irradiance_estimate(em, n=(0.0, 1.0, 0.0))
-    # Reference: E = ∫ L cos dω by quadrature over a fine (θ, φ) grid of bilinear lookups
+def _mis_irradiance(em, n, seed=0):
+    """E = ∫ L cos θ dω as the path tracer estimates it: one light sample and one cosine-weighted
+    sample, each weighted by the power heuristic against the other's density."""
+    from tests.sampling.sampling_harness import emitter_pdf_batch
+
+    rng = np.random.default_rng(seed)
+    directions, radiance, pdf, _ = sample_emitter_batch(em, NO_TRIANGLES, 0, ORIGIN, n, rng.random((SAMPLES, 2)))
+    cos = np.maximum(directions @ np.asarray(n), 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = pdf ** 2 / (pdf ** 2 + (cos / math.pi) ** 2)
+        light = np.where(pdf[:, None] > 0, radiance * (cos * w / pdf)[:, None], 0.0)
+    u1, u2 = rng.random(SAMPLES), rng.random(SAMPLES)      # cosine-weighted about n = +y
+    r, phi = np.sqrt(u1), 2 * math.pi * u2
+    cosine_directions = np.stack([r * np.cos(phi), np.sqrt(1 - u1), r * np.sin(phi)], axis=1)
+    light_pdf = emitter_pdf_batch(em, NO_TRIANGLES, np.zeros(0, np.int64), 0, ORIGIN, n, cosine_directions)
+    cos_b = cosine_directions[:, 1]
+    radiance_b = np.array([envmap.radiance(em, 0, tuple(d)) for d in cosine_directions[:20000]])
+    p_b = cos_b[:20000] / math.pi
+    w_b = p_b ** 2 / (p_b ** 2 + light_pdf[:20000] ** 2)
+    bsdf = radiance_b * (cos_b[:20000] * w_b / p_b)[:, None]
+    return light.mean(axis=0) + bsdf.mean(axis=0)
+
+
+def _envmap_irradiance_by_quadrature(em):
+    """E = ∫ L cos dω by quadrature over a fine (θ, φ) grid of bilinear lookups (normal +y)."""
     theta = (np.arange(600) + 0.5) / 600 * (math.pi / 2)
     phi = (np.arange(1200) + 0.5) / 1200 * 2 * math.pi
     T, P = np.meshgrid(theta, phi, indexing="ij")
     directions = np.stack([np.sin(T) * np.sin(P), np.cos(T), -np.sin(T) * np.cos(P)], axis=-1).reshape(-1, 3)
     radiance = np.array([envmap.radiance(em, 0, tuple(d)) for d in directions[::97]])
     weights = (np.cos(T) * np.sin(T)).reshape(-1)[::97]
-    exact = (radiance * weights[:, None]).mean(axis=0) * (math.pi / 2) * 2 * math.pi
-    np.testing.assert_allclose(estimate, exact, rtol=0.03)
+    return (radiance * weights[:, None]).mean(axis=0) * (math.pi / 2) * 2 * math.pi
+
+
+def test_envmap_importance_sampling_is_unbiased(monkeypatch):
+    """Sampling ∝ the map's own luminance covers every direction the map lights: alone, it is unbiased."""
+    image = read_envmap(ASSETS / "mitsuba-data/docs/scenes/principled_blend_creation/envmap.hdr")
+    plain_tables = envmap.tables
+    monkeypatch.setattr(envmap, "tables", lambda image: plain_tables(image, compensate=False))
+    em = pack_lights([EnvironmentMap("envmap.hdr", intensity=0.5, rotation=20.0, image=image)])
+    estimate, error = irradiance_estimate(em, n=(0.0, 1.0, 0.0))
+    np.testing.assert_allclose(estimate, _envmap_irradiance_by_quadrature(em), rtol=0.03)
+
+
+def test_compensated_envmap_sampling_is_unbiased_with_mis_and_lowers_the_variance():
+    """MIS compensation: light samples follow max(Y − Ȳ, 0), which leaves the map's even part to BSDF
+    sampling; the MIS pair is unbiased, and the light samples alone now miss that part."""
+    image = read_envmap(ASSETS / "mitsuba-data/docs/scenes/principled_blend_creation/envmap.hdr")
+    em = pack_lights([EnvironmentMap("envmap.hdr", intensity=0.5, rotation=20.0, image=image)])
+    exact = _envmap_irradiance_by_quadrature(em)
+    np.testing.assert_allclose(_mis_irradiance(em, (0.0, 1.0, 0.0)), exact, rtol=0.03)
+    alone, _ = irradiance_estimate(em, n=(0.0, 1.0, 0.0))
+    assert np.all(alone < 0.97 * exact)
+    texels, sampled, *_ = envmap.tables(image)
+    luminance = texels.astype(np.float64) @ np.array(LUMINANCE_WEIGHTS)
+    assert (sampled == 0).mean() > 0.3 and np.all(sampled <= luminance + 1e-3)
 
 
 # --- scene files ------------------------------------------------------------------------------

@@ -131,3 +131,28 @@ def test_guided_search_finds_what_binary_search_finds(count, buckets):
     us = np.concatenate([rng.random(3000), cdf[:-1], np.nextafter(cdf[:-1], 0.0), [0.0, 1.0 - 2.0 ** -53]])
     for u in us[us < 1.0]:
         assert guided_search_cdf.py_func(cdf, guide, count, u) == search_cdf.py_func(cdf, 0, count, u)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 0x9E3779B97F4A7C15, 2**64 - 1])
+def test_the_fast_draws_are_owen_scrambles_of_the_sobol_points(seed):
+    """Each coordinate equals the readable construction: Owen-scramble the index, take Sobol'
+    dimensions 0 and 1 of it, Owen-scramble each (inei.sampling.nested_uniform_scramble)."""
+    from inei.sampling import (SOBOL_DIMENSION_1_REVERSED_BYTES, _scramble_seeds, nested_uniform_scramble,
+                               qmc_1d, qmc_2d, seed_state)
+
+    shuffle_seed, x_seed, y_seed = (int(v) for v in _scramble_seeds.py_func(np.uint64(seed)))
+    owen = lambda value, key: int(nested_uniform_scramble.py_func(np.uint64(value), np.uint64(key)))  # noqa: E731
+    for index in (0, 1, 2, 3, 5, 255, 256, 65537, 2**31 + 7):
+        shuffled = owen(index, shuffle_seed)
+        x = owen(int(reverse_bits32.py_func(np.uint64(shuffled))), x_seed)
+        y = owen(_direction_number_xor(shuffled), y_seed)
+        assert sobol_owen_2d(index, np.uint64(seed)) == (min(x / 2**32, 1 - 2**-53), min(y / 2**32, 1 - 2**-53))
+        assert sobol_owen_1d(index, np.uint64(seed)) == min(x / 2**32, 1 - 2**-53)
+    for row, reversed_row in zip(SOBOL_DIMENSION_1_BYTES, SOBOL_DIMENSION_1_REVERSED_BYTES):
+        assert [int(reverse_bits32.py_func(v)) for v in row] == [int(v) for v in reversed_row]
+    state = np.zeros(3, np.uint64)
+    seed_state(state, 7, 3, 6)
+    dimension = np.uint64(5)
+    key = np.uint64(int(state[1]) ^ (5 * 0x9E3779B97F4A7C15 % 2**64))
+    assert qmc_2d(state, dimension) == sobol_owen_2d(6, key)
+    assert qmc_1d(state, dimension) == sobol_owen_1d(6, key)
