@@ -82,6 +82,9 @@ def render_split(scene, *, scheduler: Optional[str] = None, client=None, spp: Op
     if settings.integrator not in PROGRESSIVE:
         raise InputError(scene.path, "integrator", f"a split render needs one of {', '.join(PROGRESSIVE)}, "
                          f"not {settings.integrator}")
+    if settings.sampling == "adaptive":
+        raise InputError(scene.path, "sampling", "a split render takes sample ranges, which adaptive sampling "
+                         "cannot share out: use sampling = \"uniform\"")
     started = time.perf_counter()
     pool = DaskPool(scheduler, client)
     try:

@@ -211,7 +211,9 @@ class Progressive:
 
         integrate = {"path": path.render_path, "whitted": whitted.render_whitted, "ao": ao.render_ao}
         settings = self.scene.settings
-        result = integrate[settings.integrator](self.scene, spp=1, seed=settings.seed, aovs=self.terms,
+        # One sample a pass: every pixel alike (adaptive sampling shares out a whole budget at once)
+        scene = self.scene.with_settings(sampling="uniform") if settings.sampling != "uniform" else self.scene
+        result = integrate[settings.integrator](scene, spp=1, seed=settings.seed, aovs=self.terms,
                                                 first_sample=self.samples)
         image = result.image.astype(np.float64)
         self.total = image if self.total is None else self.total + image

@@ -45,3 +45,10 @@ def test_a_split_local_render_is_refused(tmp_path, cluster):
     with pytest.raises(InputError) as caught:
         render_split(api.load_scene(write_scene(tmp_path, SCENE)), scheduler=cluster.scheduler_address)
     assert caught.value.field == "integrator"
+
+
+def test_a_split_adaptive_render_is_refused(tmp_path, cluster):
+    scene = api.apply_overrides(api.load_scene(write_scene(tmp_path, SCENE)), integrator="path", sampling="adaptive")
+    with pytest.raises(InputError) as caught:
+        render_split(scene, scheduler=cluster.scheduler_address)
+    assert caught.value.field == "sampling"

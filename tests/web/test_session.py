@@ -132,6 +132,18 @@ def test_the_path_view_refines_pass_by_pass_to_the_scenes_spp(session):
     assert np.allclose(refined, rendered, atol=1e-5)
 
 
+def test_an_adaptive_scenes_path_view_refines_with_every_pixel_alike(session):
+    step(session, {"type": "set", "path": ["camera", "resolution"], "value": [32, 24]},
+         {"type": "set", "path": ["render", "spp"], "value": 3},
+         {"type": "set", "path": ["render", "sampling"], "value": "adaptive"})
+    frame_of(step(session, {"type": "set", "path": ["render", "integrator"], "value": "path"}))
+    while session.refining:
+        step(session)
+    refined = session._progressive[("", False)].image()
+    uniform = inei.render(session.scene(), sampling="uniform").image
+    assert np.allclose(refined, uniform, atol=1e-5)
+
+
 def test_adding_moving_and_removing_lights(session):
     step(session, {"type": "add_light", "kind": "point"})
     assert len(session.description["lights"]) == 3
