@@ -206,6 +206,16 @@ def test_time_budget_must_be_finite_and_positive(tmp_path, value):
     assert result.exit_code == 2 and one_line(result).startswith("inei: --time: ")
 
 
+def test_adaptive_sampling_renders_a_sample_budget_and_refuses_a_time_budget(tmp_path):
+    ok = run("render", small_scene(tmp_path), "-o", tmp_path / "a.png", "--integrator", "path", "--spp", "8",
+             "--sampling", "Adaptive", "--size", "16x12")
+    assert ok.exit_code == 0 and (tmp_path / "a.png").exists(), ok.output
+    refused = run("render", small_scene(tmp_path), "-o", tmp_path / "b.png", "--integrator", "path",
+                  "--sampling", "adaptive", "--time", "1")
+    assert refused.exit_code == 2 and one_line(refused).startswith("inei: sampling: adaptive sampling shares out")
+    assert not (tmp_path / "b.png").exists()
+
+
 # --- outputs are checked before rendering --------------------------------------------------
 
 def unwritable_outputs(tmp_path):
