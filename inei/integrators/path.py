@@ -11,7 +11,10 @@ Each camera sample follows one path inside a single compiled loop (a "megakernel
 2. Next-event estimation. One light is chosen uniformly (probability 1/E), a point or
    direction on it sampled (:func:`inei.lights.dispatch.sample_light`) and a shadow ray traced;
    the contribution throughput ⊗ f_r ⊗ L_i cos θ_i / (p_light / E) is weighted by the power
-   heuristic against BSDF sampling (w = 1 for delta lights).
+   heuristic against BSDF sampling (w = 1 for delta lights). Skipped where it would only
+   repeat BSDF sampling: on a Lambertian surface when every light is a uniform sky, whose
+   samples are cosine-weighted about the normal just as the BSDF's are (the BSDF's sample
+   then finds the sky with weight 1).
 3. BSDF sampling (:func:`inei.materials.bsdf.sample_bsdf`) picks the next direction; throughput is
    multiplied by f_r cos θ_i / p.
 4. Russian roulette from :data:`RR_DEPTH` bounces on: the path survives with probability
@@ -63,9 +66,11 @@ import numpy as np
 from numba import njit
 
 from ..inlined import inlined
-from ..materials.bsdf import ABSORBED, DIELECTRIC_TRANSMISSION, eval_bsdf, has_smooth_component, sample_bsdf
+from ..materials.bsdf import (ABSORBED, DIELECTRIC_TRANSMISSION, eval_bsdf, has_smooth_component, lambert_alone,
+                              sample_bsdf)
 from ..lights.dispatch import (SHADOW_RAY_SHRINK, infinite_emission, light_count, mesh_pdf, sample_light,
                                shape_emission, shape_pdf)
+from ..lights.kinds import UNIFORM_SKY
 from ..sampling import next_float, power_heuristic, qmc_1d, qmc_2d, sample_henyey_greenstein
 from ..vecmath import FASTMATH, add, dot, length, max3, mul, neg, row3, scale, sub, to_world, vec3
 from .hit_textures import MAX_CUT_OUTS, new_material_row, shadow_blocked, textured_hit
@@ -91,9 +96,10 @@ ShadingPoint = namedtuple("ShadingPoint", ["p", "ng", "ns", "nf", "wo", "m"])
 ShadingPoint.__doc__ = """The surface point a path scatters at: position, geometric normal, shading normal, shading
 normal turned toward ω_o, ω_o (toward where the path came from) and the material row (of the table the BSDF reads
 there: the scene's, or the textured row)."""
-PathVertex = namedtuple("PathVertex", ["p", "n", "pdf", "delta"])
+PathVertex = namedtuple("PathVertex", ["p", "n", "pdf", "alone"])
 PathVertex.__doc__ = """The previous scattering vertex, for the MIS weight of emission found by BSDF sampling:
-its point, normal, the density with which it sampled the ray, and whether that was a delta lobe."""
+its point, normal, the density with which it sampled the ray, and whether that sample was alone (a delta
+lobe, a medium's scattering, or a vertex without next-event estimation): then the weight is 1."""
 
 
 @inlined(fastmath=FASTMATH)
@@ -229,8 +235,17 @@ def _found_shape_light(shapes, lights, e, x, d, throughput, previous, selection,
 @inlined(fastmath=FASTMATH)
 def _found_emission(Le, pdf_light, throughput, previous, depth, share, sums):
     """Emission ``Le`` that BSDF sampling found, MIS-weighted against light sampling's density ``pdf_light``."""
-    w = 1.0 if previous.delta else power_heuristic(previous.pdf, pdf_light)
+    w = 1.0 if previous.alone else power_heuristic(previous.pdf, pdf_light)
     return _add(sums, scale(mul(throughput, Le), w), depth, share)
+
+
+@inlined()
+def _sky_alone(lights):
+    """Whether every light is a uniform sky (and there is one)."""
+    for e in range(light_count(lights)):
+        if lights.kind[e] != UNIFORM_SKY:
+            return False
+    return light_count(lights) > 0
 
 
 @inlined(fastmath=FASTMATH)
@@ -286,6 +301,7 @@ def trace_path(settings, scene, o, d, state, rays, scratch):
     # Typed, not literal: numba would compile every callee once more for Literal[int](0)
     specular_chain, medium, depth = bool(True), np.int64(-1), np.int64(0)
     selection = 1.0 / light_count(lights) if light_count(lights) > 0 else 0.0
+    sky_alone = _sky_alone(lights)   # then NEE on a Lambertian surface would repeat its BSDF sample
     while depth < max_depth:
         t, tri, u, v, shape = intersect_scene(scene.tracer, lights, o, d, np.inf, rays[0], rays[1], rays[2])
 
@@ -340,8 +356,10 @@ def trace_path(settings, scene, o, d, state, rays, scratch):
         if depth + 1 >= max_depth:
             break
 
-        # Next-event estimation: one light, one shadow ray
-        if selection > 0.0 and has_smooth_component(shading, row):
+        # Next-event estimation: one light, one shadow ray (not where it would repeat the BSDF's sample)
+        repeats_bsdf = sky_alone and lambert_alone(shading, row)
+        nee = selection > 0.0 and has_smooth_component(shading, row) and not repeats_bsdf
+        if nee:
             here = ShadingPoint(p, ng, ns, nf, wo, row)
             c, nee_share = _next_event(scene, shading, here, throughput, share, depth, selection, state, rays)
             sums = _add(sums, c, depth + 1, nee_share)
@@ -357,7 +375,7 @@ def trace_path(settings, scene, o, d, state, rays, scratch):
             medium = m if dot(wi, ng) < 0.0 else -1
         specular_chain = specular_chain and delta
         eta_product *= eta
-        previous = PathVertex(p, nf, pdf, delta)
+        previous = PathVertex(p, nf, pdf, delta or not nee)
         o, d = offset_origin(p, ng, wi, scene.epsilon), wi
         depth += 1
 

@@ -433,3 +433,18 @@ def _sample_bsdf(any_microfacet, mats, m, n, ng, wo, u_component, u1, u2):
 def has_smooth_component(mats, m):
     """Whether next-event estimation can see the material (it has a diffuse or glossy lobe)."""
     return mats.p_diffuse[m] + mats.p_glossy[m] > 0.0
+
+
+@inlined(fastmath=FASTMATH)
+def lambert_alone(mats, m):
+    """Whether the material is Lambert's lobe alone, which :func:`sample_bsdf` samples cosine-weighted
+    about the shading normal."""
+    return _lambert_alone(mats.any_microfacet, mats, m)
+
+
+@inlined(fastmath=FASTMATH)
+def _lambert_alone(any_microfacet, mats, m):
+    if any_microfacet is not None:
+        if mats.microfacet[m]:
+            return False
+    return mats.p_diffuse[m] == 1.0
