@@ -74,7 +74,7 @@ MITSUBA_CONFIGURATIONS = (("llvm_ad_rgb", "independent"), ("scalar_rgb", "indepe
                           ("llvm_ad_rgb", "ldsampler"), ("llvm_ad_rgb", "multijitter"))
 # inei's extra runs for the time to reach each Mitsuba row's error; the steps near 64 spp keep the
 # cheapest measured one close to the error's own (RMSE goes as about 1/sqrt(spp))
-EQUAL_ERROR_SPP = (4, 8, 16, 32, 48, 56, 72, 80, 96, 128)
+EQUAL_ERROR_SPP = (4, 8, 16, 24, 32, 40, 48, 56, 72, 80, 96, 128)
 INEI_SAMPLINGS = ("uniform", "adaptive")   # the render setting ``sampling``: both are swept
 
 
