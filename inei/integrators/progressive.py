@@ -10,7 +10,10 @@ samples per pixel, not on passes, tiles or threads.
 
 Memory: one float64 (H, W, 3) accumulator plus float32 (H, W, C) term buffers when asked,
 turned into means in place at the end; 3840×2160 needs 0.2 GB for the accumulator, 0.1 GB
-for the float32 image and 0.7 GB more with the path tracer's 21 term channels.
+for the float32 image and 0.7 GB more with the path tracer's 21 term channels. Adaptive
+sampling (:meth:`Progressive.run_adaptive`) adds the pilot's (H, W, 2) float64 statistics
+(0.13 GB at 3840×2160, freed once the samples are shared out) and two (H, W) int64 counts
+(0.07 GB each).
 """
 from __future__ import annotations
 
