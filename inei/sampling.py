@@ -36,7 +36,12 @@ ONE_MINUS_EPSILON = 1.0 - 2.0 ** -53           # largest float64 below 1
 
 @inlined()
 def splitmix64(x):
-    x = x + SPLITMIX_GAMMA
+    return mix64(x + SPLITMIX_GAMMA)
+
+
+@inlined()
+def mix64(x):
+    """Stafford's variant 13 of the splitmix64 finaliser: every output bit depends on every input bit."""
     x = (x ^ (x >> np.uint64(30))) * SPLITMIX_MUL_1
     x = (x ^ (x >> np.uint64(27))) * SPLITMIX_MUL_2
     return x ^ (x >> np.uint64(31))
@@ -279,11 +284,8 @@ def nested_uniform_scramble(x, seed):
 @inlined()
 def _scramble_seeds(seed):
     """Three 32-bit seeds (index shuffle, dimension 0, dimension 1) from one 64-bit ``seed``, by one
-    64-bit mix (Stafford's variant 13 of the splitmix finaliser) and one more multiply."""
-    x = np.uint64(seed)
-    x = (x ^ (x >> np.uint64(30))) * SPLITMIX_MUL_1
-    x = (x ^ (x >> np.uint64(27))) * SPLITMIX_MUL_2
-    x ^= x >> np.uint64(31)
+    64-bit mix (:func:`mix64`) and one more multiply."""
+    x = mix64(np.uint64(seed))
     return x & MASK32, x >> np.uint64(32), ((x * SPLITMIX_GAMMA) >> np.uint64(32)) & MASK32
 
 

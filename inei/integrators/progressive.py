@@ -68,12 +68,10 @@ class Progressive:
     def _pass(self, start: int, count: int, statistics: Optional[np.ndarray] = None) -> None:
         pixels_per_tile = max(1, int(np.mean((self.tiles[:, 2] - self.tiles[:, 0]) * (self.tiles[:, 3] - self.tiles[:, 1]))))
         tiles_per_call = max(1, CALL_SAMPLES // (pixels_per_tile * count))
+        wanted = () if statistics is None else (statistics,)
         for first in range(0, len(self.tiles), tiles_per_call):
             chunk = self.tiles[first:first + tiles_per_call]
-            if statistics is None:
-                self.kernel(chunk, start, count, self.accumulator, self.terms)
-            else:
-                self.kernel(chunk, start, count, self.accumulator, self.terms, statistics)
+            self.kernel(chunk, start, count, self.accumulator, self.terms, *wanted)
             self.tile_samples[first:first + len(chunk)] += count
 
     def _tile_sums(self, values: np.ndarray) -> np.ndarray:

@@ -77,13 +77,11 @@ def tables(image: np.ndarray, compensate: bool = True):
     luminance = texels.astype(np.float64) @ np.array(LUMINANCE_WEIGHTS)
     theta_centre = math.pi * (np.arange(height - 1) + 0.5) / (height - 1)
     sin_theta = np.sin(theta_centre)[:, None]
-    weights = _corner_mean(luminance) * sin_theta
     if compensate:
-        mean = weights.sum() / (sin_theta.sum() * width)          # Ȳ: the mean over the sphere
+        mean = (_corner_mean(luminance) * sin_theta).sum() / (sin_theta.sum() * width)   # Ȳ over the sphere
         compensated = np.maximum(luminance - mean, 0.0)
-        compensated_weights = _corner_mean(compensated) * sin_theta
-        if compensated_weights.sum() > 0.0:
-            luminance, weights = compensated, compensated_weights
+        if compensated.any():      # a uniform map has nothing above its mean: it is sampled ∝ Y
+            luminance = compensated
     sampled = luminance.astype(np.float32)
     # The CDFs follow the float32 corners that the kernels read
     weights = _corner_mean(sampled.astype(np.float64)) * sin_theta
