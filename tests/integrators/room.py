@@ -1,6 +1,8 @@
 """The test room of the path, Whitted and AO tests: a floor, a ball, optional lamps and lights, as a scene file."""
 from __future__ import annotations
 
+import numba
+
 from inei import load_scene
 
 ROOM = """
@@ -69,3 +71,13 @@ def scene(tmp_path, *, lights=POINT, objects="", depth=8, width=32, height=24, b
     path.write_text(ROOM.format(lights=lights, objects=objects, depth=depth, width=width, height=height,
                                 background=background))
     return load_scene(path)
+
+
+def on_one_thread(render, *args, **kwargs):
+    """``render(*args, **kwargs)`` with numba's thread count at 1 (restored afterwards)."""
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        return render(*args, **kwargs)
+    finally:
+        numba.set_num_threads(threads)

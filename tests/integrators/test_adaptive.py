@@ -1,7 +1,6 @@
 """Adaptive sampling: the allocation's arithmetic, the driver's per-pixel counts and the rendered image."""
 from __future__ import annotations
 
-import numba
 import numpy as np
 import pytest
 
@@ -9,7 +8,7 @@ from inei.api import apply_overrides
 from inei.errors import InputError
 from inei.integrators import adaptive, progressive
 from inei.integrators.path import render_path
-from tests.integrators.room import LAMP, scene
+from tests.integrators.room import LAMP, on_one_thread, scene
 
 
 @pytest.mark.parametrize("spp, pilot", [(1, 1), (3, 3), (4, 4), (15, 4), (16, 4), (32, 8), (64, 16), (100, 16),
@@ -98,12 +97,7 @@ def test_an_adaptive_render_depends_on_seed_and_spp_alone(tmp_path, monkeypatch)
     s = apply_overrides(scene(tmp_path, objects=LAMP), sampling="adaptive")
     reference = render_path(s, spp=24, seed=5)
     assert reference.spp == 24 and not reference.interrupted
-    threads = numba.get_num_threads()
-    try:
-        numba.set_num_threads(1)
-        single = render_path(s, spp=24, seed=5).image
-    finally:
-        numba.set_num_threads(threads)
+    single = on_one_thread(render_path, s, spp=24, seed=5).image
     np.testing.assert_array_equal(reference.image, single)
     original = progressive.tiles_of
     monkeypatch.setattr(progressive, "tiles_of", lambda w, h: original(w, h, 5))   # other tiles

@@ -1,13 +1,12 @@
 """Progressive rendering (shown with the path tracer): determinism, threads and passes, progress, Ctrl-C, budgets."""
 from __future__ import annotations
 
-import numba
 import numpy as np
 import pytest
 
 from inei.integrators import progressive
 from inei.integrators.path import render_path
-from tests.integrators.room import LAMP, scene
+from tests.integrators.room import LAMP, on_one_thread, scene
 
 
 def test_same_seed_same_image_other_seed_other_image(tmp_path):
@@ -24,12 +23,7 @@ def test_same_seed_same_image_other_seed_other_image(tmp_path):
 def test_image_does_not_depend_on_threads_or_passes(tmp_path, monkeypatch):
     s = scene(tmp_path, objects=LAMP)
     reference = render_path(s, spp=6, seed=1).image
-    threads = numba.get_num_threads()
-    try:
-        numba.set_num_threads(1)
-        single = render_path(s, spp=6, seed=1).image
-    finally:
-        numba.set_num_threads(threads)
+    single = on_one_thread(render_path, s, spp=6, seed=1).image
     np.testing.assert_array_equal(reference, single)
     monkeypatch.setattr(progressive, "PASS_SECONDS", 0.0)       # one sample per pass
     monkeypatch.setattr(progressive, "CALL_SAMPLES", 100)       # and tiny kernel calls
